@@ -1,0 +1,33 @@
+cmake_minimum_required(VERSION 3.25)
+project(Voxtree VERSION 0.1.0 DESCRIPTION "Sparse voxel octree editor" LANGUAGES CXX)
+
+option(VOXTREE_BUILD_EDITOR "Build the Qt 6 / VTK editor (needs Qt Widgets and VTK)" ON)
+option(VOXTREE_BUILD_TESTS "Build the QtTest unit and GUI tests" ON)
+option(VOXTREE_BUILD_BENCHMARKS "Build the Google Benchmark binaries (never run by CTest)" ON)
+option(VOXTREE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(VOXTREE_FUZZ "Build the libFuzzer targets (needs clang as the compiler)" OFF)
+option(VOXTREE_FUZZ_WITH_CLANG "From a g++ build, also build the fuzzers with clang and run them as tests" ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+add_compile_options(-Wall -Wextra)
+
+if(VOXTREE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+add_subdirectory(core)
+if(VOXTREE_BUILD_EDITOR AND EXISTS ${PROJECT_SOURCE_DIR}/editor/CMakeLists.txt)
+  add_subdirectory(editor)
+endif()
+if(VOXTREE_BUILD_TESTS OR VOXTREE_BUILD_BENCHMARKS OR VOXTREE_FUZZ)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

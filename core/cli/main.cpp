@@ -1,0 +1,49 @@
+// voxtree: the command line for batch users and scripts. Exit status 0 on
+// success, 1 on a user error (one line on stderr); anything else is a bug.
+#include "Command.h"
+
+#include <voxtree/Error.h>
+
+#include <cstring>
+#include <iostream>
+
+namespace {
+
+void printUsage(std::ostream& out)
+{
+    out << "usage: voxtree COMMAND [ARGS] [--json]\n\ncommands:\n";
+    for (const auto& c : voxtree::cli::commands())
+        out << "  " << c.synopsis << "\n";
+    out << "\nWith --json a command prints one JSON object on stdout.\n";
+}
+
+} // namespace
+
+int main(int argc, char** argv)
+{
+    if (argc < 2) {
+        printUsage(std::cerr);
+        return 1;
+    }
+    const std::string name = argv[1];
+    if (name == "--help" || name == "-h" || name == "help") {
+        printUsage(std::cout);
+        return 0;
+    }
+    const std::vector<std::string> args(argv + 2, argv + argc);
+    for (const auto& c : voxtree::cli::commands()) {
+        if (name != c.name)
+            continue;
+        try {
+            return c.run(args);
+        } catch (const voxtree::Error& e) {
+            std::cerr << "voxtree: " << e.what() << "\n";
+            return 1;
+        } catch (const std::bad_alloc&) {
+            std::cerr << "voxtree: " << name << ": out of memory; try fewer levels or a coarser voxel size\n";
+            return 1;
+        }
+    }
+    std::cerr << "voxtree: unknown command '" << name << "' (see 'voxtree --help')\n";
+    return 1;
+}

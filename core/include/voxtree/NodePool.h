@@ -1,0 +1,52 @@
+#pragma once
+// A pool of 64-bit words handed out in blocks of 1 to 8 words, with one
+// free list per block size, so a node's children can be stored contiguously
+// and freed blocks are reused by later edits (timings do not depend on what
+// ran before in the process). Blocks are named by index, never by pointer:
+// growing the pool moves the words.
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace voxtree {
+
+class NodePool {
+public:
+    static constexpr unsigned kMaxBlock = 8;
+    static constexpr std::uint32_t kNull = 0xFFFFFFFFu;
+
+    /// A block of n words (1 <= n <= kMaxBlock); contents unspecified.
+    /// @throw Error(Budget) when the pool would exceed 2^32 - 1 words (32 GiB).
+    std::uint32_t allocate(unsigned n);
+    /// Returns a block obtained from allocate(n) with the same n.
+    void release(std::uint32_t index, unsigned n);
+
+    std::uint64_t& operator[](std::uint32_t i) { return mWords[i]; }
+    std::uint64_t operator[](std::uint32_t i) const { return mWords[i]; }
+    std::uint64_t* data() { return mWords.data(); }
+    const std::uint64_t* data() const { return mWords.data(); }
+
+    /// Words in blocks currently handed out.
+    std::size_t liveWords() const { return mLive; }
+    /// Words the pool holds, live or free, including growth slack.
+    std::size_t capacityWords() const { return mWords.capacity(); }
+
+    /// Releases every block and the memory behind them.
+    void reset();
+
+private:
+    std::vector<std::uint64_t> mWords;
+    std::array<std::uint32_t, kMaxBlock + 1> mFree = filledFree();
+    std::size_t mLive = 0;
+
+    static constexpr std::array<std::uint32_t, kMaxBlock + 1> filledFree()
+    {
+        std::array<std::uint32_t, kMaxBlock + 1> a{};
+        a.fill(kNull);
+        return a;
+    }
+};
+
+} // namespace voxtree

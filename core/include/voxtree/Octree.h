@@ -1,0 +1,187 @@
+#pragma once
+// A sparse voxel octree of N levels over a 2^N cube of voxels.
+//
+// Logical model (what every public function talks about): level 0 nodes are
+// voxels, the root is the one node at level N. A node exists only where a
+// voxel below it is solid, and a node whose voxels are all solid has no
+// children (it is "full", collapsed). The logical tree, and so every count
+// and byte figure below, is a pure function of the set of solid voxels: after
+// any sequence of edits it equals that of a tree built directly from the
+// final set.
+//
+// Storage: nodes at levels >= 3 are 8-byte records (child mask, full mask,
+// index of their stored children); the 4x4x4 voxels under a level-2 node are
+// one 64-bit mask (a brick). Only partial children are stored, contiguously,
+// in per-level NodePools; full children are a bit in the parent. A tree with
+// fewer than 3 levels is stored as a 3-level one whose grid is clipped.
+//
+// Invariants (checked by validate() in debug tests):
+// - no stored record is empty or entirely full, no brick is 0 or ~0;
+// - a record's child and full masks are disjoint;
+// - nothing is stored outside [0, 2^levels) on any axis.
+//
+// Thread safety: const functions may run concurrently; edits may not run
+// concurrently with anything. A Cursor belongs to one thread.
+
+#include <voxtree/Coord.h>
+#include <voxtree/NodePool.h>
+
+#include <array>
+#include <bit>
+#include <cstdint>
+#include <functional>
+#include <span>
+#include <vector>
+
+namespace voxtree {
+
+class Octree {
+public:
+    /// @throw Error(InvalidArgument) unless kMinLevels <= levels <= kMaxLevels.
+    explicit Octree(int levels);
+
+    int levels() const { return mLevels; }
+    /// Voxels per axis: 2^levels.
+    std::int64_t size() const { return nodeSize(mLevels); }
+    Box bounds() const { return {{0, 0, 0}, {size() - 1, size() - 1, size() - 1}}; }
+    bool inBounds(std::int64_t x, std::int64_t y, std::int64_t z) const
+    {
+        return ((std::uint64_t(x) | std::uint64_t(y) | std::uint64_t(z)) >> mLevels) == 0;
+    }
+
+    /// False outside the grid: nothing is solid there.
+    bool isSolid(std::int64_t x, std::int64_t y, std::int64_t z) const;
+    /// @throw Error(OutOfRange) when (x, y, z) is outside the grid; the tree is unchanged.
+    void setSolid(std::int64_t x, std::int64_t y, std::int64_t z, bool solid);
+
+    /// Remembers the path of the last access so that nearby accesses resume
+    /// from the deepest shared node (like OpenVDB's ValueAccessor). Any
+    /// structural edit made without this cursor invalidates it, which it
+    /// notices and recovers from by itself. Use one cursor per thread.
+    class Cursor {
+    private:
+        friend class Octree;
+        const Octree* mTree = nullptr;
+        std::uint64_t mGeneration = ~std::uint64_t{0};
+        std::uint32_t mX = 0, mY = 0, mZ = 0;
+        int mValid = 0; ///< lowest level whose mIdx entry is an ancestor of (mX, mY, mZ)
+        std::array<std::uint32_t, kMaxLevels + 3> mIdx{};
+    };
+    bool isSolid(Cursor& cursor, std::int64_t x, std::int64_t y, std::int64_t z) const;
+    void setSolid(Cursor& cursor, std::int64_t x, std::int64_t y, std::int64_t z, bool solid);
+
+    /// Removes every voxel and releases the node storage.
+    void clear();
+    bool empty() const { return mSolid == 0; }
+    std::uint64_t solidVoxelCount() const { return mSolid; }
+
+    /// Sets every voxel of `box` (inclusive corners) solid or empty, in time
+    /// proportional to the box's surface, not its volume.
+    /// @throw Error(OutOfRange) unless box lies inside bounds(); an empty box is a no-op.
+    void fillBox(const Box& box, bool solid = true);
+    void clearBox(const Box& box) { fillBox(box, false); }
+
+    /// Union with `other`, voxel for voxel.
+    /// @throw Error(InvalidArgument) when the levels differ.
+    void merge(const Octree& other);
+
+    /// A logical node: its level, its voxel box, and whether it is full.
+    struct Node {
+        int level = 0;
+        Box bounds;
+        bool full = false;
+    };
+    /// Logical node count per level, level 0 (voxels not inside a full
+    /// node) first; levels() + 1 entries.
+    std::vector<std::uint64_t> nodesPerLevel() const;
+    /// Calls fn for every logical node at `level`, in Morton order.
+    /// @throw Error(OutOfRange) unless 0 <= level <= levels().
+    void forEachNode(int level, const std::function<void(const Node&)>& fn) const;
+    /// Calls fn once per full logical node (the leaves), in Morton order:
+    /// single voxels come as level-0 nodes.
+    void forEachLeaf(const std::function<void(const Node&)>& fn) const;
+    /// Calls fn(x, y, z) for every solid voxel, in Morton order. Full nodes
+    /// are expanded voxel by voxel: prefer forEachLeaf for big solid regions.
+    template <class F> void forEachVoxel(F&& fn) const;
+
+    /// Bytes of node storage in use (records and bricks, root included).
+    std::size_t bytes() const;
+    /// Bytes the node pools hold, including freed blocks and growth slack.
+    std::size_t reservedBytes() const;
+    /// Rebuilds the storage without free blocks or slack; voxels unchanged.
+    void compact();
+
+    /// Same levels and the same solid voxels.
+    bool operator==(const Octree& other) const;
+
+    /// The canonical preorder encoding the project file stores: a record is
+    /// its child mask and full mask (2 bytes), followed by its stored
+    /// children in child order; a brick is its mask as 8 little-endian bytes.
+    std::vector<std::uint8_t> encode() const;
+    /// Inverse of encode(); validates everything, allocating at most a
+    /// fixed multiple of data.size().
+    /// @throw Error(Format) naming the first problem found.
+    static Octree decode(int levels, std::span<const std::uint8_t> data);
+
+    /// Checks the storage invariants; true when they all hold. For tests.
+    bool validate() const;
+
+private:
+    enum class State : std::uint8_t { Empty, Full, Partial };
+    struct Slot {
+        State state = State::Empty;
+        std::uint64_t word = 0; ///< record or brick mask when Partial
+    };
+
+    static constexpr unsigned childMaskOf(std::uint64_t r) { return unsigned(r & 0xFFu); }
+    static constexpr unsigned fullMaskOf(std::uint64_t r) { return unsigned((r >> 8) & 0xFFu); }
+    static constexpr std::uint32_t firstChildOf(std::uint64_t r) { return std::uint32_t(r >> 32); }
+    static constexpr std::uint64_t makeRecord(unsigned childMask, unsigned fullMask, std::uint32_t first)
+    {
+        return std::uint64_t(childMask) | (std::uint64_t(fullMask) << 8) | (std::uint64_t(first) << 32);
+    }
+    static constexpr std::uint32_t childSlot(std::uint64_t r, unsigned child)
+    {
+        return firstChildOf(r) + unsigned(std::popcount(childMaskOf(r) & ((1u << child) - 1u)));
+    }
+
+    NodePool& pool(int level) { return mPools[std::size_t(level)]; }
+    const NodePool& pool(int level) const { return mPools[std::size_t(level)]; }
+    void prepare(Cursor& cursor, std::uint32_t x, std::uint32_t y, std::uint32_t z) const;
+    std::uint32_t insertChild(int level, std::uint32_t parent, unsigned child, std::uint64_t word);
+    void removeChild(int level, std::uint32_t parent, unsigned child, bool becomesFull);
+    void collapseOrPrune(Cursor& cursor, int level, bool full);
+
+    Slot rootSlot() const;
+    void setRoot(Slot s);
+    void unpack(Slot s, int level, std::array<Slot, 8>& kids) const;
+    static void unpackFrom(const Octree& tree, Slot s, int level, std::array<Slot, 8>& kids);
+    Slot pack(int level, const std::array<Slot, 8>& kids);
+    void releaseSlot(Slot s, int level);
+    Slot copySubtree(const Octree& from, Slot s, int level);
+    Slot fillRec(Slot node, int level, Index3 origin, const Box& box, bool solid);
+    Slot mergeRec(Slot a, const Octree& other, Slot b, int level);
+    std::uint64_t countSolid(Slot s, int level) const;
+    void visit(Slot s, int level, Index3 origin, int minLevel, const std::function<void(const Node&)>& fn,
+               bool leavesOnly) const;
+    void recount();
+
+    int mLevels;
+    int mTop; ///< storage level of the root: max(mLevels, 3)
+    std::array<NodePool, kMaxLevels + 1> mPools;
+    std::uint64_t mSolid = 0;
+    std::uint64_t mGeneration = 0; ///< bumped by every structural change; cursors compare it
+};
+
+template <class F> void Octree::forEachVoxel(F&& fn) const
+{
+    forEachLeaf([&](const Node& n) {
+        const Box& b = n.bounds;
+        for (std::int64_t z = b.min.z; z <= b.max.z; ++z)
+            for (std::int64_t y = b.min.y; y <= b.max.y; ++y)
+                for (std::int64_t x = b.min.x; x <= b.max.x; ++x)
+                    fn(x, y, z);
+    });
+}
+
+} // namespace voxtree

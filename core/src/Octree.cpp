@@ -1,0 +1,602 @@
+#include <voxtree/Error.h>
+#include <voxtree/Octree.h>
+
+#include <string>
+
+namespace voxtree {
+
+namespace {
+
+constexpr std::uint64_t kAllBits = ~std::uint64_t{0};
+constexpr int kBrickLevel = 2;
+
+/// Brick bits of the 8 level-1 sub-blocks (2x2x2) of a brick, by child index.
+constexpr std::array<std::uint64_t, 8> makeSubBlockMasks()
+{
+    std::array<std::uint64_t, 8> m{};
+    for (unsigned bit = 0; bit < 64; ++bit) {
+        const Index3 o = brickBitOffset(bit);
+        m[childIndex(std::uint32_t(o.x), std::uint32_t(o.y), std::uint32_t(o.z), 1)] |= std::uint64_t{1} << bit;
+    }
+    return m;
+}
+constexpr std::array<std::uint64_t, 8> kSubBlock = makeSubBlockMasks();
+
+/// Bits 0..3 set for the offsets lo..hi (clamped to 0..3) of one brick axis.
+constexpr unsigned axisBits(std::int64_t lo, std::int64_t hi)
+{
+    lo = std::max<std::int64_t>(lo, 0);
+    hi = std::min<std::int64_t>(hi, 3);
+    return lo > hi ? 0u : ((2u << hi) - 1u) & ~((1u << lo) - 1u);
+}
+
+/// Bits of the brick at `origin` inside `box`.
+constexpr std::uint64_t boxMaskInBrick(const Box& box, Index3 origin)
+{
+    const unsigned bx = axisBits(box.min.x - origin.x, box.max.x - origin.x);
+    const unsigned by = axisBits(box.min.y - origin.y, box.max.y - origin.y);
+    const unsigned bz = axisBits(box.min.z - origin.z, box.max.z - origin.z);
+    std::uint64_t xs = std::uint64_t(bx) * 0x1111111111111111ull; // every row
+    std::uint64_t ys = 0, zs = 0;
+    for (unsigned i = 0; i < 4; ++i) {
+        if (by & (1u << i))
+            ys |= 0x000F000F000F000Full << (4 * i);
+        if (bz & (1u << i))
+            zs |= 0xFFFFull << (16 * i);
+    }
+    return xs & ys & zs;
+}
+static_assert(boxMaskInBrick({{0, 0, 0}, {3, 3, 3}}, {0, 0, 0}) == ~std::uint64_t{0});
+static_assert(boxMaskInBrick({{1, 2, 3}, {1, 2, 3}}, {0, 0, 0}) == std::uint64_t{1} << brickBit(1, 2, 3));
+
+[[noreturn]] void throwOutOfRange(std::int64_t x, std::int64_t y, std::int64_t z, std::int64_t size)
+{
+    throw Error(Error::Kind::OutOfRange, "voxel (" + std::to_string(x) + ", " + std::to_string(y) + ", " +
+                                             std::to_string(z) + ") is outside the grid [0, " + std::to_string(size) +
+                                             ") on each axis");
+}
+
+} // namespace
+
+Octree::Octree(int levels) : mLevels(levels), mTop(std::max(levels, 3))
+{
+    if (levels < kMinLevels || levels > kMaxLevels)
+        throw Error(Error::Kind::InvalidArgument, "an octree has " + std::to_string(kMinLevels) + " to " +
+                                                      std::to_string(kMaxLevels) + " levels, not " +
+                                                      std::to_string(levels));
+    const std::uint32_t root = pool(mTop).allocate(1);
+    VOXTREE_ASSERT(root == 0);
+    pool(mTop)[root] = 0;
+}
+
+// ---------------------------------------------------------------- point edits
+
+void Octree::prepare(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z) const
+{
+    if (c.mTree != this || c.mGeneration != mGeneration) {
+        c.mTree = this;
+        c.mGeneration = mGeneration;
+        c.mValid = mTop;
+        c.mIdx[std::size_t(mTop)] = 0;
+    } else {
+        const std::uint32_t diff = (x ^ c.mX) | (y ^ c.mY) | (z ^ c.mZ);
+        c.mValid = std::max(c.mValid, int(std::bit_width(diff)));
+    }
+    c.mX = x;
+    c.mY = y;
+    c.mZ = z;
+}
+
+bool Octree::isSolid(std::int64_t x, std::int64_t y, std::int64_t z) const
+{
+    Cursor c;
+    return isSolid(c, x, y, z);
+}
+
+void Octree::setSolid(std::int64_t x, std::int64_t y, std::int64_t z, bool solid)
+{
+    Cursor c;
+    setSolid(c, x, y, z, solid);
+}
+
+bool Octree::isSolid(Cursor& c, std::int64_t x, std::int64_t y, std::int64_t z) const
+{
+    if (!inBounds(x, y, z))
+        return false;
+    const auto ux = std::uint32_t(x), uy = std::uint32_t(y), uz = std::uint32_t(z);
+    prepare(c, ux, uy, uz);
+    int level = c.mValid;
+    std::uint32_t idx = c.mIdx[std::size_t(level)];
+    while (level > kBrickLevel) {
+        const std::uint64_t r = pool(level)[idx];
+        const unsigned child = childIndex(ux, uy, uz, level - 1);
+        if ((fullMaskOf(r) >> child) & 1u) {
+            c.mValid = level;
+            return true;
+        }
+        if (!((childMaskOf(r) >> child) & 1u)) {
+            c.mValid = level;
+            return false;
+        }
+        idx = childSlot(r, child);
+        c.mIdx[std::size_t(--level)] = idx;
+    }
+    c.mValid = kBrickLevel;
+    return (pool(kBrickLevel)[idx] >> brickBit(ux, uy, uz)) & 1u;
+}
+
+std::uint32_t Octree::insertChild(int level, std::uint32_t parent, unsigned child, std::uint64_t word)
+{
+    NodePool& below = pool(level - 1);
+    const std::uint64_t r = pool(level)[parent];
+    const unsigned mask = childMaskOf(r);
+    const auto n = unsigned(std::popcount(mask));
+    const auto rank = unsigned(std::popcount(mask & ((1u << child) - 1u)));
+    const std::uint32_t oldFirst = firstChildOf(r);
+    const std::uint32_t first = below.allocate(n + 1);
+    std::uint64_t* w = below.data();
+    for (unsigned i = 0; i < rank; ++i)
+        w[first + i] = w[oldFirst + i];
+    w[first + rank] = word;
+    for (unsigned i = rank; i < n; ++i)
+        w[first + i + 1] = w[oldFirst + i];
+    if (n > 0)
+        below.release(oldFirst, n);
+    pool(level)[parent] = makeRecord(mask | (1u << child), fullMaskOf(r) & ~(1u << child), first);
+    ++mGeneration;
+    return first + rank;
+}
+
+void Octree::removeChild(int level, std::uint32_t parent, unsigned child, bool becomesFull)
+{
+    NodePool& below = pool(level - 1);
+    const std::uint64_t r = pool(level)[parent];
+    const unsigned mask = childMaskOf(r);
+    VOXTREE_ASSERT((mask >> child) & 1u);
+    const auto n = unsigned(std::popcount(mask));
+    const auto rank = unsigned(std::popcount(mask & ((1u << child) - 1u)));
+    const std::uint32_t oldFirst = firstChildOf(r);
+    std::uint32_t first = 0;
+    if (n > 1) {
+        first = below.allocate(n - 1);
+        std::uint64_t* w = below.data();
+        for (unsigned i = 0, j = 0; i < n; ++i)
+            if (i != rank)
+                w[first + j++] = w[oldFirst + i];
+    }
+    below.release(oldFirst, n);
+    const unsigned full = becomesFull ? fullMaskOf(r) | (1u << child) : fullMaskOf(r);
+    pool(level)[parent] = makeRecord(mask & ~(1u << child), full, first);
+    ++mGeneration;
+}
+
+void Octree::collapseOrPrune(Cursor& c, int level, bool full)
+{
+    // The node at `level` on the cursor's path became full (or empty): turn it
+    // into a bit of its parent, and repeat while the parent follows suit.
+    while (level < mTop) {
+        const std::uint32_t parent = c.mIdx[std::size_t(level + 1)];
+        removeChild(level + 1, parent, childIndex(c.mX, c.mY, c.mZ, level), full);
+        c.mValid = ++level;
+        const std::uint64_t r = pool(level)[parent];
+        const bool goOn = childMaskOf(r) == 0 && fullMaskOf(r) == (full ? 0xFFu : 0u);
+        if (!goOn)
+            break;
+    }
+}
+
+void Octree::setSolid(Cursor& c, std::int64_t x, std::int64_t y, std::int64_t z, bool solid)
+{
+    if (!inBounds(x, y, z))
+        throwOutOfRange(x, y, z, size());
+    const auto ux = std::uint32_t(x), uy = std::uint32_t(y), uz = std::uint32_t(z);
+    prepare(c, ux, uy, uz);
+    int level = c.mValid;
+    std::uint32_t idx = c.mIdx[std::size_t(level)];
+    while (level > kBrickLevel) {
+        const std::uint64_t r = pool(level)[idx];
+        const unsigned child = childIndex(ux, uy, uz, level - 1);
+        const unsigned bit = 1u << child;
+        if (fullMaskOf(r) & bit) {
+            if (solid) {
+                c.mValid = level;
+                c.mGeneration = mGeneration;
+                return;
+            }
+            // Expand the full child: 7 full grandchildren and the one we descend into.
+            idx = insertChild(level, idx, child, level - 1 == kBrickLevel ? kAllBits : makeRecord(0, 0xFFu, 0));
+        } else if (!(childMaskOf(r) & bit)) {
+            if (!solid) {
+                c.mValid = level;
+                c.mGeneration = mGeneration;
+                return;
+            }
+            idx = insertChild(level, idx, child, 0); // an empty record or brick, filled below
+        } else {
+            idx = childSlot(r, child);
+        }
+        c.mIdx[std::size_t(--level)] = idx;
+    }
+    c.mValid = kBrickLevel;
+    std::uint64_t& w = pool(kBrickLevel)[idx];
+    const std::uint64_t m = std::uint64_t{1} << brickBit(ux, uy, uz);
+    const std::uint64_t before = w;
+    w = solid ? (w | m) : (w & ~m);
+    if (w != before) {
+        mSolid = solid ? mSolid + 1 : mSolid - 1;
+        if (w == kAllBits || w == 0)
+            collapseOrPrune(c, kBrickLevel, w == kAllBits);
+    }
+    c.mGeneration = mGeneration;
+}
+
+void Octree::clear()
+{
+    for (NodePool& p : mPools)
+        p.reset();
+    pool(mTop).allocate(1);
+    pool(mTop)[0] = 0;
+    mSolid = 0;
+    ++mGeneration;
+}
+
+// ------------------------------------------------------ whole-subtree helpers
+
+Octree::Slot Octree::rootSlot() const
+{
+    const std::uint64_t r = pool(mTop)[0];
+    if (childMaskOf(r) == 0 && fullMaskOf(r) == 0)
+        return {State::Empty, 0};
+    if (childMaskOf(r) == 0 && fullMaskOf(r) == 0xFFu)
+        return {State::Full, 0};
+    return {State::Partial, r};
+}
+
+void Octree::setRoot(Slot s)
+{
+    pool(mTop)[0] = s.state == State::Partial ? s.word : s.state == State::Full ? makeRecord(0, 0xFFu, 0) : 0;
+    ++mGeneration;
+}
+
+void Octree::unpackFrom(const Octree& tree, Slot s, int level, std::array<Slot, 8>& kids)
+{
+    VOXTREE_ASSERT(level > kBrickLevel);
+    if (s.state != State::Partial) {
+        kids.fill({s.state, 0});
+        return;
+    }
+    const unsigned cm = childMaskOf(s.word), fm = fullMaskOf(s.word);
+    std::uint32_t next = firstChildOf(s.word);
+    for (unsigned i = 0; i < 8; ++i) {
+        if (cm & (1u << i))
+            kids[i] = {State::Partial, tree.pool(level - 1)[next++]};
+        else
+            kids[i] = {(fm & (1u << i)) ? State::Full : State::Empty, 0};
+    }
+}
+
+void Octree::unpack(Slot s, int level, std::array<Slot, 8>& kids) const
+{
+    unpackFrom(*this, s, level, kids);
+}
+
+Octree::Slot Octree::pack(int level, const std::array<Slot, 8>& kids)
+{
+    unsigned cm = 0, fm = 0;
+    for (unsigned i = 0; i < 8; ++i) {
+        if (kids[i].state == State::Partial)
+            cm |= 1u << i;
+        else if (kids[i].state == State::Full)
+            fm |= 1u << i;
+    }
+    if (cm == 0 && fm == 0)
+        return {State::Empty, 0};
+    if (cm == 0 && fm == 0xFFu)
+        return {State::Full, 0};
+    std::uint32_t first = 0;
+    if (cm != 0) {
+        NodePool& below = pool(level - 1);
+        first = below.allocate(unsigned(std::popcount(cm)));
+        std::uint32_t next = first;
+        for (unsigned i = 0; i < 8; ++i)
+            if (cm & (1u << i))
+                below[next++] = kids[i].word;
+    }
+    ++mGeneration;
+    return {State::Partial, makeRecord(cm, fm, first)};
+}
+
+void Octree::releaseSlot(Slot s, int level)
+{
+    if (s.state != State::Partial || level == kBrickLevel)
+        return;
+    const unsigned cm = childMaskOf(s.word);
+    if (cm == 0)
+        return;
+    const std::uint32_t first = firstChildOf(s.word);
+    const auto n = unsigned(std::popcount(cm));
+    if (level - 1 > kBrickLevel)
+        for (unsigned i = 0; i < n; ++i)
+            releaseSlot({State::Partial, pool(level - 1)[first + i]}, level - 1);
+    pool(level - 1).release(first, n);
+    ++mGeneration;
+}
+
+Octree::Slot Octree::copySubtree(const Octree& from, Slot s, int level)
+{
+    if (s.state != State::Partial || level == kBrickLevel)
+        return s;
+    std::array<Slot, 8> kids;
+    unpackFrom(from, s, level, kids);
+    for (Slot& k : kids)
+        k = copySubtree(from, k, level - 1);
+    return pack(level, kids);
+}
+
+// -------------------------------------------------------------- bulk edits
+
+Octree::Slot Octree::fillRec(Slot node, int level, Index3 origin, const Box& box, bool solid)
+{
+    const std::int64_t s = nodeSize(level) - 1;
+    const Box region{origin, {origin.x + s, origin.y + s, origin.z + s}};
+    const Box inside = intersect(region, box);
+    if (inside.empty())
+        return node;
+    if (node.state == (solid ? State::Full : State::Empty))
+        return node;
+    if (inside == region) {
+        releaseSlot(node, level);
+        return {solid ? State::Full : State::Empty, 0};
+    }
+    if (level == kBrickLevel) {
+        std::uint64_t w = node.state == State::Full ? kAllBits : node.state == State::Empty ? 0 : node.word;
+        const std::uint64_t m = boxMaskInBrick(inside, origin);
+        w = solid ? (w | m) : (w & ~m);
+        if (w == 0)
+            return {State::Empty, 0};
+        if (w == kAllBits)
+            return {State::Full, 0};
+        return {State::Partial, w};
+    }
+    std::array<Slot, 8> kids;
+    unpack(node, level, kids);
+    for (unsigned i = 0; i < 8; ++i)
+        kids[i] = fillRec(kids[i], level - 1, origin + childOffset(i, level - 1), inside, solid);
+    if (node.state == State::Partial && childMaskOf(node.word) != 0)
+        pool(level - 1).release(firstChildOf(node.word), unsigned(std::popcount(childMaskOf(node.word))));
+    return pack(level, kids);
+}
+
+void Octree::fillBox(const Box& box, bool solid)
+{
+    if (box.empty())
+        return;
+    if (!bounds().contains(box))
+        throw Error(Error::Kind::OutOfRange, "box (" + std::to_string(box.min.x) + ", " + std::to_string(box.min.y) +
+                                                 ", " + std::to_string(box.min.z) + ")-(" + std::to_string(box.max.x) +
+                                                 ", " + std::to_string(box.max.y) + ", " + std::to_string(box.max.z) +
+                                                 ") is not inside the grid [0, " + std::to_string(size()) +
+                                                 ") on each axis");
+    const Slot root = rootSlot();
+    Slot result = fillRec(root, mTop, {0, 0, 0}, box, solid);
+    setRoot(result);
+    recount();
+}
+
+Octree::Slot Octree::mergeRec(Slot a, const Octree& other, Slot b, int level)
+{
+    if (b.state == State::Empty || a.state == State::Full)
+        return a;
+    if (b.state == State::Full) {
+        releaseSlot(a, level);
+        return {State::Full, 0};
+    }
+    if (a.state == State::Empty)
+        return copySubtree(other, b, level);
+    if (level == kBrickLevel) {
+        const std::uint64_t w = a.word | b.word;
+        return w == kAllBits ? Slot{State::Full, 0} : Slot{State::Partial, w};
+    }
+    std::array<Slot, 8> ka, kb;
+    unpack(a, level, ka);
+    unpackFrom(other, b, level, kb);
+    for (unsigned i = 0; i < 8; ++i)
+        ka[i] = mergeRec(ka[i], other, kb[i], level - 1);
+    if (childMaskOf(a.word) != 0)
+        pool(level - 1).release(firstChildOf(a.word), unsigned(std::popcount(childMaskOf(a.word))));
+    return pack(level, ka);
+}
+
+void Octree::merge(const Octree& other)
+{
+    if (other.mLevels != mLevels)
+        throw Error(Error::Kind::InvalidArgument, "cannot merge an octree of " + std::to_string(other.mLevels) +
+                                                      " levels into one of " + std::to_string(mLevels));
+    if (&other == this)
+        return;
+    setRoot(mergeRec(rootSlot(), other, other.rootSlot(), mTop));
+    recount();
+}
+
+void Octree::compact()
+{
+    Octree fresh(mLevels);
+    fresh.setRoot(fresh.copySubtree(*this, rootSlot(), mTop));
+    fresh.mSolid = mSolid;
+    fresh.mGeneration = mGeneration + 1;
+    *this = std::move(fresh);
+}
+
+// --------------------------------------------------------------- inspection
+
+std::uint64_t Octree::countSolid(Slot s, int level) const
+{
+    if (s.state == State::Empty)
+        return 0;
+    if (s.state == State::Full)
+        return std::uint64_t{1} << (3 * level);
+    if (level == kBrickLevel)
+        return std::uint64_t(std::popcount(s.word));
+    std::array<Slot, 8> kids;
+    unpack(s, level, kids);
+    std::uint64_t n = 0;
+    for (const Slot& k : kids)
+        n += countSolid(k, level - 1);
+    return n;
+}
+
+void Octree::recount()
+{
+    mSolid = countSolid(rootSlot(), mTop);
+}
+
+void Octree::visit(Slot s, int level, Index3 origin, int minLevel, const std::function<void(const Node&)>& fn,
+                   bool leavesOnly) const
+{
+    // Calls fn for the logical nodes at levels >= minLevel in this subtree
+    // (only full ones when leavesOnly); levels above mLevels are storage
+    // padding of small trees and are never reported.
+    if (s.state == State::Empty)
+        return;
+    const std::int64_t sz = nodeSize(level) - 1;
+    const Node self{level, {origin, {origin.x + sz, origin.y + sz, origin.z + sz}}, s.state == State::Full};
+    if (level <= mLevels && level >= minLevel && (!leavesOnly || self.full))
+        fn(self);
+    if (s.state == State::Full || level <= minLevel)
+        return;
+    if (level == kBrickLevel) {
+        for (unsigned sub = 0; sub < 8; ++sub) {
+            const std::uint64_t bits = s.word & kSubBlock[sub];
+            if (bits == 0)
+                continue;
+            const Index3 so = origin + childOffset(sub, 1);
+            const bool subFull = bits == kSubBlock[sub];
+            if (1 <= mLevels && (!leavesOnly || subFull))
+                fn(Node{1, {so, {so.x + 1, so.y + 1, so.z + 1}}, subFull});
+            if (subFull || minLevel > 0)
+                continue;
+            for (unsigned v = 0; v < 8; ++v) {
+                const Index3 p = so + childOffset(v, 0);
+                if ((s.word >> brickBit(std::uint32_t(p.x), std::uint32_t(p.y), std::uint32_t(p.z))) & 1u)
+                    fn(Node{0, {p, p}, true});
+            }
+        }
+        return;
+    }
+    std::array<Slot, 8> kids;
+    unpack(s, level, kids);
+    for (unsigned i = 0; i < 8; ++i)
+        visit(kids[i], level - 1, origin + childOffset(i, level - 1), minLevel, fn, leavesOnly);
+}
+
+std::vector<std::uint64_t> Octree::nodesPerLevel() const
+{
+    std::vector<std::uint64_t> counts(std::size_t(mLevels) + 1, 0);
+    visit(
+        rootSlot(), mTop, {0, 0, 0}, 0, [&](const Node& n) { ++counts[std::size_t(n.level)]; }, false);
+    return counts;
+}
+
+void Octree::forEachNode(int level, const std::function<void(const Node&)>& fn) const
+{
+    if (level < 0 || level > mLevels)
+        throw Error(Error::Kind::OutOfRange,
+                    "level " + std::to_string(level) + " is outside 0.." + std::to_string(mLevels));
+    visit(
+        rootSlot(), mTop, {0, 0, 0}, level,
+        [&](const Node& n) {
+            if (n.level == level)
+                fn(n);
+        },
+        false);
+}
+
+void Octree::forEachLeaf(const std::function<void(const Node&)>& fn) const
+{
+    visit(rootSlot(), mTop, {0, 0, 0}, 0, fn, true);
+}
+
+std::size_t Octree::bytes() const
+{
+    std::size_t words = 0;
+    for (const NodePool& p : mPools)
+        words += p.liveWords();
+    return words * sizeof(std::uint64_t);
+}
+
+std::size_t Octree::reservedBytes() const
+{
+    std::size_t words = 0;
+    for (const NodePool& p : mPools)
+        words += p.capacityWords();
+    return words * sizeof(std::uint64_t);
+}
+
+bool Octree::operator==(const Octree& other) const
+{
+    if (mLevels != other.mLevels || mSolid != other.mSolid)
+        return false;
+    // Storage is canonical, so equal voxel sets have equal structure.
+    const std::function<bool(Slot, Slot, int)> same = [&](Slot a, Slot b, int level) {
+        if (a.state != b.state)
+            return false;
+        if (a.state != State::Partial)
+            return true;
+        if (level == kBrickLevel)
+            return a.word == b.word;
+        if ((a.word & 0xFFFFu) != (b.word & 0xFFFFu))
+            return false;
+        std::array<Slot, 8> ka, kb;
+        unpack(a, level, ka);
+        unpackFrom(other, b, level, kb);
+        for (unsigned i = 0; i < 8; ++i)
+            if (!same(ka[i], kb[i], level - 1))
+                return false;
+        return true;
+    };
+    return same(rootSlot(), other.rootSlot(), mTop);
+}
+
+bool Octree::validate() const
+{
+    std::uint64_t words = 1; // the root
+    const std::function<bool(Slot, int, Index3)> ok = [&](Slot s, int level, Index3 origin) {
+        if (s.state != State::Partial)
+            return true;
+        const std::int64_t sz = nodeSize(level) - 1;
+        if (!overlaps(bounds(), {origin, {origin.x + sz, origin.y + sz, origin.z + sz}}))
+            return false; // stored outside the grid
+        if (level == kBrickLevel) {
+            if (s.word == 0 || s.word == kAllBits)
+                return false;
+            for (unsigned bit = 0; bit < 64; ++bit)
+                if (((s.word >> bit) & 1u) && !bounds().contains(origin + brickBitOffset(bit)))
+                    return false;
+            return true;
+        }
+        const unsigned cm = childMaskOf(s.word), fm = fullMaskOf(s.word);
+        if ((cm & fm) != 0 || (cm == 0 && (fm == 0 || fm == 0xFFu)))
+            return false;
+        words += unsigned(std::popcount(cm));
+        std::array<Slot, 8> kids;
+        unpack(s, level, kids);
+        for (unsigned i = 0; i < 8; ++i) {
+            const Index3 o = origin + childOffset(i, level - 1);
+            if (kids[i].state == State::Full &&
+                !bounds().contains(Box{
+                    o, {o.x + nodeSize(level - 1) - 1, o.y + nodeSize(level - 1) - 1, o.z + nodeSize(level - 1) - 1}}))
+                return false;
+            if (!ok(kids[i], level - 1, o))
+                return false;
+        }
+        return true;
+    };
+    const Slot root = rootSlot();
+    if (root.state == State::Partial && (childMaskOf(root.word) & fullMaskOf(root.word)) != 0)
+        return false;
+    if (!ok(root, mTop, {0, 0, 0}))
+        return false;
+    return words * sizeof(std::uint64_t) == bytes() && countSolid(root, mTop) == mSolid;
+}
+
+} // namespace voxtree
