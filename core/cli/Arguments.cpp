@@ -63,7 +63,10 @@ void Arguments::expectPositional(std::size_t n, const std::string& names) const
 std::int64_t Arguments::toInt(const std::string& text, const std::string& what) const
 {
     std::int64_t v = 0;
-    const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
+    const char* begin = text.data() + (text.size() > 1 && text[0] == '+' ? 1 : 0);
+    const auto r = std::from_chars(begin, text.data() + text.size(), v);
+    if (r.ec == std::errc::result_out_of_range)
+        usage(mCommand, what + " '" + text + "' is out of range");
     if (r.ec != std::errc() || r.ptr != text.data() + text.size())
         usage(mCommand, what + " must be an integer, not '" + text + "'");
     return v;

@@ -9,6 +9,7 @@
 
 #include <filesystem>
 #include <iostream>
+#include <optional>
 
 namespace voxtree::cli {
 
@@ -94,7 +95,11 @@ int runBox(const std::vector<std::string>& args, bool solid)
         throw Error(Error::Kind::OutOfRange,
                     std::string(name) + ": the box reaches outside the grid, whose voxel indices run from 0 to " +
                         std::to_string(p.grid.tree().size() - 1) + " on each axis; '" + file + "' is unchanged");
-    p.grid.tree().fillBox(box, solid);
+    try {
+        p.grid.tree().fillBox(box, solid);
+    } catch (const Error& e) {
+        throw Error(e.kind(), std::string(name) + ": " + e.what() + "; '" + file + "' is unchanged");
+    }
     ProjectFile::save(file, p);
     return report(a, file, p, name);
 }
@@ -125,9 +130,19 @@ int runNew(const std::vector<std::string>& args)
         origin = {a.toDouble(a.option("--origin", 0), "origin X"), a.toDouble(a.option("--origin", 1), "origin Y"),
                   a.toDouble(a.option("--origin", 2), "origin Z")};
     const std::string& file = a.option("-o");
-    if (!a.has("--force") && std::filesystem::exists(file))
+    std::error_code ec;
+    const auto status = std::filesystem::symlink_status(file, ec);
+    if (!a.has("--force") && std::filesystem::exists(status))
         throw Error(Error::Kind::InvalidArgument, "new: '" + file + "' already exists; pass --force to replace it");
-    Project p{VoxelGrid(int(levels), GridFrame::snapped(size, origin)), {}};
+    if (ec && ec != std::errc::no_such_file_or_directory)
+        throw Error(Error::Kind::Io, "new: cannot create '" + file + "': " + ec.message());
+    std::optional<GridFrame> frame;
+    try {
+        frame = GridFrame::snapped(size, origin);
+    } catch (const Error& e) {
+        throw Error(e.kind(), std::string("new: --voxel-size/--origin: ") + e.what());
+    }
+    Project p{VoxelGrid(int(levels), *frame), {}};
     p.metadata["created_by"] = "voxtree new";
     ProjectFile::save(file, p);
     return report(a, file, p, "new");

@@ -4,6 +4,7 @@
 
 #include <voxtree/Error.h>
 
+#include <cerrno>
 #include <cstring>
 #include <iostream>
 
@@ -28,19 +29,33 @@ int main(int argc, char** argv)
     const std::string name = argv[1];
     if (name == "--help" || name == "-h" || name == "help") {
         printUsage(std::cout);
-        return 0;
+        std::cout.flush();
+        if (std::cout)
+            return 0;
+        std::cerr << "voxtree: --help: cannot write the output (" << std::strerror(errno) << ")\n";
+        return 1;
     }
     const std::vector<std::string> args(argv + 2, argv + argc);
     for (const auto& c : voxtree::cli::commands()) {
         if (name != c.name)
             continue;
         try {
-            return c.run(args);
+            const int status = c.run(args);
+            std::cout.flush();
+            if (!std::cout) {
+                std::cerr << "voxtree: " << name << ": cannot write the output (" << std::strerror(errno) << ")\n";
+                return 1;
+            }
+            return status;
         } catch (const voxtree::Error& e) {
             std::cerr << "voxtree: " << e.what() << "\n";
             return 1;
         } catch (const std::bad_alloc&) {
             std::cerr << "voxtree: " << name << ": out of memory; try fewer levels or a coarser voxel size\n";
+            return 1;
+        } catch (const std::exception& e) {
+            // Not expected, but a message beats an abort.
+            std::cerr << "voxtree: " << name << ": " << e.what() << "\n";
             return 1;
         }
     }

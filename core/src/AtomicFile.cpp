@@ -19,9 +19,17 @@ std::string reason()
 
 } // namespace
 
-void AtomicFile::write(const std::filesystem::path& path, std::span<const std::uint8_t> bytes,
+void AtomicFile::write(const std::filesystem::path& requested, std::span<const std::uint8_t> bytes,
                        const ProgressFn& progress)
 {
+    // Saving through a symbolic link updates the file it points to, not the link.
+    std::error_code ec;
+    std::filesystem::path path = requested;
+    if (std::filesystem::is_symlink(requested, ec)) {
+        const std::filesystem::path target = std::filesystem::weakly_canonical(requested, ec);
+        if (!ec)
+            path = target;
+    }
     const std::filesystem::path dir = path.has_parent_path() ? path.parent_path() : std::filesystem::path(".");
     std::string hidden(1, '.'); // built in steps: GCC 12 warns falsely (-Wrestrict) on "." + string
     hidden += path.filename().string();

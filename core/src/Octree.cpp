@@ -1,7 +1,9 @@
 #include <voxtree/Error.h>
 #include <voxtree/Octree.h>
 
+#include <cstdio>
 #include <string>
+#include <unistd.h>
 
 namespace voxtree {
 
@@ -67,6 +69,64 @@ Octree::Octree(int levels) : mLevels(levels), mTop(std::max(levels, 3))
     const std::uint32_t root = pool(mTop).allocate(1);
     VOXTREE_ASSERT(root == 0);
     pool(mTop)[root] = 0;
+}
+
+// ------------------------------------------------------------------ budget
+
+std::size_t Octree::defaultMemoryBudget()
+{
+    const long pages = ::sysconf(_SC_PHYS_PAGES), pageSize = ::sysconf(_SC_PAGE_SIZE);
+    if (pages <= 0 || pageSize <= 0)
+        return std::size_t{8} << 30;
+    return std::size_t(pages) / 4 * 3 * std::size_t(pageSize);
+}
+
+void Octree::overBudget(double neededBytes, const char* what) const
+{
+    char msg[400];
+    std::snprintf(msg, sizeof msg,
+                  "%s would need about %.3g GiB of octree nodes on top of the %.3g GiB in use, over the memory "
+                  "budget of %.3g GiB; use a smaller region, coarser voxels, or box corners on multiples of a "
+                  "large power of two",
+                  what, neededBytes / double(1 << 30), double(reservedBytes()) / double(1 << 30),
+                  double(mBudget) / double(1 << 30));
+    throw Error(Error::Kind::Budget, msg);
+}
+
+void Octree::ensureHeadroom()
+{
+    // One point edit changes at most one block per level, of at most 8
+    // words: make sure every pool can take that without reallocating, so
+    // the edit cannot fail half-way.
+    for (int level = 2; level <= mTop; ++level) {
+        NodePool& p = pool(level);
+        if (p.sizeWords() + NodePool::kMaxBlock <= p.capacityWords())
+            continue;
+        const std::size_t grown = std::max(p.sizeWords() + NodePool::kMaxBlock, p.capacityWords() * 2);
+        const std::size_t after = reservedBytes() + (grown - p.capacityWords()) * sizeof(std::uint64_t);
+        if (after > mBudget)
+            overBudget(double(after - reservedBytes()), "this edit");
+        p.reserve(grown);
+    }
+}
+
+double Octree::estimateFillBytes(const Box& box) const
+{
+    if (box.empty())
+        return 0;
+    double words = 0;
+    for (int level = 2; level <= mTop; ++level) {
+        double touched = 1, inside = 1;
+        for (int a = 0; a < 3; ++a) {
+            const std::int64_t lo = a == 0 ? box.min.x : a == 1 ? box.min.y : box.min.z;
+            const std::int64_t hi = a == 0 ? box.max.x : a == 1 ? box.max.y : box.max.z;
+            const std::int64_t s = nodeSize(level);
+            touched *= double((hi >> level) - (lo >> level) + 1);
+            inside *= double(std::max<std::int64_t>(0, (hi + 1) / s - (lo + s - 1) / s));
+        }
+        words += touched - inside;
+    }
+    return words * sizeof(std::uint64_t);
 }
 
 // ---------------------------------------------------------------- point edits
@@ -193,6 +253,14 @@ void Octree::setSolid(Cursor& c, std::int64_t x, std::int64_t y, std::int64_t z,
     prepare(c, ux, uy, uz);
     int level = c.mValid;
     std::uint32_t idx = c.mIdx[std::size_t(level)];
+    bool headroom = false;
+    const auto ensureHeadroomOnce = [this, &c](bool& done) {
+        if (!done) {
+            c.mGeneration = ~mGeneration; // the cursor's path is only trusted again once we finish
+            ensureHeadroom();
+            done = true;
+        }
+    };
     while (level > kBrickLevel) {
         const std::uint64_t r = pool(level)[idx];
         const unsigned child = childIndex(ux, uy, uz, level - 1);
@@ -204,6 +272,7 @@ void Octree::setSolid(Cursor& c, std::int64_t x, std::int64_t y, std::int64_t z,
                 return;
             }
             // Expand the full child: 7 full grandchildren and the one we descend into.
+            ensureHeadroomOnce(headroom);
             idx = insertChild(level, idx, child, level - 1 == kBrickLevel ? kAllBits : makeRecord(0, 0xFFu, 0));
         } else if (!(childMaskOf(r) & bit)) {
             if (!solid) {
@@ -211,6 +280,7 @@ void Octree::setSolid(Cursor& c, std::int64_t x, std::int64_t y, std::int64_t z,
                 c.mGeneration = mGeneration;
                 return;
             }
+            ensureHeadroomOnce(headroom);
             idx = insertChild(level, idx, child, 0); // an empty record or brick, filled below
         } else {
             idx = childSlot(r, child);
@@ -218,14 +288,17 @@ void Octree::setSolid(Cursor& c, std::int64_t x, std::int64_t y, std::int64_t z,
         c.mIdx[std::size_t(--level)] = idx;
     }
     c.mValid = kBrickLevel;
-    std::uint64_t& w = pool(kBrickLevel)[idx];
     const std::uint64_t m = std::uint64_t{1} << brickBit(ux, uy, uz);
-    const std::uint64_t before = w;
-    w = solid ? (w | m) : (w & ~m);
-    if (w != before) {
+    const std::uint64_t before = pool(kBrickLevel)[idx];
+    const std::uint64_t after = solid ? (before | m) : (before & ~m);
+    if (after != before) {
+        const bool restructure = after == kAllBits || after == 0;
+        if (restructure)
+            ensureHeadroomOnce(headroom); // removal copies the siblings into a smaller block
+        pool(kBrickLevel)[idx] = after;
         mSolid = solid ? mSolid + 1 : mSolid - 1;
-        if (w == kAllBits || w == 0)
-            collapseOrPrune(c, kBrickLevel, w == kAllBits);
+        if (restructure)
+            collapseOrPrune(c, kBrickLevel, after == kAllBits);
     }
     c.mGeneration = mGeneration;
 }
@@ -377,6 +450,9 @@ void Octree::fillBox(const Box& box, bool solid)
                                                  ", " + std::to_string(box.max.y) + ", " + std::to_string(box.max.z) +
                                                  ") is not inside the grid [0, " + std::to_string(size()) +
                                                  ") on each axis");
+    // The rebuild holds old and new blocks of a node at once: allow twice the estimate.
+    if (const double need = 2 * estimateFillBytes(box); double(reservedBytes()) + need > double(mBudget))
+        overBudget(need, solid ? "filling this box" : "clearing this box");
     const Slot root = rootSlot();
     Slot result = fillRec(root, mTop, {0, 0, 0}, box, solid);
     setRoot(result);
@@ -414,6 +490,8 @@ void Octree::merge(const Octree& other)
                                                       " levels into one of " + std::to_string(mLevels));
     if (&other == this)
         return;
+    if (const double need = 2 * double(other.bytes()); double(reservedBytes()) + need > double(mBudget))
+        overBudget(need, "merging these octrees");
     setRoot(mergeRec(rootSlot(), other, other.rootSlot(), mTop));
     recount();
 }

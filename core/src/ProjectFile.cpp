@@ -222,12 +222,15 @@ Project ProjectFile::decode(std::span<const std::uint8_t> bytes)
     const std::uint32_t count = h.u32();
     const std::uint64_t size = h.u64();
     const std::uint32_t headerCrc = h.u32();
+    const std::uint32_t reserved = h.u32();
     if (version == 0 || version > kVersion)
         bad("the file has format version " + std::to_string(version) + "; this Voxtree reads versions 1 to " +
             std::to_string(kVersion) + (version > kVersion ? ": update Voxtree to open it" : ""));
     if (size != bytes.size())
         bad("the file is " + std::to_string(bytes.size()) + " bytes but its header says " + std::to_string(size) +
             (bytes.size() < size ? ": it is truncated" : ""));
+    if (reserved != 0)
+        bad("the header's reserved field is not zero");
     if (count == 0 || count > kMaxSections)
         bad("the header lists " + std::to_string(count) + " sections");
     const std::uint64_t tableEnd = kHeaderSize + std::uint64_t(count) * kSectionEntrySize;
@@ -248,7 +251,8 @@ Project ProjectFile::decode(std::span<const std::uint8_t> bytes)
         s.offset = t.u64();
         s.length = t.u64();
         s.crc = t.u32();
-        t.u32();
+        if (t.u32() != 0 || (s.flags & ~kRequired) != 0)
+            bad("section " + tagName(s.tag) + " has unknown flags");
         if (s.offset < tableEnd || s.offset > bytes.size() || s.length > bytes.size() - s.offset)
             bad("section " + tagName(s.tag) + " lies outside the file");
     }

@@ -1,1 +1,11 @@
-
+# One QtTest class per core header, each its own CTest test (label core).
+foreach(t TestCoord TestCrc32 TestGridFrame TestNodePool TestOctree TestOctreeCodec TestVoxelGrid TestAtomicFile TestProjectFile)
+  voxtree_add_qtest(${t} core SOURCES ${t}.cpp LIBS Voxtree::core)
+endforeach()
+# Mesh import and voxelization (issue 3); the meshes live in tests/data/meshes.
+foreach(t TestTriangleMesh TestTriangleVoxelTest TestMeshImporter TestVoxelizer)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${t}.cpp)
+    voxtree_add_qtest(${t} core SOURCES ${t}.cpp LIBS Voxtree::core TIMEOUT 300)
+    target_compile_definitions(${t} PRIVATE VOXTREE_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data")
+  endif()
+endforeach()

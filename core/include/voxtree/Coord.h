@@ -32,10 +32,11 @@ namespace voxtree {
 inline constexpr int kMaxLevels = 21;
 /// Shallowest supported octree: one node of 2x2x2 voxels.
 inline constexpr int kMinLevels = 1;
-/// Largest |index| that world conversion hands out (2^50, about 1.1e9 m
-/// with 1 micrometre voxels): below it a double names every voxel boundary
-/// and centre exactly in units of the voxel.
-inline constexpr std::int64_t kMaxWorldIndex = std::int64_t{1} << 50;
+/// Largest |index| that world conversion hands out (2^44, about 1.8e7 m
+/// with 1 micrometre voxels, 1.8e10 m with 1 mm voxels): below it the
+/// 4-ulp boundary tolerance stays under 1/60 of a voxel, so every voxel's
+/// boundaries and centre are told apart exactly.
+inline constexpr std::int64_t kMaxWorldIndex = std::int64_t{1} << 44;
 
 struct Index3 {
     std::int64_t x = 0;

@@ -33,6 +33,11 @@ public:
     /// Words the pool holds, live or free, including growth slack.
     std::size_t capacityWords() const { return mWords.capacity(); }
 
+    /// Words in use or on free lists (the high-water mark).
+    std::size_t sizeWords() const { return mWords.size(); }
+    /// Grows the storage to hold `words` without reallocating in allocate().
+    void reserve(std::size_t words) { mWords.reserve(words); }
+
     /// Releases every block and the memory behind them.
     void reset();
 

@@ -104,6 +104,18 @@ public:
     /// are expanded voxel by voxel: prefer forEachLeaf for big solid regions.
     template <class F> void forEachVoxel(F&& fn) const;
 
+    /// The most node storage this tree may reserve, in bytes; by default
+    /// three quarters of the machine's physical memory. An edit that would
+    /// need more throws Error(Budget) before it changes anything: box edits
+    /// and merges are estimated up front (a box costs the nodes its faces
+    /// cut), point edits reserve room before each structural change.
+    void setMemoryBudget(std::size_t bytes) { mBudget = bytes; }
+    std::size_t memoryBudget() const { return mBudget; }
+    static std::size_t defaultMemoryBudget();
+    /// Upper bound of the node bytes fillBox(box) may add: the partial nodes
+    /// its faces cut at every level.
+    double estimateFillBytes(const Box& box) const;
+
     /// Bytes of node storage in use (records and bricks, root included).
     std::size_t bytes() const;
     /// Bytes the node pools hold, including freed blocks and growth slack.
@@ -151,6 +163,8 @@ private:
     std::uint32_t insertChild(int level, std::uint32_t parent, unsigned child, std::uint64_t word);
     void removeChild(int level, std::uint32_t parent, unsigned child, bool becomesFull);
     void collapseOrPrune(Cursor& cursor, int level, bool full);
+    void ensureHeadroom();
+    [[noreturn]] void overBudget(double neededBytes, const char* what) const;
 
     Slot rootSlot() const;
     void setRoot(Slot s);
@@ -170,6 +184,7 @@ private:
     int mTop; ///< storage level of the root: max(mLevels, 3)
     std::array<NodePool, kMaxLevels + 1> mPools;
     std::uint64_t mSolid = 0;
+    std::size_t mBudget = defaultMemoryBudget();
     std::uint64_t mGeneration = 0; ///< bumped by every structural change; cursors compare it
 };
 

@@ -1,0 +1,510 @@
+// Tests for voxtree/Octree.h: edits against a std::set model, pruning and
+// collapse with exact node counts, bulk operations, inspection, limits.
+#include <voxtree/Error.h>
+#include <voxtree/Octree.h>
+
+#include <QTest>
+
+#include <map>
+#include <numeric>
+#include <random>
+#include <set>
+#include <tuple>
+
+using namespace voxtree;
+
+namespace {
+
+using Key = std::tuple<std::int64_t, std::int64_t, std::int64_t>;
+using Model = std::set<Key>;
+
+Octree fromModel(int levels, const Model& m)
+{
+    Octree t(levels);
+    for (const auto& [x, y, z] : m)
+        t.setSolid(x, y, z, true);
+    return t;
+}
+
+Model toModel(const Octree& t)
+{
+    Model m;
+    t.forEachVoxel([&](std::int64_t x, std::int64_t y, std::int64_t z) { m.insert({x, y, z}); });
+    return m;
+}
+
+/// The octree's logical node counts computed independently from a voxel set:
+/// a node exists at level k when its region holds a solid voxel and no
+/// ancestor (or itself, for the children) is entirely solid.
+std::vector<std::uint64_t> referenceCounts(int levels, const Model& m)
+{
+    std::vector<std::uint64_t> counts(std::size_t(levels) + 1, 0);
+    std::vector<std::map<Key, std::uint64_t>> perLevel(std::size_t(levels) + 1);
+    for (const auto& [x, y, z] : m)
+        for (int l = 0; l <= levels; ++l)
+            ++perLevel[std::size_t(l)][{x >> l, y >> l, z >> l}];
+    const auto isFull = [&](int l, const Key& k) {
+        const auto it = perLevel[std::size_t(l)].find(k);
+        return it != perLevel[std::size_t(l)].end() && it->second == (std::uint64_t{1} << (3 * l));
+    };
+    for (int l = 0; l <= levels; ++l)
+        for (const auto& [k, n] : perLevel[std::size_t(l)]) {
+            bool hidden = false;
+            for (int a = l + 1; a <= levels && !hidden; ++a) {
+                const int d = a - l;
+                hidden = isFull(a, {std::get<0>(k) >> d, std::get<1>(k) >> d, std::get<2>(k) >> d});
+            }
+            if (!hidden)
+                ++counts[std::size_t(l)];
+        }
+    return counts;
+}
+
+} // namespace
+
+class TestOctree : public QObject {
+    Q_OBJECT
+
+private slots:
+    void levelsAreLimited_data()
+    {
+        QTest::addColumn<int>("levels");
+        QTest::addColumn<bool>("ok");
+        QTest::newRow("0") << 0 << false;
+        QTest::newRow("-1") << -1 << false;
+        QTest::newRow("1") << 1 << true;
+        QTest::newRow("2") << 2 << true;
+        QTest::newRow("3") << 3 << true;
+        QTest::newRow("20") << 20 << true;
+        QTest::newRow("21 (max)") << 21 << true;
+        QTest::newRow("22") << 22 << false;
+    }
+    void levelsAreLimited()
+    {
+        QFETCH(int, levels);
+        QFETCH(bool, ok);
+        if (ok) {
+            Octree t(levels);
+            QCOMPARE(t.size(), std::int64_t{1} << levels);
+            QVERIFY(t.empty());
+            QCOMPARE(t.nodesPerLevel().size(), std::size_t(levels) + 1);
+        } else {
+            QVERIFY_THROWS_EXCEPTION(Error, Octree{levels});
+        }
+    }
+
+    void outOfRangeIsReported()
+    {
+        Octree t(4);
+        t.setSolid(3, 3, 3, true);
+        const auto before = t.encode();
+        for (const Key& k :
+             {Key{-1, 0, 0}, Key{0, -1, 0}, Key{0, 0, -1}, Key{16, 0, 0}, Key{0, 16, 0}, Key{0, 0, 16},
+              Key{INT64_MIN, 0, 0}, Key{INT64_MAX, INT64_MAX, INT64_MAX}, Key{std::int64_t{1} << 32, 0, 0}}) {
+            const auto [x, y, z] = k;
+            QVERIFY(!t.isSolid(x, y, z));
+            try {
+                t.setSolid(x, y, z, true);
+                QFAIL("setSolid outside the grid did not throw");
+            } catch (const Error& e) {
+                QCOMPARE(e.kind(), Error::Kind::OutOfRange);
+                QVERIFY(QString(e.what()).contains("outside the grid"));
+            }
+        }
+        QVERIFY_THROWS_EXCEPTION(Error, t.fillBox({{0, 0, 0}, {16, 1, 1}}));
+        QVERIFY_THROWS_EXCEPTION(Error, t.fillBox({{-1, 0, 0}, {1, 1, 1}}));
+        QCOMPARE(t.encode(), before);
+        QVERIFY(t.isSolid(3, 3, 3));
+    }
+
+    // The original blog code indexed the parent's children with (x, y, y) on
+    // removal; voxels that differ only in z (or only in y) would then be
+    // confused.
+    void removalUsesTheRightChild_data()
+    {
+        QTest::addColumn<int>("levels");
+        QTest::newRow("3") << 3;
+        QTest::newRow("8") << 8;
+        QTest::newRow("21") << 21;
+    }
+    void removalUsesTheRightChild()
+    {
+        QFETCH(int, levels);
+        const std::int64_t h = std::int64_t{1} << (levels - 1);
+        Octree t(levels);
+        t.setSolid(0, h, 0, true); // child (0,1,0)
+        t.setSolid(0, 0, h, true); // child (0,0,1)
+        t.setSolid(0, h, h, true); // child (0,1,1)
+        t.setSolid(0, h, 0, false);
+        QVERIFY(!t.isSolid(0, h, 0));
+        QVERIFY(t.isSolid(0, 0, h));
+        QVERIFY(t.isSolid(0, h, h));
+        t.setSolid(0, 0, h, false);
+        QVERIFY(t.isSolid(0, h, h));
+        QCOMPARE(t.solidVoxelCount(), std::uint64_t{1});
+        QVERIFY(t == fromModel(levels, {{0, h, h}}));
+        QVERIFY(t.validate());
+    }
+
+    // The original never removed parents that became empty.
+    void clearingPrunesToTheRoot_data()
+    {
+        QTest::addColumn<int>("levels");
+        for (int l : {1, 2, 3, 4, 10, 21})
+            QTest::newRow(qPrintable(QString::number(l))) << l;
+    }
+    void clearingPrunesToTheRoot()
+    {
+        QFETCH(int, levels);
+        Octree t(levels);
+        const std::size_t emptyBytes = t.bytes();
+        const std::int64_t m = t.size() - 1;
+        t.setSolid(m, 0, m, true);
+        t.setSolid(m, m, m, true);
+        QVERIFY(t.bytes() > emptyBytes);
+        t.setSolid(m, 0, m, false);
+        QCOMPARE(t.nodesPerLevel(), fromModel(levels, {{m, m, m}}).nodesPerLevel());
+        QCOMPARE(t.bytes(), fromModel(levels, {{m, m, m}}).bytes());
+        t.setSolid(m, m, m, false);
+        QVERIFY(t.empty());
+        QCOMPARE(t.bytes(), emptyBytes);
+        QCOMPARE(t.nodesPerLevel(), std::vector<std::uint64_t>(std::size_t(levels) + 1, 0));
+        QVERIFY(t == Octree(levels));
+        QVERIFY(t.validate());
+    }
+
+    void exactNodeCountsForOneVoxel()
+    {
+        Octree t(10);
+        t.setSolid(5, 6, 7, true);
+        QCOMPARE(t.nodesPerLevel(), std::vector<std::uint64_t>(11, 1));
+        // root record + one record per level 9..3 + a brick: 9 words.
+        QCOMPARE(t.bytes(), std::size_t(9 * 8));
+    }
+
+    void randomEditsMatchAModel_data()
+    {
+        QTest::addColumn<int>("levels");
+        QTest::addColumn<int>("span"); // coordinates drawn from [0, span) to force collapses
+        QTest::addColumn<int>("ops");
+        QTest::newRow("levels 1") << 1 << 2 << 20000;
+        QTest::newRow("levels 2") << 2 << 4 << 20000;
+        QTest::newRow("levels 3") << 3 << 8 << 50000;
+        QTest::newRow("levels 5 dense") << 5 << 8 << 100000;
+        QTest::newRow("levels 10") << 10 << 1024 << 100000;
+        QTest::newRow("levels 10 clustered") << 10 << 16 << 100000;
+        QTest::newRow("levels 21 (max)") << 21 << (1 << 21) << 100000;
+        QTest::newRow("levels 21 clustered") << 21 << 12 << 100000;
+    }
+    void randomEditsMatchAModel()
+    {
+        QFETCH(int, levels);
+        QFETCH(int, span);
+        QFETCH(int, ops);
+        std::mt19937_64 rng(std::uint64_t(levels) * 1000 + std::uint64_t(span));
+        const std::int64_t top = (std::int64_t{1} << levels) - span; // clustered runs sit at the far corner
+        std::uniform_int_distribution<std::int64_t> coord(0, span - 1);
+        Octree t(levels);
+        Octree::Cursor cursor;
+        Model m;
+        for (int i = 0; i < ops; ++i) {
+            const Key k{top + coord(rng), top + coord(rng), top + coord(rng)};
+            const bool solid = (rng() % 100) < 60;
+            const auto [x, y, z] = k;
+            if (rng() % 2)
+                t.setSolid(cursor, x, y, z, solid);
+            else
+                t.setSolid(x, y, z, solid);
+            if (solid)
+                m.insert(k);
+            else
+                m.erase(k);
+            if (i % 97 == 0) {
+                const Key q{top + coord(rng), top + coord(rng), top + coord(rng)};
+                const auto [qx, qy, qz] = q;
+                QCOMPARE(t.isSolid(cursor, qx, qy, qz), m.count(q) == 1);
+            }
+        }
+        QCOMPARE(t.solidVoxelCount(), std::uint64_t(m.size()));
+        for (const auto& [x, y, z] : m)
+            QVERIFY(t.isSolid(cursor, x, y, z));
+        QVERIFY(toModel(t) == m);
+        QVERIFY(t.validate());
+        // Canonical: the same counts and bytes as a tree built directly.
+        const Octree direct = fromModel(levels, m);
+        QVERIFY(t == direct);
+        QCOMPARE(t.bytes(), direct.bytes());
+        QCOMPARE(t.nodesPerLevel(), direct.nodesPerLevel());
+        if (levels <= 10)
+            QCOMPARE(t.nodesPerLevel(), referenceCounts(levels, m));
+    }
+
+    void denseBlockCollapses()
+    {
+        Octree t(10);
+        Octree::Cursor c;
+        for (int z = 128; z < 256; ++z)
+            for (int y = 128; y < 256; ++y)
+                for (int x = 128; x < 256; ++x)
+                    t.setSolid(c, x, y, z, true);
+        QCOMPARE(t.solidVoxelCount(), std::uint64_t(128 * 128 * 128));
+        QVERIFY2(t.bytes() < 1024, qPrintable(QString::number(t.bytes())));
+        std::vector<std::uint64_t> expected(11, 0);
+        expected[7] = expected[8] = expected[9] = expected[10] = 1;
+        QCOMPARE(t.nodesPerLevel(), expected);
+        const std::size_t collapsed = t.bytes();
+
+        // Editing a collapsed node expands it; restoring collapses it again.
+        t.setSolid(c, 200, 201, 202, false);
+        QVERIFY(!t.isSolid(200, 201, 202));
+        QVERIFY(t.isSolid(200, 201, 203));
+        QCOMPARE(t.solidVoxelCount(), std::uint64_t(128 * 128 * 128 - 1));
+        QCOMPARE(t.nodesPerLevel()[0], std::uint64_t(7));
+        QVERIFY(t.validate());
+        t.setSolid(c, 200, 201, 202, true);
+        QCOMPARE(t.bytes(), collapsed);
+        QCOMPARE(t.nodesPerLevel(), expected);
+    }
+
+    void wholeGridAtMaximumDepth()
+    {
+        Octree t(kMaxLevels);
+        t.fillBox(t.bounds());
+        QCOMPARE(t.solidVoxelCount(), std::uint64_t{1} << 63);
+        const auto counts = t.nodesPerLevel();
+        QCOMPARE(counts.back(), std::uint64_t(1));
+        QCOMPARE(std::accumulate(counts.begin(), counts.end(), std::uint64_t{0}), std::uint64_t(1));
+        const std::int64_t m = t.size() - 1;
+        t.setSolid(m, m, m, false);
+        t.setSolid(0, 0, 0, false);
+        QCOMPARE(t.solidVoxelCount(), (std::uint64_t{1} << 63) - 2);
+        QVERIFY(!t.isSolid(m, m, m));
+        QVERIFY(t.isSolid(m - 1, m, m));
+        QVERIFY(t.validate());
+    }
+
+    void smallestTrees()
+    {
+        Octree one(1);
+        for (int i = 0; i < 8; ++i)
+            one.setSolid(i & 1, (i >> 1) & 1, (i >> 2) & 1, true);
+        QCOMPARE(one.nodesPerLevel(), (std::vector<std::uint64_t>{0, 1}));
+        QVERIFY_THROWS_EXCEPTION(Error, one.setSolid(2, 0, 0, true));
+        one.setSolid(1, 1, 1, false);
+        QCOMPARE(one.nodesPerLevel(), (std::vector<std::uint64_t>{7, 1}));
+
+        Octree two(2);
+        two.fillBox(two.bounds());
+        QCOMPARE(two.nodesPerLevel(), (std::vector<std::uint64_t>{0, 0, 1}));
+        QCOMPARE(two.solidVoxelCount(), std::uint64_t(64));
+        QVERIFY(two.validate());
+    }
+
+    void fillBoxMatchesVoxelEdits_data()
+    {
+        QTest::addColumn<int>("levels");
+        QTest::newRow("2") << 2;
+        QTest::newRow("5") << 5;
+        QTest::newRow("7") << 7;
+    }
+    void fillBoxMatchesVoxelEdits()
+    {
+        QFETCH(int, levels);
+        std::mt19937_64 rng{std::uint64_t(levels)};
+        const std::int64_t n = std::int64_t{1} << levels;
+        std::uniform_int_distribution<std::int64_t> coord(0, n - 1);
+        Octree t(levels);
+        Model m;
+        for (int i = 0; i < 60; ++i) {
+            std::int64_t a[3], b[3];
+            for (int k = 0; k < 3; ++k) {
+                a[k] = coord(rng);
+                b[k] = std::min(n - 1, a[k] + std::int64_t(rng() % std::uint64_t(n / 2 + 1)));
+            }
+            const Box box{{a[0], a[1], a[2]}, {b[0], b[1], b[2]}};
+            const bool solid = rng() % 3 != 0;
+            t.fillBox(box, solid);
+            for (std::int64_t z = a[2]; z <= b[2]; ++z)
+                for (std::int64_t y = a[1]; y <= b[1]; ++y)
+                    for (std::int64_t x = a[0]; x <= b[0]; ++x)
+                        solid ? (void)m.insert({x, y, z}) : (void)m.erase({x, y, z});
+            QCOMPARE(t.solidVoxelCount(), std::uint64_t(m.size()));
+        }
+        QVERIFY(toModel(t) == m);
+        QVERIFY(t.validate());
+        QVERIFY(t == fromModel(levels, m));
+        QCOMPARE(t.bytes(), fromModel(levels, m).bytes());
+        t.clearBox(t.bounds());
+        QVERIFY(t.empty());
+        QCOMPARE(t.bytes(), Octree(levels).bytes());
+    }
+
+    // Big boxes cost their surface, measured in nodes of the size the faces
+    // are aligned to: a half-grid of 2^60 voxels is a handful of nodes.
+    void fillBoxIsSurfaceProportional()
+    {
+        Octree t(20);
+        const std::int64_t h = t.size() / 2;
+        t.fillBox({{0, 0, h}, {t.size() - 1, t.size() - 1, t.size() - 1}});
+        QCOMPARE(t.solidVoxelCount(), std::uint64_t{1} << 59);
+        QVERIFY2(t.bytes() < 64, qPrintable(QString::number(t.bytes())));
+        t.fillBox({{1, 2, 3}, {1000, 900, 800}});
+        QCOMPARE(t.solidVoxelCount(), (std::uint64_t{1} << 59) + std::uint64_t(1000) * 899 * 798);
+        QVERIFY(t.isSolid(1, 2, 3));
+        QVERIFY(!t.isSolid(0, 2, 3));
+        QVERIFY(t.isSolid(1000, 900, 800));
+        QVERIFY(!t.isSolid(1001, 900, 800));
+        QVERIFY(t.validate());
+        t.clearBox({{2, 3, 4}, {999, 899, 799}});
+        QCOMPARE(t.solidVoxelCount(),
+                 (std::uint64_t{1} << 59) + std::uint64_t(1000) * 899 * 798 - std::uint64_t(998) * 897 * 796);
+    }
+
+    // A box whose faces cut trillions of bricks would need terabytes: it is
+    // refused up front with the estimate, and the tree is unchanged.
+    void hugeUnalignedBoxIsRefused()
+    {
+        Octree t(21);
+        t.setSolid(5, 5, 5, true);
+        const auto before = t.encode();
+        try {
+            t.fillBox({{1, 1, 1}, {t.size() - 2, t.size() - 2, t.size() - 2}});
+            QFAIL("an impossible fill did not throw");
+        } catch (const Error& e) {
+            QCOMPARE(e.kind(), Error::Kind::Budget);
+            QVERIFY2(QString(e.what()).contains("GiB"), e.what());
+        }
+        QCOMPARE(t.encode(), before);
+        // A smaller budget applies to point edits too, before anything changes.
+        Octree small(21);
+        small.setMemoryBudget(4096);
+        std::int64_t i = 0;
+        try {
+            for (; i < 1000; ++i)
+                small.setSolid(i * 64, 0, 0, true);
+            QFAIL("the budget was never enforced");
+        } catch (const Error& e) {
+            QCOMPARE(e.kind(), Error::Kind::Budget);
+        }
+        QVERIFY(small.reservedBytes() <= 4096);
+        QCOMPARE(small.solidVoxelCount(), std::uint64_t(i));
+        QVERIFY(small.validate());
+        QVERIFY(!small.isSolid(i * 64, 0, 0));
+    }
+
+    void mergeIsUnion()
+    {
+        std::mt19937_64 rng(7);
+        std::uniform_int_distribution<std::int64_t> coord(0, 31);
+        Model ma, mb;
+        for (int i = 0; i < 4000; ++i) {
+            ma.insert({coord(rng), coord(rng), coord(rng) / 2});
+            mb.insert({coord(rng) / 2, coord(rng), coord(rng)});
+        }
+        Octree a = fromModel(5, ma);
+        const Octree b = fromModel(5, mb);
+        a.fillBox({{0, 0, 0}, {7, 7, 7}});
+        for (std::int64_t z = 0; z < 8; ++z)
+            for (std::int64_t y = 0; y < 8; ++y)
+                for (std::int64_t x = 0; x < 8; ++x)
+                    ma.insert({x, y, z});
+        a.merge(b);
+        Model u = ma;
+        u.insert(mb.begin(), mb.end());
+        QVERIFY(toModel(a) == u);
+        QVERIFY(a == fromModel(5, u));
+        QVERIFY(a.validate());
+        QVERIFY_THROWS_EXCEPTION(Error, a.merge(Octree(6)));
+    }
+
+    void forEachNodeAgreesWithCounts()
+    {
+        std::mt19937_64 rng(3);
+        std::uniform_int_distribution<std::int64_t> coord(0, 63);
+        Octree t(6);
+        for (int i = 0; i < 3000; ++i)
+            t.setSolid(coord(rng) / 4, coord(rng), coord(rng), true);
+        t.fillBox({{32, 32, 32}, {63, 63, 63}});
+        const auto counts = t.nodesPerLevel();
+        for (int level = 0; level <= 6; ++level) {
+            std::uint64_t n = 0;
+            t.forEachNode(level, [&](const Octree::Node& node) {
+                ++n;
+                QCOMPARE(node.level, level);
+                QCOMPARE(node.bounds, nodeBox(node.bounds.min, level));
+                // A node is full exactly when all its voxels are solid.
+                bool allSolid = true, anySolid = false;
+                for (std::int64_t z = node.bounds.min.z; z <= node.bounds.max.z; ++z)
+                    for (std::int64_t y = node.bounds.min.y; y <= node.bounds.max.y; ++y)
+                        for (std::int64_t x = node.bounds.min.x; x <= node.bounds.max.x; ++x) {
+                            const bool s = t.isSolid(x, y, z);
+                            allSolid = allSolid && s;
+                            anySolid = anySolid || s;
+                        }
+                QVERIFY(anySolid);
+                QCOMPARE(node.full, allSolid);
+            });
+            QCOMPARE(n, counts[std::size_t(level)]);
+        }
+        QVERIFY_THROWS_EXCEPTION(Error, t.forEachNode(7, [](const Octree::Node&) {}));
+        QVERIFY_THROWS_EXCEPTION(Error, t.forEachNode(-1, [](const Octree::Node&) {}));
+        std::uint64_t leafVoxels = 0;
+        t.forEachLeaf([&](const Octree::Node& leaf) {
+            QVERIFY(leaf.full);
+            leafVoxels += leaf.bounds.volume();
+        });
+        QCOMPARE(leafVoxels, t.solidVoxelCount());
+    }
+
+    void cursorSurvivesForeignEdits()
+    {
+        Octree t(8);
+        Octree::Cursor c;
+        t.setSolid(c, 10, 10, 10, true);
+        QVERIFY(t.isSolid(c, 10, 10, 10));
+        t.setSolid(11, 10, 10, true); // restructures the brick the cursor points at
+        t.fillBox({{0, 0, 0}, {9, 9, 9}});
+        QVERIFY(t.isSolid(c, 11, 10, 10));
+        QVERIFY(t.isSolid(c, 5, 5, 5));
+        t.clear();
+        QVERIFY(!t.isSolid(c, 10, 10, 10));
+        t.setSolid(c, 10, 10, 10, true);
+        Octree copy = t;
+        QVERIFY(copy.isSolid(c, 10, 10, 10)); // a cursor moves between trees safely
+        copy.setSolid(c, 10, 10, 10, false);
+        QVERIFY(t.isSolid(c, 10, 10, 10));
+        QVERIFY(!copy.isSolid(c, 10, 10, 10));
+    }
+
+    void compactReleasesFreedBlocks()
+    {
+        Octree t(10);
+        Octree::Cursor c;
+        std::mt19937_64 rng(11);
+        std::uniform_int_distribution<std::int64_t> coord(0, 1023);
+        Model m;
+        for (int i = 0; i < 50000; ++i)
+            m.insert({coord(rng), coord(rng), coord(rng)});
+        for (const auto& [x, y, z] : m)
+            t.setSolid(c, x, y, z, true);
+        int i = 0;
+        for (auto it = m.begin(); it != m.end();) {
+            if (i++ % 10 != 0) {
+                const auto [x, y, z] = *it;
+                t.setSolid(c, x, y, z, false);
+                it = m.erase(it);
+            } else {
+                ++it;
+            }
+        }
+        const std::size_t reserved = t.reservedBytes();
+        t.compact();
+        QVERIFY(t.reservedBytes() < reserved / 2);
+        QVERIFY(t.reservedBytes() >= t.bytes());
+        QVERIFY(toModel(t) == m);
+        QVERIFY(t.validate());
+    }
+};
+
+QTEST_APPLESS_MAIN(TestOctree)
+#include "TestOctree.moc"
