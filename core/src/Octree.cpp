@@ -96,17 +96,33 @@ void Octree::overBudget(double neededBytes, const char* what) const
 void Octree::ensureHeadroom()
 {
     // One point edit changes at most one block per level, of at most 8
-    // words: make sure every pool can take that without reallocating, so
-    // the edit cannot fail half-way.
-    for (int level = 2; level <= mTop; ++level) {
-        NodePool& p = pool(level);
-        if (p.sizeWords() + NodePool::kMaxBlock <= p.capacityWords())
+    // words. Make sure every pool can take the next kBatch such edits without
+    // reallocating, so no edit can fail half-way; then skip the check until
+    // they are used up. Near the budget, fall back to one edit at a time.
+    constexpr int kBatch = 64;
+    if (mEditsBeforeHeadroomCheck-- > 0)
+        return;
+    for (int batch : {kBatch, 1}) {
+        std::size_t extra = 0;
+        for (int level = 2; level <= mTop; ++level) {
+            const NodePool& p = pool(level);
+            const std::size_t want = p.sizeWords() + std::size_t(batch) * NodePool::kMaxBlock;
+            if (want > p.capacityWords())
+                extra += (std::max(want, p.capacityWords() * 2) - p.capacityWords()) * sizeof(std::uint64_t);
+        }
+        if (reservedBytes() + extra > mBudget) {
+            if (batch == 1)
+                overBudget(double(extra), "this edit");
             continue;
-        const std::size_t grown = std::max(p.sizeWords() + NodePool::kMaxBlock, p.capacityWords() * 2);
-        const std::size_t after = reservedBytes() + (grown - p.capacityWords()) * sizeof(std::uint64_t);
-        if (after > mBudget)
-            overBudget(double(after - reservedBytes()), "this edit");
-        p.reserve(grown);
+        }
+        for (int level = 2; level <= mTop; ++level) {
+            NodePool& p = pool(level);
+            const std::size_t want = p.sizeWords() + std::size_t(batch) * NodePool::kMaxBlock;
+            if (want > p.capacityWords())
+                p.reserve(std::max(want, p.capacityWords() * 2));
+        }
+        mEditsBeforeHeadroomCheck = batch - 1;
+        return;
     }
 }
 
@@ -127,6 +143,23 @@ double Octree::estimateFillBytes(const Box& box) const
         words += touched - inside;
     }
     return words * sizeof(std::uint64_t);
+}
+
+// Copies get pools without spare capacity, so their headroom is rechecked.
+Octree::Octree(const Octree& o)
+    : mLevels(o.mLevels), mTop(o.mTop), mPools(o.mPools), mSolid(o.mSolid), mBudget(o.mBudget),
+      mEditsBeforeHeadroomCheck(0), mGeneration(o.mGeneration)
+{
+}
+
+Octree& Octree::operator=(const Octree& o)
+{
+    if (this != &o) {
+        Octree copy(o);
+        *this = std::move(copy);
+        ++mGeneration; // cursors into the old contents must not trust their paths
+    }
+    return *this;
 }
 
 // ---------------------------------------------------------------- point edits
@@ -167,9 +200,10 @@ bool Octree::isSolid(Cursor& c, std::int64_t x, std::int64_t y, std::int64_t z) 
     prepare(c, ux, uy, uz);
     int level = c.mValid;
     std::uint32_t idx = c.mIdx[std::size_t(level)];
+    const std::uint64_t key = mortonKey(ux, uy, uz);
     while (level > kBrickLevel) {
         const std::uint64_t r = pool(level)[idx];
-        const unsigned child = childIndex(ux, uy, uz, level - 1);
+        const unsigned child = childOfKey(key, level - 1);
         if ((fullMaskOf(r) >> child) & 1u) {
             c.mValid = level;
             return true;
@@ -190,8 +224,8 @@ std::uint32_t Octree::insertChild(int level, std::uint32_t parent, unsigned chil
     NodePool& below = pool(level - 1);
     const std::uint64_t r = pool(level)[parent];
     const unsigned mask = childMaskOf(r);
-    const auto n = unsigned(std::popcount(mask));
-    const auto rank = unsigned(std::popcount(mask & ((1u << child) - 1u)));
+    const auto n = unsigned(pop8(mask));
+    const auto rank = unsigned(pop8(mask & ((1u << child) - 1u)));
     const std::uint32_t oldFirst = firstChildOf(r);
     const std::uint32_t first = below.allocate(n + 1);
     std::uint64_t* w = below.data();
@@ -213,8 +247,8 @@ void Octree::removeChild(int level, std::uint32_t parent, unsigned child, bool b
     const std::uint64_t r = pool(level)[parent];
     const unsigned mask = childMaskOf(r);
     VOXTREE_ASSERT((mask >> child) & 1u);
-    const auto n = unsigned(std::popcount(mask));
-    const auto rank = unsigned(std::popcount(mask & ((1u << child) - 1u)));
+    const auto n = unsigned(pop8(mask));
+    const auto rank = unsigned(pop8(mask & ((1u << child) - 1u)));
     const std::uint32_t oldFirst = firstChildOf(r);
     std::uint32_t first = 0;
     if (n > 1) {
@@ -261,9 +295,10 @@ void Octree::setSolid(Cursor& c, std::int64_t x, std::int64_t y, std::int64_t z,
             done = true;
         }
     };
+    const std::uint64_t key = mortonKey(ux, uy, uz);
     while (level > kBrickLevel) {
         const std::uint64_t r = pool(level)[idx];
-        const unsigned child = childIndex(ux, uy, uz, level - 1);
+        const unsigned child = childOfKey(key, level - 1);
         const unsigned bit = 1u << child;
         if (fullMaskOf(r) & bit) {
             if (solid) {
@@ -310,6 +345,7 @@ void Octree::clear()
     pool(mTop).allocate(1);
     pool(mTop)[0] = 0;
     mSolid = 0;
+    mEditsBeforeHeadroomCheck = 0;
     ++mGeneration;
 }
 
@@ -327,6 +363,7 @@ Octree::Slot Octree::rootSlot() const
 
 void Octree::setRoot(Slot s)
 {
+    mEditsBeforeHeadroomCheck = 0;
     pool(mTop)[0] = s.state == State::Partial ? s.word : s.state == State::Full ? makeRecord(0, 0xFFu, 0) : 0;
     ++mGeneration;
 }
@@ -369,7 +406,7 @@ Octree::Slot Octree::pack(int level, const std::array<Slot, 8>& kids)
     std::uint32_t first = 0;
     if (cm != 0) {
         NodePool& below = pool(level - 1);
-        first = below.allocate(unsigned(std::popcount(cm)));
+        first = below.allocate(pop8(cm));
         std::uint32_t next = first;
         for (unsigned i = 0; i < 8; ++i)
             if (cm & (1u << i))
@@ -387,7 +424,7 @@ void Octree::releaseSlot(Slot s, int level)
     if (cm == 0)
         return;
     const std::uint32_t first = firstChildOf(s.word);
-    const auto n = unsigned(std::popcount(cm));
+    const auto n = pop8(cm);
     if (level - 1 > kBrickLevel)
         for (unsigned i = 0; i < n; ++i)
             releaseSlot({State::Partial, pool(level - 1)[first + i]}, level - 1);
@@ -436,7 +473,7 @@ Octree::Slot Octree::fillRec(Slot node, int level, Index3 origin, const Box& box
     for (unsigned i = 0; i < 8; ++i)
         kids[i] = fillRec(kids[i], level - 1, origin + childOffset(i, level - 1), inside, solid);
     if (node.state == State::Partial && childMaskOf(node.word) != 0)
-        pool(level - 1).release(firstChildOf(node.word), unsigned(std::popcount(childMaskOf(node.word))));
+        pool(level - 1).release(firstChildOf(node.word), pop8(childMaskOf(node.word)));
     return pack(level, kids);
 }
 
@@ -479,7 +516,7 @@ Octree::Slot Octree::mergeRec(Slot a, const Octree& other, Slot b, int level)
     for (unsigned i = 0; i < 8; ++i)
         ka[i] = mergeRec(ka[i], other, kb[i], level - 1);
     if (childMaskOf(a.word) != 0)
-        pool(level - 1).release(firstChildOf(a.word), unsigned(std::popcount(childMaskOf(a.word))));
+        pool(level - 1).release(firstChildOf(a.word), pop8(childMaskOf(a.word)));
     return pack(level, ka);
 }
 
@@ -655,7 +692,7 @@ bool Octree::validate() const
         const unsigned cm = childMaskOf(s.word), fm = fullMaskOf(s.word);
         if ((cm & fm) != 0 || (cm == 0 && (fm == 0 || fm == 0xFFu)))
             return false;
-        words += unsigned(std::popcount(cm));
+        words += pop8(cm);
         std::array<Slot, 8> kids;
         unpack(s, level, kids);
         for (unsigned i = 0; i < 8; ++i) {

@@ -103,6 +103,28 @@ constexpr unsigned childIndex(std::uint32_t x, std::uint32_t y, std::uint32_t z,
     return ((x >> childLevel) & 1u) | (((y >> childLevel) & 1u) << 1) | (((z >> childLevel) & 1u) << 2);
 }
 
+/// Spreads the low 21 bits of v to every third bit (bit i -> bit 3i).
+constexpr std::uint64_t spreadBits3(std::uint32_t v)
+{
+    std::uint64_t x = v & 0x1FFFFFu;
+    x = (x | x << 32) & 0x1F00000000FFFFull;
+    x = (x | x << 16) & 0x1F0000FF0000FFull;
+    x = (x | x << 8) & 0x100F00F00F00F00Full;
+    x = (x | x << 4) & 0x10C30C30C30C30C3ull;
+    x = (x | x << 2) & 0x1249249249249249ull;
+    return x;
+}
+
+/// Morton (Z-order) key of a local voxel: bits x0 y0 z0 x1 y1 z1 ... from
+/// the lowest. childIndex(x, y, z, l) == (mortonKey(x, y, z) >> 3l) & 7.
+constexpr std::uint64_t mortonKey(std::uint32_t x, std::uint32_t y, std::uint32_t z)
+{
+    return spreadBits3(x) | spreadBits3(y) << 1 | spreadBits3(z) << 2;
+}
+
+/// Child index at childLevel from a Morton key (see mortonKey).
+constexpr unsigned childOfKey(std::uint64_t key, int childLevel) { return unsigned(key >> (3 * childLevel)) & 7u; }
+
 /// Offset, in voxels, of child `child` inside its parent at level childLevel+1.
 constexpr Index3 childOffset(unsigned child, int childLevel)
 {

@@ -39,6 +39,10 @@ class Octree {
 public:
     /// @throw Error(InvalidArgument) unless kMinLevels <= levels <= kMaxLevels.
     explicit Octree(int levels);
+    Octree(const Octree& other);
+    Octree& operator=(const Octree& other);
+    Octree(Octree&&) noexcept = default;
+    Octree& operator=(Octree&&) noexcept = default;
 
     int levels() const { return mLevels; }
     /// Voxels per axis: 2^levels.
@@ -152,9 +156,19 @@ private:
     {
         return std::uint64_t(childMask) | (std::uint64_t(fullMask) << 8) | (std::uint64_t(first) << 32);
     }
+    /// Bits set in an 8-bit mask, by table: baseline x86-64 has no popcnt
+    /// instruction and std::popcount would be a library call.
+    static constexpr unsigned pop8(unsigned m) { return kPop8[m & 0xFFu]; }
+    static constexpr std::array<std::uint8_t, 256> kPop8 = [] {
+        std::array<std::uint8_t, 256> t{};
+        for (unsigned i = 0; i < 256; ++i)
+            t[i] = std::uint8_t((i & 1u) + ((i >> 1) & 1u) + ((i >> 2) & 1u) + ((i >> 3) & 1u) + ((i >> 4) & 1u) +
+                                ((i >> 5) & 1u) + ((i >> 6) & 1u) + ((i >> 7) & 1u));
+        return t;
+    }();
     static constexpr std::uint32_t childSlot(std::uint64_t r, unsigned child)
     {
-        return firstChildOf(r) + unsigned(std::popcount(childMaskOf(r) & ((1u << child) - 1u)));
+        return firstChildOf(r) + pop8(childMaskOf(r) & ((1u << child) - 1u));
     }
 
     NodePool& pool(int level) { return mPools[std::size_t(level)]; }
@@ -185,6 +199,7 @@ private:
     std::array<NodePool, kMaxLevels + 1> mPools;
     std::uint64_t mSolid = 0;
     std::size_t mBudget = defaultMemoryBudget();
+    int mEditsBeforeHeadroomCheck = 0; ///< structural point edits the pools can still take without growing
     std::uint64_t mGeneration = 0; ///< bumped by every structural change; cursors compare it
 };
 
