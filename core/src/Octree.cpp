@@ -178,6 +178,7 @@ void Octree::prepare(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t 
     c.mX = x;
     c.mY = y;
     c.mZ = z;
+    c.mUniformLevel = -1;
 }
 
 bool Octree::isSolid(std::int64_t x, std::int64_t y, std::int64_t z) const
@@ -192,7 +193,7 @@ void Octree::setSolid(std::int64_t x, std::int64_t y, std::int64_t z, bool solid
     setSolid(c, x, y, z, solid);
 }
 
-bool Octree::isSolid(Cursor& c, std::int64_t x, std::int64_t y, std::int64_t z) const
+bool Octree::isSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_t z) const
 {
     if (!inBounds(x, y, z))
         return false;
@@ -204,18 +205,18 @@ bool Octree::isSolid(Cursor& c, std::int64_t x, std::int64_t y, std::int64_t z) 
     while (level > kBrickLevel) {
         const std::uint64_t r = pool(level)[idx];
         const unsigned child = childOfKey(key, level - 1);
-        if ((fullMaskOf(r) >> child) & 1u) {
+        const bool full = (fullMaskOf(r) >> child) & 1u;
+        if (full || !((childMaskOf(r) >> child) & 1u)) {
             c.mValid = level;
-            return true;
-        }
-        if (!((childMaskOf(r) >> child) & 1u)) {
-            c.mValid = level;
-            return false;
+            c.mUniformLevel = level - 1;
+            c.mUniformSolid = full;
+            return full;
         }
         idx = childSlot(r, child);
         c.mIdx[std::size_t(--level)] = idx;
     }
     c.mValid = kBrickLevel;
+    c.mUniformLevel = -1;
     return (pool(kBrickLevel)[idx] >> brickBit(ux, uy, uz)) & 1u;
 }
 
@@ -279,7 +280,7 @@ void Octree::collapseOrPrune(Cursor& c, int level, bool full)
     }
 }
 
-void Octree::setSolid(Cursor& c, std::int64_t x, std::int64_t y, std::int64_t z, bool solid)
+void Octree::setSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_t z, bool solid)
 {
     if (!inBounds(x, y, z))
         throwOutOfRange(x, y, z, size());

@@ -69,10 +69,42 @@ public:
         std::uint64_t mGeneration = ~std::uint64_t{0};
         std::uint32_t mX = 0, mY = 0, mZ = 0;
         int mValid = 0; ///< lowest level whose mIdx entry is an ancestor of (mX, mY, mZ)
+        /// The node at this level around (mX, mY, mZ) is uniformly mUniformSolid (-1: none known).
+        int mUniformLevel = -1;
+        bool mUniformSolid = false;
         std::array<std::uint32_t, kMaxLevels + 3> mIdx{};
     };
-    bool isSolid(Cursor& cursor, std::int64_t x, std::int64_t y, std::int64_t z) const;
-    void setSolid(Cursor& cursor, std::int64_t x, std::int64_t y, std::int64_t z, bool solid);
+    bool isSolid(Cursor& cursor, std::int64_t x, std::int64_t y, std::int64_t z) const
+    {
+        // Fast paths, inline: the voxel lies in the full or empty node the
+        // last query ended in, or in the brick the cursor stands on.
+        if (cursor.mTree == this && cursor.mGeneration == mGeneration && inBounds(x, y, z)) {
+            const std::uint32_t diff =
+                (std::uint32_t(x) ^ cursor.mX) | (std::uint32_t(y) ^ cursor.mY) | (std::uint32_t(z) ^ cursor.mZ);
+            if (cursor.mUniformLevel >= 0 && (diff >> cursor.mUniformLevel) == 0)
+                return cursor.mUniformSolid;
+            if (cursor.mValid == 2 && diff < 4u)
+                return (pool(2)[cursor.mIdx[2]] >> brickBit(std::uint32_t(x), std::uint32_t(y), std::uint32_t(z))) & 1u;
+        }
+        return isSolidSlow(cursor, x, y, z);
+    }
+    void setSolid(Cursor& cursor, std::int64_t x, std::int64_t y, std::int64_t z, bool solid)
+    {
+        if (cursor.mTree == this && cursor.mGeneration == mGeneration && cursor.mValid == 2 && inBounds(x, y, z) &&
+            ((std::uint32_t(x) ^ cursor.mX) | (std::uint32_t(y) ^ cursor.mY) | (std::uint32_t(z) ^ cursor.mZ)) < 4u) {
+            std::uint64_t& w = pool(2)[cursor.mIdx[2]];
+            const std::uint64_t m = std::uint64_t{1} << brickBit(std::uint32_t(x), std::uint32_t(y), std::uint32_t(z));
+            const std::uint64_t after = solid ? (w | m) : (w & ~m);
+            if (after == w)
+                return;
+            if (after != 0 && after != ~std::uint64_t{0}) { // no collapse or prune: stays a partial brick
+                w = after;
+                mSolid = solid ? mSolid + 1 : mSolid - 1;
+                return;
+            }
+        }
+        setSolidSlow(cursor, x, y, z, solid);
+    }
 
     /// Removes every voxel and releases the node storage.
     void clear();
@@ -174,6 +206,8 @@ private:
     NodePool& pool(int level) { return mPools[std::size_t(level)]; }
     const NodePool& pool(int level) const { return mPools[std::size_t(level)]; }
     void prepare(Cursor& cursor, std::uint32_t x, std::uint32_t y, std::uint32_t z) const;
+    bool isSolidSlow(Cursor& cursor, std::int64_t x, std::int64_t y, std::int64_t z) const;
+    void setSolidSlow(Cursor& cursor, std::int64_t x, std::int64_t y, std::int64_t z, bool solid);
     std::uint32_t insertChild(int level, std::uint32_t parent, unsigned child, std::uint64_t word);
     void removeChild(int level, std::uint32_t parent, unsigned child, bool becomesFull);
     void collapseOrPrune(Cursor& cursor, int level, bool full);
@@ -200,7 +234,7 @@ private:
     std::uint64_t mSolid = 0;
     std::size_t mBudget = defaultMemoryBudget();
     int mEditsBeforeHeadroomCheck = 0; ///< structural point edits the pools can still take without growing
-    std::uint64_t mGeneration = 0; ///< bumped by every structural change; cursors compare it
+    std::uint64_t mGeneration = 0;     ///< bumped by every structural change; cursors compare it
 };
 
 template <class F> void Octree::forEachVoxel(F&& fn) const
