@@ -20,5 +20,8 @@ int runInfo(const std::vector<std::string>& args);
 int runNew(const std::vector<std::string>& args);
 int runFillBox(const std::vector<std::string>& args);
 int runClearBox(const std::vector<std::string>& args);
+int runVoxelize(const std::vector<std::string>& args);
+int runRaycast(const std::vector<std::string>& args);
+int runAo(const std::vector<std::string>& args);
 
 } // namespace voxtree::cli

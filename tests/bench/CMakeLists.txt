@@ -98,3 +98,14 @@ endif()
 
 message(STATUS "voxtree-bench-octree: Voxtree and dense bitset; "
                "OpenVDB: ${_voxtree_bench_openvdb_how}; OctoMap: ${_voxtree_bench_octomap_how}")
+
+# Mesh voxelization (issue 3): Voxtree's voxelizer vs a plain SAT loop and
+# OpenVDB's meshToLevelSet on the bunny and a generated sphere.
+add_executable(voxtree-bench-voxelize BenchVoxelize.cpp)
+target_link_libraries(voxtree-bench-voxelize PRIVATE Voxtree::core benchmark::benchmark)
+target_compile_definitions(voxtree-bench-voxelize PRIVATE VOXTREE_BUNNY_OBJ="${PROJECT_SOURCE_DIR}/resources/meshes/bunny.obj")
+set_target_properties(voxtree-bench-voxelize PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+if(TARGET OpenVDB::openvdb)
+  target_link_libraries(voxtree-bench-voxelize PRIVATE OpenVDB::openvdb)
+  target_compile_definitions(voxtree-bench-voxelize PRIVATE VOXTREE_BENCH_HAVE_OPENVDB=1)
+endif()

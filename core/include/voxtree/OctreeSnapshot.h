@@ -1,0 +1,227 @@
+#pragma once
+// A read-only copy of an Octree's structure laid out for traversal (ray
+// casting, ambient occlusion): which node answers a point query, at which
+// level, and each node's solid fraction (the mip chain of cone tracing).
+//
+// Why a copy: Octree's public API answers "is this voxel solid?" but not "at
+// which level did the descent stop?", which is what lets a ray skip a whole
+// empty node. Until Octree offers that (see probe() below for the exact
+// call wanted), the snapshot rebuilds the same storage from the public
+// forEachNode(): records at levels >= 3 (child mask bits 0-7, full mask bits
+// 8-15, index of the first stored child bits 32-63, only partial children
+// stored, contiguously, in child order) and one 64-bit brick per partial
+// level-2 node (voxel bit as in voxtree/Coord.h's brickBit).
+//
+// Invariants:
+// - the snapshot is a pure function of the tree's set of solid voxels
+//   (built in Morton order), so two snapshots of equal trees are equal word
+//   for word and every result computed from one is reproducible;
+// - it does not follow later edits of the tree: rebuild it (cost: a walk
+//   of the tree per level through forEachNode, O(nodes); about 0.1-0.2 s
+//   for the 2M-voxel shell of a 1024^3 grid; memory: the tree's node bytes
+//   plus 4 bytes per record for the densities, plus 128 KiB for the dense
+//   top table of trees of 8 levels or more).
+// Thread safety: all functions are const and may run concurrently; a
+// Cursor belongs to one thread.
+
+#include <voxtree/Coord.h>
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <span>
+#include <vector>
+
+namespace voxtree {
+
+class Octree;
+
+class OctreeSnapshot {
+public:
+    /// Storage level of the 64-bit bricks (4x4x4 voxels).
+    static constexpr int kBrickLevel = 2;
+
+    explicit OctreeSnapshot(const Octree& tree);
+
+    /// Levels of the source tree; the grid is [0, 2^levels) per axis.
+    int levels() const { return mLevels; }
+    /// Level of the stored root: max(levels(), 3) (a smaller tree is stored
+    /// as a 3-level one whose grid is clipped, as in Octree).
+    int topLevel() const { return mTop; }
+    std::int64_t size() const { return nodeSize(mLevels); }
+    bool inBounds(std::int64_t x, std::int64_t y, std::int64_t z) const
+    {
+        return ((std::uint64_t(x) | std::uint64_t(y) | std::uint64_t(z)) >> mLevels) == 0;
+    }
+    bool empty() const { return mSolid == 0; }
+    std::uint64_t solidVoxelCount() const { return mSolid; }
+    /// Bytes held (records, bricks, densities).
+    std::size_t bytes() const;
+
+    /// The answer of a point query: the voxel is `solid` (inside a full node
+    /// of `level`, 0 for a single voxel) or empty (inside an empty node of
+    /// `level`, i.e. a child that is not stored and not full). Either way the
+    /// whole node of `level` containing the point has the same answer.
+    /// @note For trees of fewer than 3 levels an empty answer may name a
+    /// level above levels(): that node is clipped by the grid.
+    struct Probe {
+        bool solid = false;
+        int level = 0;
+    };
+
+    /// Remembers the path of the last probe so that the next one, nearby,
+    /// resumes from the deepest shared ancestor. One per thread.
+    class Cursor {
+    private:
+        friend class OctreeSnapshot;
+        const OctreeSnapshot* mSnapshot = nullptr;
+        std::uint32_t mX = 0, mY = 0, mZ = 0;
+        int mValid = 0; ///< lowest level whose mIdx entry is an ancestor of (mX, mY, mZ)
+        std::array<std::uint32_t, kMaxLevels + 3> mIdx{};
+    };
+
+    /// @note (x, y, z) must be inside the grid (VOXTREE_ASSERT): callers clip.
+    Probe probe(Cursor& cursor, std::uint32_t x, std::uint32_t y, std::uint32_t z) const;
+    /// False outside the grid.
+    bool isSolid(Cursor& cursor, std::int64_t x, std::int64_t y, std::int64_t z) const
+    {
+        return inBounds(x, y, z) && probe(cursor, std::uint32_t(x), std::uint32_t(y), std::uint32_t(z)).solid;
+    }
+    bool isSolid(std::int64_t x, std::int64_t y, std::int64_t z) const
+    {
+        Cursor c;
+        return isSolid(c, x, y, z);
+    }
+
+    /// Fraction of solid voxels, in [0, 1], of the node at `level` (0..levels())
+    /// that contains (x, y, z), which must be inside the grid. Exact to float
+    /// precision; 0 and 1 exactly for empty and full nodes.
+    float density(Cursor& cursor, std::uint32_t x, std::uint32_t y, std::uint32_t z, int level) const;
+
+    /// A full logical node: its level (0 for a single voxel) and min corner.
+    struct Leaf {
+        int level = 0;
+        Index3 min;
+    };
+    /// Calls fn for every leaf (full node, or solid voxel not inside one)
+    /// that overlaps at least one of `regions`, once each, in Morton order;
+    /// only the nodes overlapping a region are visited. Full nodes are
+    /// reported whole (they may reach outside the regions).
+    void forEachLeaf(std::span<const Box> regions, const std::function<void(const Leaf&)>& fn) const;
+
+    friend bool operator==(const OctreeSnapshot&, const OctreeSnapshot&) = default;
+
+private:
+    void visitLeaves(int level, std::uint32_t idx, Index3 origin, std::span<const Box> regions,
+                     const std::function<void(const Leaf&)>& fn) const;
+
+    static constexpr unsigned childMaskOf(std::uint64_t r) { return unsigned(r & 0xFFu); }
+    static constexpr unsigned fullMaskOf(std::uint64_t r) { return unsigned((r >> 8) & 0xFFu); }
+    static constexpr std::uint32_t firstChildOf(std::uint64_t r) { return std::uint32_t(r >> 32); }
+    /// Bits set in an 8-bit mask, by table (baseline x86-64 has no popcnt).
+    static constexpr std::array<std::uint8_t, 256> kPop8 = [] {
+        std::array<std::uint8_t, 256> t{};
+        for (unsigned i = 0; i < 256; ++i)
+            for (unsigned b = 0; b < 8; ++b)
+                t[i] = std::uint8_t(t[i] + ((i >> b) & 1u));
+        return t;
+    }();
+    static constexpr std::uint32_t childSlot(std::uint64_t r, unsigned child)
+    {
+        return firstChildOf(r) + kPop8[childMaskOf(r) & ((1u << child) - 1u)];
+    }
+    /// Brick bits of the 8 level-1 sub-blocks (2x2x2) of a brick, by child index.
+    static constexpr std::array<std::uint64_t, 8> kSubBlock = [] {
+        std::array<std::uint64_t, 8> m{};
+        for (unsigned bit = 0; bit < 64; ++bit) {
+            const Index3 o = brickBitOffset(bit);
+            m[childIndex(std::uint32_t(o.x), std::uint32_t(o.y), std::uint32_t(o.z), 1)] |= std::uint64_t{1} << bit;
+        }
+        return m;
+    }();
+
+    void prepare(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z) const;
+    void fillTable(int level, std::uint32_t idx, Index3 origin);
+
+    int mLevels = 0;
+    int mTop = 0;
+    std::uint64_t mSolid = 0;
+    /// mWords[level]: records (level >= 3) or bricks (level 2); the root is
+    /// mWords[mTop][0].
+    std::array<std::vector<std::uint64_t>, kMaxLevels + 1> mWords;
+    /// mDensity[level][i]: solid fraction of record i at level >= 3.
+    std::array<std::vector<float>, kMaxLevels + 1> mDensity;
+    /// A dense index of the nodes at mTableLevel (at most 2^15 entries), so
+    /// that a probe far from the previous one skips the levels above: entry
+    /// kTablePartial | record index, or the answer of a uniform node
+    /// (kTableSolid, level in the low byte). mTableLevel = mTop disables it.
+    static constexpr std::uint32_t kTablePartial = 1u << 31, kTableSolid = 1u << 30;
+    static constexpr int kTableBits = 5; ///< levels the table spans
+    int mTableLevel = 0;
+    std::vector<std::uint32_t> mTable;
+};
+
+inline void OctreeSnapshot::prepare(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z) const
+{
+    if (c.mSnapshot != this) {
+        c.mSnapshot = this;
+        c.mValid = mTop;
+        c.mIdx[std::size_t(mTop)] = 0;
+    } else {
+        const std::uint32_t diff = (x ^ c.mX) | (y ^ c.mY) | (z ^ c.mZ);
+        const int common = diff == 0 ? 0 : 32 - __builtin_clz(diff);
+        c.mValid = std::max(c.mValid, common);
+    }
+    // Path entries above the table level are not kept: restart from the root.
+    if (c.mValid > mTableLevel)
+        c.mValid = mTop;
+    c.mX = x;
+    c.mY = y;
+    c.mZ = z;
+}
+
+inline OctreeSnapshot::Probe OctreeSnapshot::probe(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z) const
+{
+    prepare(c, x, y, z);
+    int level = c.mValid;
+    std::uint32_t idx = c.mIdx[std::size_t(level)];
+    if (level > mTableLevel) {
+        // Jump over the top levels with the dense table.
+        const int b = mTop - mTableLevel, t = mTableLevel;
+        const std::uint32_t e = mTable[(x >> t) | ((y >> t) << b) | ((z >> t) << (2 * b))];
+        if (!(e & kTablePartial))
+            return {bool(e & kTableSolid), int(e & 0xFFu)};
+        level = mTableLevel;
+        idx = e & ~kTablePartial;
+        c.mIdx[std::size_t(level)] = idx;
+        c.mValid = level;
+    } else if (level == mTop) {
+        const std::uint64_t r = mWords[std::size_t(level)][idx];
+        if (childMaskOf(r) == 0 && (fullMaskOf(r) == 0 || fullMaskOf(r) == 0xFFu))
+            return {fullMaskOf(r) != 0, mTop}; // the whole grid is empty or full
+    }
+    while (level > kBrickLevel) {
+        const std::uint64_t r = mWords[std::size_t(level)][idx];
+        const unsigned child = childIndex(x, y, z, level - 1);
+        if ((fullMaskOf(r) >> child) & 1u) {
+            c.mValid = level;
+            return {true, level - 1};
+        }
+        if (!((childMaskOf(r) >> child) & 1u)) {
+            c.mValid = level;
+            return {false, level - 1};
+        }
+        idx = childSlot(r, child);
+        c.mIdx[std::size_t(--level)] = idx;
+    }
+    c.mValid = kBrickLevel;
+    const std::uint64_t brick = mWords[kBrickLevel][idx];
+    const std::uint64_t sub = brick & kSubBlock[childIndex(x, y, z, 1)];
+    if (sub == 0)
+        return {false, 1};
+    if (sub == kSubBlock[childIndex(x, y, z, 1)])
+        return {true, 1};
+    return {bool((brick >> brickBit(x, y, z)) & 1u), 0};
+}
+
+} // namespace voxtree

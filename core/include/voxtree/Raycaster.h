@@ -1,0 +1,93 @@
+#pragma once
+// Ray casting into an octree: the first solid voxel a ray hits, the face it
+// enters through, the distance and the entry point.
+//
+// The traversal is an exact 3D DDA (Amanatides and Woo) that skips every
+// empty node whole, at whatever level the octree stores it: a ray through
+// empty space costs one step per empty node crossed, not one per voxel.
+// Exact means: the voxels visited, their order and every tie are those of
+// the geometry in voxtree/LocalRay.h (the ray hits a voxel when it spends a
+// positive time inside it; through an edge or a corner it steps diagonally;
+// a parallel ray lying in a face plane belongs to the + side), computed with
+// LocalRay::crossing() only, so a brute-force test of every voxel's box
+// with the same formula gives the same voxel, face and distance bit for bit.
+//
+// Defined results:
+// - origin inside a solid voxel (or on its boundary, moving into it):
+//   a hit at distance 0 with normal (0, 0, 0) and point = origin;
+// - otherwise the normal is the outward normal of the face entered, one
+//   nonzero component: at an edge or a corner (several axes cross at the
+//   same time) the axis with the smallest index (x, then y, then z), in every
+//   octant;
+// - origin outside the grid: the ray is clipped to it and may enter it;
+//   a ray that misses the grid, leaves it, or reaches maxDistance first
+//   returns no hit; a voxel entered exactly at maxDistance is a hit;
+// - a zero-length, infinite or NaN direction, a NaN or infinite origin and
+//   a negative or NaN maxDistance are Error(InvalidArgument), never a hang.
+// Cost: O(nodes crossed), each step a resumed descent (the path of the
+// previous step is kept).
+
+#include <voxtree/GridFrame.h>
+#include <voxtree/LocalRay.h>
+#include <voxtree/OctreeSnapshot.h>
+
+#include <glm/vec3.hpp>
+
+#include <limits>
+#include <optional>
+
+namespace voxtree {
+
+class Octree;
+class VoxelGrid;
+
+/// A hit in world units.
+struct RayHit {
+    Index3 voxel;          ///< local index of the solid voxel hit
+    glm::ivec3 normal{0};  ///< outward normal of the face entered; (0, 0, 0) at distance 0
+    double distance = 0.0; ///< from the origin to `point`, in metres
+    glm::dvec3 point{0.0}; ///< entry point (metres); on the entered face's plane exactly
+};
+
+/// A hit in local voxel units (t = distance in voxels along the unit direction).
+struct LocalRayHit {
+    Index3 voxel;
+    glm::ivec3 normal{0};
+    double t = 0.0;
+};
+
+class Raycaster {
+public:
+    /// Snapshots the tree (see OctreeSnapshot: O(nodes)); later edits of
+    /// the tree are not seen: make a new Raycaster after editing.
+    Raycaster(const Octree& tree, const GridFrame& frame);
+    explicit Raycaster(const VoxelGrid& grid);
+
+    /// The first solid voxel along the world ray, within maxDistance metres.
+    /// @throw Error(InvalidArgument) as described in the header comment.
+    std::optional<RayHit> cast(glm::dvec3 origin, glm::dvec3 direction,
+                               double maxDistance = std::numeric_limits<double>::infinity()) const;
+
+    /// The traversal itself, in local units, on any snapshot: the first solid
+    /// voxel with entry time t <= maxT (maxT >= 0, may be infinite). When
+    /// `steps` is given it receives the number of nodes visited (empty nodes
+    /// skipped plus the voxel hit), for tests and benchmarks.
+    static std::optional<LocalRayHit> castLocal(const OctreeSnapshot& snapshot, const LocalRay& ray, double maxT,
+                                                OctreeSnapshot::Cursor& cursor, std::uint64_t* steps = nullptr);
+
+    const OctreeSnapshot& snapshot() const { return mSnapshot; }
+    const GridFrame& frame() const { return mFrame; }
+
+private:
+    OctreeSnapshot mSnapshot;
+    GridFrame mFrame;
+};
+
+/// One ray without keeping a Raycaster (snapshots the tree each call: for
+/// many rays, keep a Raycaster).
+std::optional<RayHit> raycast(const Octree& tree, const GridFrame& frame, glm::dvec3 origin, glm::dvec3 direction,
+                              double maxDistance = std::numeric_limits<double>::infinity());
+std::optional<RayHit> raycast(const VoxelGrid& grid, glm::dvec3 origin, glm::dvec3 direction,
+                              double maxDistance = std::numeric_limits<double>::infinity());
+
+} // namespace voxtree

@@ -1,0 +1,504 @@
+#include "AoKernel.h"
+
+#include <voxtree/AmbientOcclusion.h>
+#include <voxtree/Error.h>
+#include <voxtree/Octree.h>
+#include <voxtree/OctreeSnapshot.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstring>
+#include <exception>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+namespace voxtree {
+
+namespace {
+
+constexpr std::uint32_t kSectionVersion = 1;
+constexpr std::size_t kSectionHeader = 72;
+
+bool inAny(std::span<const Box> regions, Index3 p)
+{
+    for (const Box& r : regions)
+        if (r.contains(p))
+            return true;
+    return false;
+}
+
+bool overlapsAny(std::span<const Box> regions, const Box& b)
+{
+    for (const Box& r : regions)
+        if (overlaps(r, b))
+            return true;
+    return false;
+}
+
+Box spanning(Index3 a, Index3 b)
+{
+    return {{std::min(a.x, b.x), std::min(a.y, b.y), std::min(a.z, b.z)},
+            {std::max(a.x, b.x), std::max(a.y, b.y), std::max(a.z, b.z)}};
+}
+
+/// Appends the exposed faces of the voxels inside `regions`, in canonical
+/// order (Morton order of the voxels, then face), with value 0. A full
+/// leaf's sides are split like a quadtree: a square of the side whose
+/// neighbouring layer lies in one uniform node (probe) is settled whole, so
+/// the cost follows the exposed surface, not the leaves' total area.
+class FaceCollector {
+public:
+    FaceCollector(const OctreeSnapshot& s, std::span<const Box> regions, std::vector<AmbientOcclusion::Face>& out)
+        : mSnapshot(s), mRegions(regions), mOut(out),
+          mEverywhere(regions.size() == 1 &&
+                      regions[0].contains(Box{{0, 0, 0}, {s.size() - 1, s.size() - 1, s.size() - 1}}))
+    {
+    }
+
+    bool faceLess(const AmbientOcclusion::Face& a, const AmbientOcclusion::Face& b) const
+    {
+        return a.key != b.key ? a.key < b.key : a.face < b.face;
+    }
+
+    void run()
+    {
+        mSnapshot.forEachLeaf(mRegions, [this](const OctreeSnapshot::Leaf& leaf) {
+            if (leaf.level == 0) {
+                const Index3 v = leaf.min;
+                if (!wanted(v))
+                    return;
+                const std::uint64_t key = mortonKey(std::uint32_t(v.x), std::uint32_t(v.y), std::uint32_t(v.z));
+                for (int f = 0; f < AmbientOcclusion::kFaces; ++f) {
+                    const glm::ivec3 n = AmbientOcclusion::faceNormal(f);
+                    if (!mSnapshot.isSolid(mCursor, v.x + n.x, v.y + n.y, v.z + n.z))
+                        mOut.push_back({key, std::uint8_t(f), 0.0f});
+                }
+                return;
+            }
+            mLeaf = leaf;
+            const std::size_t first = mOut.size();
+            for (int f = 0; f < AmbientOcclusion::kFaces; ++f)
+                side(f, 0, 0, nodeSize(leaf.level));
+            std::sort(mOut.begin() + std::ptrdiff_t(first), mOut.end(),
+                      [this](const auto& a, const auto& b) { return faceLess(a, b); });
+        });
+    }
+
+private:
+    bool wanted(Index3 v) const { return mEverywhere || inAny(mRegions, v); }
+
+    /// The voxel of the current leaf on side f at tangential offsets (i, j)
+    /// (i along axis (a+1)%3, j along (a+2)%3), and its outside neighbour.
+    Index3 voxelOnSide(int f, std::int64_t i, std::int64_t j, bool outside) const
+    {
+        const int a = f / 2, u = (a + 1) % 3, w = (a + 2) % 3;
+        std::int64_t c[3] = {mLeaf.min.x, mLeaf.min.y, mLeaf.min.z};
+        c[u] += i;
+        c[w] += j;
+        if (f % 2 == 0)
+            c[a] += nodeSize(mLeaf.level) - 1 + (outside ? 1 : 0);
+        else
+            c[a] -= outside ? 1 : 0;
+        return {c[0], c[1], c[2]};
+    }
+
+    /// The k x k square at (i, j) of side f: settle it whole or split it.
+    void side(int f, std::int64_t i, std::int64_t j, std::int64_t k)
+    {
+        const Index3 lo = voxelOnSide(f, i, j, false), hi = voxelOnSide(f, i + k - 1, j + k - 1, false);
+        if (!mEverywhere && !overlapsAny(mRegions, spanning(lo, hi)))
+            return;
+        const Index3 nb = voxelOnSide(f, i, j, true);
+        bool exposed = true; // outside the grid nothing is solid
+        if (mSnapshot.inBounds(nb.x, nb.y, nb.z)) {
+            const OctreeSnapshot::Probe p =
+                mSnapshot.probe(mCursor, std::uint32_t(nb.x), std::uint32_t(nb.y), std::uint32_t(nb.z));
+            if (nodeSize(p.level) < k) {
+                const std::int64_t h = k / 2;
+                side(f, i, j, h);
+                side(f, i + h, j, h);
+                side(f, i, j + h, h);
+                side(f, i + h, j + h, h);
+                return;
+            }
+            exposed = !p.solid;
+        }
+        if (!exposed)
+            return;
+        for (std::int64_t jj = j; jj < j + k; ++jj)
+            for (std::int64_t ii = i; ii < i + k; ++ii) {
+                const Index3 v = voxelOnSide(f, ii, jj, false);
+                if (wanted(v))
+                    mOut.push_back(
+                        {mortonKey(std::uint32_t(v.x), std::uint32_t(v.y), std::uint32_t(v.z)), std::uint8_t(f), 0.0f});
+            }
+    }
+
+    const OctreeSnapshot& mSnapshot;
+    std::span<const Box> mRegions;
+    std::vector<AmbientOcclusion::Face>& mOut;
+    bool mEverywhere;
+    OctreeSnapshot::Cursor mCursor;
+    OctreeSnapshot::Leaf mLeaf;
+};
+
+bool faceLess(const AmbientOcclusion::Face& a, const AmbientOcclusion::Face& b)
+{
+    return a.key != b.key ? a.key < b.key : a.face < b.face;
+}
+
+// Little-endian helpers for the section.
+void put32(std::vector<std::uint8_t>& out, std::uint32_t v)
+{
+    for (int i = 0; i < 4; ++i)
+        out.push_back(std::uint8_t(v >> (8 * i)));
+}
+void put64(std::vector<std::uint8_t>& out, std::uint64_t v)
+{
+    for (int i = 0; i < 8; ++i)
+        out.push_back(std::uint8_t(v >> (8 * i)));
+}
+void putF64(std::vector<std::uint8_t>& out, double v)
+{
+    put64(out, std::bit_cast<std::uint64_t>(v));
+}
+std::uint32_t get32(std::span<const std::uint8_t> b, std::size_t at)
+{
+    std::uint32_t v = 0;
+    for (int i = 0; i < 4; ++i)
+        v |= std::uint32_t(b[at + std::size_t(i)]) << (8 * i);
+    return v;
+}
+std::uint64_t get64(std::span<const std::uint8_t> b, std::size_t at)
+{
+    std::uint64_t v = 0;
+    for (int i = 0; i < 8; ++i)
+        v |= std::uint64_t(b[at + std::size_t(i)]) << (8 * i);
+    return v;
+}
+
+[[noreturn]] void badSection(const std::string& why)
+{
+    throw Error(Error::Kind::Format, std::string("ambient occlusion section (AOCC): ") + why);
+}
+
+} // namespace
+
+// ------------------------------------------------------------- settings
+
+void AoSettings::validate() const
+{
+    const auto bad = [](const std::string& why) {
+        throw Error(Error::Kind::InvalidArgument, "ambient occlusion: " + why);
+    };
+    if (mode != AoMode::Sky && mode != AoMode::Rays && mode != AoMode::Cones)
+        bad("unknown mode " + std::to_string(int(mode)));
+    if (rays < 1 || rays > kMaxRays)
+        bad("the ray count must be between 1 and " + std::to_string(kMaxRays) + ", not " + std::to_string(rays));
+    if (cones < 1 || cones > kMaxCones)
+        bad("the cone count must be between 1 and " + std::to_string(kMaxCones) + ", not " + std::to_string(cones));
+    if (!(distance > 0.0))
+        bad("the distance must be positive (voxels), not " + std::to_string(distance));
+    if (!std::isfinite(up.x) || !std::isfinite(up.y) || !std::isfinite(up.z) || up == glm::dvec3(0.0))
+        bad("the up direction must be finite and nonzero");
+    if (threads > 1024)
+        bad("at most 1024 threads, not " + std::to_string(threads));
+}
+
+const char* modeName(AoMode mode)
+{
+    switch (mode) {
+    case AoMode::Sky:
+        return "sky";
+    case AoMode::Rays:
+        return "rays";
+    case AoMode::Cones:
+        return "cones";
+    }
+    return "?";
+}
+
+AoMode modeFromName(const std::string& name)
+{
+    for (AoMode m : {AoMode::Sky, AoMode::Rays, AoMode::Cones})
+        if (name == modeName(m))
+            return m;
+    throw Error(Error::Kind::InvalidArgument,
+                "unknown ambient occlusion mode '" + name + "' (expected sky, rays or cones)");
+}
+
+// ------------------------------------------------------------ the values
+
+glm::ivec3 AmbientOcclusion::faceNormal(int face)
+{
+    glm::ivec3 n(0);
+    n[face / 2] = face % 2 == 0 ? 1 : -1;
+    return n;
+}
+
+Index3 AmbientOcclusion::Face::voxel() const
+{
+    const auto compact = [](std::uint64_t x) {
+        x &= 0x1249249249249249ull;
+        x = (x ^ (x >> 2)) & 0x10C30C30C30C30C3ull;
+        x = (x ^ (x >> 4)) & 0x100F00F00F00F00Full;
+        x = (x ^ (x >> 8)) & 0x1F0000FF0000FFull;
+        x = (x ^ (x >> 16)) & 0x1F00000000FFFFull;
+        x = (x ^ (x >> 32)) & 0x1FFFFFull;
+        return std::int64_t(x);
+    };
+    return {compact(key), compact(key >> 1), compact(key >> 2)};
+}
+
+AmbientOcclusion::AmbientOcclusion(const AoSettings& settings) : mSettings(settings)
+{
+    mSettings.validate();
+}
+
+std::int64_t AmbientOcclusion::influenceRadius() const
+{
+    if (!std::isfinite(mSettings.distance) || mSettings.distance > double(nodeSize(kMaxLevels)))
+        return std::numeric_limits<std::int64_t>::max();
+    // A ray starts within a voxel of its face's voxel (the face centre, or
+    // the neighbour's centre for the sky) and reads voxels it enters within
+    // D. A cone sample p within D interpolates between the nodes whose
+    // centres are within one node size s of p, which reach 1.5 s from it.
+    const auto d = std::int64_t(std::ceil(mSettings.distance));
+    const std::int64_t node = mSettings.mode == AoMode::Cones ? nodeSize(AoKernel::maxConeLevel(mSettings)) : 0;
+    return d + 2 * node + 2;
+}
+
+void AmbientOcclusion::computeFaces(const OctreeSnapshot& snapshot, std::vector<Face>& faces,
+                                    const ProgressFn& progress) const
+{
+    const AoKernel kernel(snapshot, mSettings);
+    const unsigned threads =
+        std::max(1u, std::min<unsigned>(mSettings.threads ? mSettings.threads : std::thread::hardware_concurrency(),
+                                        unsigned(faces.size() / 64 + 1)));
+    constexpr std::size_t kChunk = 256;
+    std::atomic<std::size_t> next{0}, done{0};
+    std::atomic<bool> stop{false};
+    std::exception_ptr failure;
+    std::mutex failureMutex;
+    const auto work = [&](bool reports) {
+        try {
+            AoKernel::Scratch scratch;
+            for (;;) {
+                if (stop.load(std::memory_order_relaxed))
+                    return;
+                const std::size_t begin = next.fetch_add(kChunk);
+                if (begin >= faces.size())
+                    return;
+                const std::size_t end = std::min(faces.size(), begin + kChunk);
+                for (std::size_t i = begin; i < end; ++i)
+                    faces[i].value = kernel.evaluate(faces[i].voxel(), faces[i].face, scratch);
+                const std::size_t total = done.fetch_add(end - begin) + (end - begin);
+                if (reports && progress && !progress(double(total) / double(faces.size())))
+                    stop = true;
+            }
+        } catch (...) {
+            const std::lock_guard<std::mutex> lock(failureMutex);
+            if (!failure)
+                failure = std::current_exception();
+            stop = true;
+        }
+    };
+    std::vector<std::thread> pool;
+    try {
+        for (unsigned t = 1; t < threads; ++t)
+            pool.emplace_back(work, false);
+    } catch (const std::system_error&) {
+        // Fewer threads than asked for: the ones we have do all the work.
+    }
+    work(true);
+    for (std::thread& t : pool)
+        t.join();
+    if (failure)
+        std::rethrow_exception(failure);
+    if (stop)
+        throw Error(Error::Kind::Cancelled, "ambient occlusion cancelled; the previous values are kept");
+    if (progress && !progress(1.0))
+        throw Error(Error::Kind::Cancelled, "ambient occlusion cancelled; the previous values are kept");
+}
+
+void AmbientOcclusion::compute(const Octree& tree, const ProgressFn& progress)
+{
+    const OctreeSnapshot snapshot(tree);
+    std::vector<Face> faces;
+    const Box all = tree.bounds();
+    FaceCollector(snapshot, {&all, 1}, faces).run();
+    VOXTREE_ASSERT(std::is_sorted(faces.begin(), faces.end(), faceLess));
+    computeFaces(snapshot, faces, progress);
+    mFaces = std::move(faces);
+    mLevels = tree.levels();
+}
+
+void AmbientOcclusion::update(const Octree& tree, std::span<const Box> edited, const ProgressFn& progress)
+{
+    if (mLevels == 0) {
+        compute(tree, progress);
+        return;
+    }
+    if (mLevels != tree.levels())
+        throw Error(Error::Kind::InvalidArgument, "ambient occlusion: the values were computed for a tree of " +
+                                                      std::to_string(mLevels) + " levels, not " +
+                                                      std::to_string(tree.levels()) + "; compute them again");
+    const std::int64_t r = influenceRadius();
+    if (r == std::numeric_limits<std::int64_t>::max()) {
+        compute(tree, progress);
+        return;
+    }
+    // The region whose faces may change, clipped to the grid.
+    std::vector<Box> region;
+    Box hull{{tree.size(), tree.size(), tree.size()}, {-1, -1, -1}};
+    for (const Box& e : edited) {
+        if (e.empty())
+            continue;
+        const Box grown = intersect(tree.bounds(),
+                                    {{e.min.x - r, e.min.y - r, e.min.z - r}, {e.max.x + r, e.max.y + r, e.max.z + r}});
+        if (grown.empty())
+            continue;
+        region.push_back(grown);
+        hull = {
+            {std::min(hull.min.x, grown.min.x), std::min(hull.min.y, grown.min.y), std::min(hull.min.z, grown.min.z)},
+            {std::max(hull.max.x, grown.max.x), std::max(hull.max.y, grown.max.y), std::max(hull.max.z, grown.max.z)}};
+    }
+    if (region.empty()) {
+        if (progress && !progress(1.0))
+            throw Error(Error::Kind::Cancelled, "ambient occlusion cancelled; the previous values are kept");
+        return;
+    }
+    const OctreeSnapshot snapshot(tree);
+    std::vector<Face> fresh;
+    FaceCollector(snapshot, region, fresh).run();
+    computeFaces(snapshot, fresh, progress);
+    std::vector<Face> merged;
+    merged.reserve(mFaces.size() + fresh.size());
+    std::size_t j = 0;
+    for (const Face& f : mFaces) {
+        const Index3 v = f.voxel();
+        if (hull.contains(v) && inAny(region, v))
+            continue; // recomputed (or gone)
+        while (j < fresh.size() && faceLess(fresh[j], f))
+            merged.push_back(fresh[j++]);
+        merged.push_back(f);
+    }
+    merged.insert(merged.end(), fresh.begin() + std::ptrdiff_t(j), fresh.end());
+    VOXTREE_ASSERT(std::is_sorted(merged.begin(), merged.end(), faceLess));
+    mFaces = std::move(merged);
+}
+
+std::optional<float> AmbientOcclusion::value(Index3 v, int face) const
+{
+    if (v.x < 0 || v.y < 0 || v.z < 0 || v.x >= nodeSize(kMaxLevels) || v.y >= nodeSize(kMaxLevels) ||
+        v.z >= nodeSize(kMaxLevels) || face < 0 || face >= kFaces)
+        return std::nullopt;
+    const Face probe{mortonKey(std::uint32_t(v.x), std::uint32_t(v.y), std::uint32_t(v.z)), std::uint8_t(face), 0};
+    const auto it = std::lower_bound(mFaces.begin(), mFaces.end(), probe, faceLess);
+    if (it == mFaces.end() || it->key != probe.key || it->face != probe.face)
+        return std::nullopt;
+    return it->value;
+}
+
+double AmbientOcclusion::meanValue() const
+{
+    if (mFaces.empty())
+        return 1.0;
+    double sum = 0.0;
+    for (const Face& f : mFaces)
+        sum += f.value;
+    return sum / double(mFaces.size());
+}
+
+// ------------------------------------------------------------- section
+//
+// AOCC section layout (all little-endian), version 1:
+//    0  u32  version (1)
+//    4  u8   mode (0 sky, 1 rays, 2 cones), then 3 zero bytes
+//    8  u32  rays K
+//   12  u32  cones C
+//   16  f64  distance D in voxels (+inf allowed)
+//   24  f64  up x, y, z
+//   48  u64  seed
+//   56  u32  levels of the tree the values belong to
+//   60  u32  0
+//   64  u64  face count N
+//   72  f32  N values, in canonical face order: the tree's exposed faces
+//            sorted by the Morton key of their voxel, then face index
+//            (0 +x, 1 -x, 2 +y, 3 -y, 4 +z, 5 -z)
+// The faces themselves are not stored: they are a function of the voxels.
+
+std::vector<std::uint8_t> AmbientOcclusion::encode() const
+{
+    std::vector<std::uint8_t> out;
+    out.reserve(kSectionHeader + 4 * mFaces.size());
+    put32(out, kSectionVersion);
+    out.push_back(std::uint8_t(mSettings.mode));
+    out.insert(out.end(), 3, 0);
+    put32(out, std::uint32_t(mSettings.rays));
+    put32(out, std::uint32_t(mSettings.cones));
+    putF64(out, mSettings.distance);
+    putF64(out, mSettings.up.x);
+    putF64(out, mSettings.up.y);
+    putF64(out, mSettings.up.z);
+    put64(out, mSettings.seed);
+    put32(out, std::uint32_t(mLevels));
+    put32(out, 0);
+    put64(out, mFaces.size());
+    for (const Face& f : mFaces)
+        put32(out, std::bit_cast<std::uint32_t>(f.value));
+    return out;
+}
+
+AmbientOcclusion AmbientOcclusion::decode(std::span<const std::uint8_t> b, const Octree& tree)
+{
+    if (b.size() < kSectionHeader)
+        badSection("it is " + std::to_string(b.size()) + " bytes, shorter than its " + std::to_string(kSectionHeader) +
+                   "-byte header");
+    if (get32(b, 0) != kSectionVersion)
+        badSection("version " + std::to_string(get32(b, 0)) + " is not supported (this build reads version " +
+                   std::to_string(kSectionVersion) + ")");
+    if (b[5] != 0 || b[6] != 0 || b[7] != 0 || get32(b, 60) != 0)
+        badSection("reserved bytes are not zero");
+    if (b[4] > std::uint8_t(AoMode::Cones))
+        badSection("unknown mode " + std::to_string(b[4]));
+    AoSettings s;
+    s.mode = AoMode(b[4]);
+    s.rays = int(std::min<std::uint32_t>(get32(b, 8), AoSettings::kMaxRays + 1));
+    s.cones = int(std::min<std::uint32_t>(get32(b, 12), AoSettings::kMaxCones + 1));
+    s.distance = std::bit_cast<double>(get64(b, 16));
+    s.up = {std::bit_cast<double>(get64(b, 24)), std::bit_cast<double>(get64(b, 32)),
+            std::bit_cast<double>(get64(b, 40))};
+    s.seed = get64(b, 48);
+    try {
+        s.validate();
+    } catch (const Error& e) {
+        badSection(std::string("bad settings: ") + e.what());
+    }
+    if (get32(b, 56) != std::uint32_t(tree.levels()))
+        badSection("it belongs to a tree of " + std::to_string(get32(b, 56)) + " levels, not " +
+                   std::to_string(tree.levels()));
+    const std::uint64_t n = get64(b, 64);
+    if (n > (b.size() - kSectionHeader) / 4 || kSectionHeader + 4 * n != b.size())
+        badSection("it is " + std::to_string(b.size()) + " bytes, which does not fit its face count " +
+                   std::to_string(n));
+    AmbientOcclusion ao(s);
+    ao.mLevels = tree.levels();
+    const OctreeSnapshot snapshot(tree);
+    const Box all = tree.bounds();
+    FaceCollector(snapshot, {&all, 1}, ao.mFaces).run();
+    if (ao.mFaces.size() != n)
+        badSection("it holds " + std::to_string(n) + " face values but the voxels have " +
+                   std::to_string(ao.mFaces.size()) + " exposed faces; compute the ambient occlusion again");
+    for (std::size_t i = 0; i < ao.mFaces.size(); ++i) {
+        const float v = std::bit_cast<float>(get32(b, kSectionHeader + 4 * i));
+        if (!(v >= 0.0f && v <= 1.0f))
+            badSection("face value " + std::to_string(i) + " is not in [0, 1]");
+        ao.mFaces[i].value = v;
+    }
+    return ao;
+}
+
+} // namespace voxtree

@@ -1,0 +1,290 @@
+#include <voxtree/Error.h>
+#include <voxtree/Octree.h>
+#include <voxtree/OctreeSnapshot.h>
+
+namespace voxtree {
+
+namespace {
+
+/// Bits set in a 64-bit word without the popcnt instruction (baseline x86-64).
+constexpr unsigned popcount64(std::uint64_t v)
+{
+    v = v - ((v >> 1) & 0x5555555555555555ull);
+    v = (v & 0x3333333333333333ull) + ((v >> 2) & 0x3333333333333333ull);
+    v = (v + (v >> 4)) & 0x0F0F0F0F0F0F0F0Full;
+    return unsigned((v * 0x0101010101010101ull) >> 56);
+}
+static_assert(popcount64(~std::uint64_t{0}) == 64 && popcount64(0x8000000000000001ull) == 2);
+
+/// A logical node as listed by Octree::forEachNode: its min corner packed
+/// as a Morton key (63 bits at most) and whether it is full (top bit).
+constexpr std::uint64_t kFullBit = std::uint64_t{1} << 63;
+
+std::uint64_t packNode(const Octree::Node& n)
+{
+    const Index3 p = n.bounds.min;
+    return mortonKey(std::uint32_t(p.x), std::uint32_t(p.y), std::uint32_t(p.z)) | (n.full ? kFullBit : 0);
+}
+
+/// Morton key of the parent (at level + 1) of a node at `level`, as a key
+/// of its min corner.
+constexpr std::uint64_t parentKey(std::uint64_t key, int level)
+{
+    return (key & ~kFullBit) & ~((std::uint64_t{1} << (3 * (level + 1))) - 1);
+}
+
+} // namespace
+
+OctreeSnapshot::OctreeSnapshot(const Octree& tree)
+    : mLevels(tree.levels()), mTop(std::max(tree.levels(), 3)), mSolid(tree.solidVoxelCount())
+{
+    // Logical nodes of levels >= 2, by level, in Morton order. The children
+    // of the partial nodes of level L are exactly the nodes listed at L - 1,
+    // contiguous and in child order, because both lists are Morton ordered.
+    std::vector<std::vector<std::uint64_t>> lists(std::size_t(mTop) + 1);
+    for (int level = kBrickLevel; level <= mLevels; ++level)
+        tree.forEachNode(level, [&](const Octree::Node& n) { lists[std::size_t(level)].push_back(packNode(n)); });
+    // Storage padding above a small tree's root: one partial node at 0.
+    for (int level = std::max(mLevels + 1, kBrickLevel); level <= mTop; ++level)
+        if (!tree.empty())
+            lists[std::size_t(level)].push_back(0);
+
+    // Bricks: one per partial level-2 node, filled from the level-1 and
+    // level-0 nodes, which all lie in partial level-2 nodes.
+    std::vector<std::uint64_t> brickKeys;
+    for (std::uint64_t k : lists[kBrickLevel])
+        if (!(k & kFullBit))
+            brickKeys.push_back(k);
+    std::vector<std::uint64_t>& bricks = mWords[kBrickLevel];
+    bricks.assign(brickKeys.size(), 0);
+    if (mLevels >= 1 && !brickKeys.empty()) {
+        for (int level = 1; level >= 0; --level) {
+            std::size_t j = 0;
+            tree.forEachNode(level, [&](const Octree::Node& n) {
+                const std::uint64_t key = packNode(n) & ~kFullBit;
+                const std::uint64_t parent = key & ~std::uint64_t{63};
+                while (brickKeys[j] != parent)
+                    ++j;
+                const Index3 p = n.bounds.min;
+                if (level == 1) {
+                    if (n.full)
+                        bricks[j] |=
+                            kSubBlock[childIndex(std::uint32_t(p.x), std::uint32_t(p.y), std::uint32_t(p.z), 1)];
+                } else {
+                    bricks[j] |= std::uint64_t{1}
+                                 << brickBit(std::uint32_t(p.x), std::uint32_t(p.y), std::uint32_t(p.z));
+                }
+            });
+        }
+    }
+
+    // Records, bottom up, with their solid counts.
+    std::vector<std::uint64_t> belowCounts(bricks.size());
+    for (std::size_t i = 0; i < bricks.size(); ++i)
+        belowCounts[i] = popcount64(bricks[i]);
+    for (int level = 3; level <= mTop; ++level) {
+        const std::vector<std::uint64_t>& nodes = lists[std::size_t(level)];
+        const std::vector<std::uint64_t>& children = lists[std::size_t(level - 1)];
+        std::vector<std::uint64_t>& records = mWords[std::size_t(level)];
+        std::vector<float>& density = mDensity[std::size_t(level)];
+        std::vector<std::uint64_t> counts;
+        const std::uint64_t childVoxels = std::uint64_t{1} << (3 * (level - 1));
+        std::size_t c = 0;        // next entry of `children`
+        std::uint32_t stored = 0; // partial children consumed so far
+        for (std::uint64_t key : nodes) {
+            if (key & kFullBit)
+                continue;
+            unsigned childMask = 0, fullMask = 0;
+            const std::uint32_t first = stored;
+            std::uint64_t count = 0;
+            while (c < children.size() && parentKey(children[c], level - 1) == key) {
+                const unsigned child = unsigned(((children[c] & ~kFullBit) >> (3 * (level - 1))) & 7u);
+                if (children[c] & kFullBit) {
+                    fullMask |= 1u << child;
+                    count += childVoxels;
+                } else {
+                    childMask |= 1u << child;
+                    count += belowCounts[stored++];
+                }
+                ++c;
+            }
+            records.push_back(std::uint64_t(childMask) | (std::uint64_t(fullMask) << 8) |
+                              (std::uint64_t(childMask ? first : 0) << 32));
+            counts.push_back(count);
+            density.push_back(float(double(count) / double(childVoxels * 8)));
+        }
+        VOXTREE_ASSERT(c == children.size());
+        belowCounts = std::move(counts);
+    }
+    // The root: always one record at the top, possibly empty or full.
+    std::vector<std::uint64_t>& root = mWords[std::size_t(mTop)];
+    if (root.empty()) {
+        const bool full = !lists[std::size_t(mTop)].empty(); // listed but not partial: the full root
+        root.push_back(full ? std::uint64_t{0xFF} << 8 : 0);
+        mDensity[std::size_t(mTop)].push_back(full ? 1.0f : 0.0f);
+    }
+    VOXTREE_ASSERT(root.size() == 1);
+
+    // The dense table below the top: only worth it for deep trees.
+    mTableLevel = mTop;
+    if (mTop - kTableBits >= 3 && mLevels == mTop) {
+        mTableLevel = mTop - kTableBits;
+        mTable.assign(std::size_t{1} << (3 * kTableBits), 0);
+        const std::uint64_t r = root[0];
+        if (childMaskOf(r) == 0 && (fullMaskOf(r) == 0 || fullMaskOf(r) == 0xFFu))
+            std::fill(mTable.begin(), mTable.end(), (fullMaskOf(r) ? kTableSolid : 0u) | std::uint32_t(mTop));
+        else
+            fillTable(mTop, 0, {0, 0, 0});
+    }
+}
+
+void OctreeSnapshot::fillTable(int level, std::uint32_t idx, Index3 origin)
+{
+    const int b = mTop - mTableLevel, t = mTableLevel;
+    const auto fillRegion = [&](Index3 o, int l, std::uint32_t entry) {
+        const std::int64_t n = nodeSize(l - t); // table cells per axis
+        for (std::int64_t z = 0; z < n; ++z)
+            for (std::int64_t y = 0; y < n; ++y)
+                for (std::int64_t x = 0; x < n; ++x)
+                    mTable[std::size_t(((o.x >> t) + x) | (((o.y >> t) + y) << b) | (((o.z >> t) + z) << (2 * b)))] =
+                        entry;
+    };
+    const std::uint64_t r = mWords[std::size_t(level)][idx];
+    for (unsigned child = 0; child < 8; ++child) {
+        const int cl = level - 1;
+        const Index3 co = origin + childOffset(child, cl);
+        const unsigned bit = 1u << child;
+        if (fullMaskOf(r) & bit)
+            fillRegion(co, cl, kTableSolid | std::uint32_t(cl));
+        else if (!(childMaskOf(r) & bit))
+            fillRegion(co, cl, std::uint32_t(cl));
+        else if (cl == mTableLevel)
+            mTable[std::size_t((co.x >> t) | ((co.y >> t) << b) | ((co.z >> t) << (2 * b)))] =
+                kTablePartial | childSlot(r, child);
+        else
+            fillTable(cl, childSlot(r, child), co);
+    }
+}
+
+std::size_t OctreeSnapshot::bytes() const
+{
+    std::size_t n = 0;
+    for (int level = 0; level <= kMaxLevels; ++level)
+        n += mWords[std::size_t(level)].size() * sizeof(std::uint64_t) +
+             mDensity[std::size_t(level)].size() * sizeof(float);
+    return n;
+}
+
+namespace {
+
+bool overlapsAny(std::span<const Box> regions, const Box& b)
+{
+    for (const Box& r : regions)
+        if (overlaps(r, b))
+            return true;
+    return false;
+}
+
+Box cube(Index3 origin, int level)
+{
+    const std::int64_t s = nodeSize(level) - 1;
+    return {origin, {origin.x + s, origin.y + s, origin.z + s}};
+}
+
+} // namespace
+
+void OctreeSnapshot::forEachLeaf(std::span<const Box> regions, const std::function<void(const Leaf&)>& fn) const
+{
+    const std::uint64_t root = mWords[std::size_t(mTop)][0];
+    if (childMaskOf(root) == 0 && fullMaskOf(root) == 0xFFu) { // the full root: a leaf itself
+        if (overlapsAny(regions, cube({0, 0, 0}, mTop)))
+            fn({mTop, {0, 0, 0}});
+        return;
+    }
+    visitLeaves(mTop, 0, {0, 0, 0}, regions, fn);
+}
+
+void OctreeSnapshot::visitLeaves(int level, std::uint32_t idx, Index3 origin, std::span<const Box> regions,
+                                 const std::function<void(const Leaf&)>& fn) const
+{
+    if (level == kBrickLevel) {
+        const std::uint64_t brick = mWords[kBrickLevel][idx];
+        for (unsigned sub = 0; sub < 8; ++sub) {
+            const std::uint64_t bits = brick & kSubBlock[sub];
+            const Index3 so = origin + childOffset(sub, 1);
+            if (bits == 0 || !overlapsAny(regions, cube(so, 1)))
+                continue;
+            if (bits == kSubBlock[sub]) {
+                fn({1, so});
+                continue;
+            }
+            for (unsigned v = 0; v < 8; ++v) {
+                const Index3 p = so + childOffset(v, 0);
+                if (((brick >> brickBit(std::uint32_t(p.x), std::uint32_t(p.y), std::uint32_t(p.z))) & 1u) &&
+                    overlapsAny(regions, {p, p}))
+                    fn({0, p});
+            }
+        }
+        return;
+    }
+    const std::uint64_t r = mWords[std::size_t(level)][idx];
+    for (unsigned child = 0; child < 8; ++child) {
+        const unsigned bit = 1u << child;
+        if (!((childMaskOf(r) | fullMaskOf(r)) & bit))
+            continue;
+        const Index3 co = origin + childOffset(child, level - 1);
+        if (!overlapsAny(regions, cube(co, level - 1)))
+            continue;
+        if (fullMaskOf(r) & bit)
+            fn({level - 1, co});
+        else
+            visitLeaves(level - 1, childSlot(r, child), co, regions, fn);
+    }
+}
+
+float OctreeSnapshot::density(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z, int level) const
+{
+    VOXTREE_ASSERT(level >= 0 && level <= mLevels);
+    prepare(c, x, y, z);
+    const int stop = std::max(level, kBrickLevel);
+    if (c.mValid > mTableLevel && stop <= mTableLevel) {
+        // Through the table: it lays the path below its level, or finds the
+        // point in a uniform node of its level or above.
+        const Probe p = probe(c, x, y, z);
+        if (c.mValid > mTableLevel)
+            return p.solid ? 1.0f : 0.0f;
+    }
+    const int cached = c.mValid;
+    // Path entries above the table level are not kept: coarse queries walk
+    // from the root.
+    int lvl = stop > mTableLevel ? mTop : std::max(cached, stop);
+    std::uint32_t idx = lvl == mTop ? 0 : c.mIdx[std::size_t(lvl)];
+    while (lvl > stop) {
+        const std::uint64_t r = mWords[std::size_t(lvl)][idx];
+        const unsigned child = childIndex(x, y, z, lvl - 1);
+        if ((fullMaskOf(r) >> child) & 1u) {
+            c.mValid = lvl;
+            return 1.0f;
+        }
+        if (!((childMaskOf(r) >> child) & 1u)) {
+            c.mValid = lvl;
+            return 0.0f;
+        }
+        idx = childSlot(r, child);
+        c.mIdx[std::size_t(--lvl)] = idx;
+    }
+    c.mValid = std::min(cached, lvl);
+    if (lvl > kBrickLevel)
+        return mDensity[std::size_t(lvl)][idx];
+    const std::uint64_t brick = mWords[kBrickLevel][idx];
+    switch (level) {
+    case 2:
+        return float(popcount64(brick)) / 64.0f;
+    case 1:
+        return float(popcount64(brick & kSubBlock[childIndex(x, y, z, 1)])) / 8.0f;
+    default:
+        return float((brick >> brickBit(x, y, z)) & 1u);
+    }
+}
+
+} // namespace voxtree

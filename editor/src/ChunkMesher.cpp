@@ -1,0 +1,147 @@
+#include "ChunkMesher.h"
+
+#include <array>
+#include <bit>
+
+namespace voxtree::editor {
+
+namespace {
+
+constexpr int kPadded = int(ChunkMesher::kChunkSize) + 2; ///< chunk plus a one-voxel border on each side
+constexpr std::uint64_t kInterior = (std::uint64_t{1} << ChunkMesher::kChunkSize) - 1;
+
+/// The chunk's voxels and their border as bits: row (y, z) of the padded
+/// block, bit x, all indices shifted by one (bit 0 is local x = -1).
+struct Occupancy {
+    std::array<std::uint64_t, kPadded * kPadded> rows{};
+    std::uint64_t& row(int y, int z) { return rows[std::size_t(z * kPadded + y)]; }
+    std::uint64_t row(int y, int z) const { return rows[std::size_t(z * kPadded + y)]; }
+};
+
+/// Reads the padded block; false when the chunk itself has no solid voxel.
+bool readOccupancy(const Octree& tree, Octree::Cursor& cursor, Index3 origin, Occupancy& occ)
+{
+    // The grid clips the block: voxels outside it read as empty (isSolid is
+    // false there), so faces on the grid boundary are exposed.
+    const std::int64_t last = tree.size() - 1;
+    const Index3 lo{std::max<std::int64_t>(origin.x - 1, 0), std::max<std::int64_t>(origin.y - 1, 0),
+                    std::max<std::int64_t>(origin.z - 1, 0)};
+    const Index3 hi{std::min(origin.x + ChunkMesher::kChunkSize, last),
+                    std::min(origin.y + ChunkMesher::kChunkSize, last),
+                    std::min(origin.z + ChunkMesher::kChunkSize, last)};
+    // Brick by brick (the octree's 4x4x4 leaves, voxtree/Coord.h): after the
+    // first voxel of a brick, the cursor answers the other 63 inline.
+    for (std::int64_t bz = lo.z & ~std::int64_t{3}; bz <= hi.z; bz += 4)
+        for (std::int64_t by = lo.y & ~std::int64_t{3}; by <= hi.y; by += 4)
+            for (std::int64_t bx = lo.x & ~std::int64_t{3}; bx <= hi.x; bx += 4) {
+                const std::int64_t x0 = std::max(bx, lo.x), x1 = std::min(bx + 3, hi.x);
+                for (std::int64_t z = std::max(bz, lo.z); z <= std::min(bz + 3, hi.z); ++z)
+                    for (std::int64_t y = std::max(by, lo.y); y <= std::min(by + 3, hi.y); ++y) {
+                        std::uint64_t bits = 0;
+                        for (std::int64_t x = x0; x <= x1; ++x)
+                            if (tree.isSolid(cursor, x, y, z))
+                                bits |= std::uint64_t{1} << (x - origin.x + 1);
+                        occ.row(int(y - origin.y + 1), int(z - origin.z + 1)) |= bits;
+                    }
+            }
+    for (int pz = 1; pz <= ChunkMesher::kChunkSize; ++pz)
+        for (int py = 1; py <= ChunkMesher::kChunkSize; ++py)
+            if ((occ.row(py, pz) >> 1) & kInterior)
+                return true;
+    return false;
+}
+
+/// Masks (bit x = chunk-local voxel x) of the exposed faces of row (y, z),
+/// in the order +x, -x, +y, -y, +z, -z.
+std::array<std::uint64_t, 6> exposedFaces(const Occupancy& occ, int y, int z)
+{
+    const int py = y + 1, pz = z + 1;
+    const std::uint64_t r = occ.row(py, pz);
+    const std::uint64_t solid = (r >> 1) & kInterior;
+    return {solid & ~((r >> 2) & kInterior),
+            solid & ~(r & kInterior),
+            solid & ~((occ.row(py + 1, pz) >> 1) & kInterior),
+            solid & ~((occ.row(py - 1, pz) >> 1) & kInterior),
+            solid & ~((occ.row(py, pz + 1) >> 1) & kInterior),
+            solid & ~((occ.row(py, pz - 1) >> 1) & kInterior)};
+}
+
+struct FaceShape {
+    std::array<std::array<float, 3>, 4> corners; ///< offsets from the voxel's min corner, CCW from outside
+    std::array<float, 3> normal;
+};
+
+// Corner order checked by (c1 - c0) x (c2 - c0) == normal.
+constexpr std::array<FaceShape, 6> kFaces = {{
+    {{{{1, 0, 0}, {1, 1, 0}, {1, 1, 1}, {1, 0, 1}}}, {1, 0, 0}},
+    {{{{0, 0, 0}, {0, 0, 1}, {0, 1, 1}, {0, 1, 0}}}, {-1, 0, 0}},
+    {{{{0, 1, 0}, {0, 1, 1}, {1, 1, 1}, {1, 1, 0}}}, {0, 1, 0}},
+    {{{{0, 0, 0}, {1, 0, 0}, {1, 0, 1}, {0, 0, 1}}}, {0, -1, 0}},
+    {{{{0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}}}, {0, 0, 1}},
+    {{{{0, 0, 0}, {0, 1, 0}, {1, 1, 0}, {1, 0, 0}}}, {0, 0, -1}},
+}};
+
+} // namespace
+
+std::vector<Index3> ChunkMesher::affectedChunks(const Octree& tree, Index3 v)
+{
+    const Index3 own = chunkOf(v);
+    std::vector<Index3> chunks{own};
+    const std::int64_t c[3] = {v.x, v.y, v.z};
+    for (int axis = 0; axis < 3; ++axis) {
+        const std::int64_t inChunk = c[axis] & (kChunkSize - 1);
+        for (int side : {-1, 1}) {
+            if ((side < 0 && inChunk != 0) || (side > 0 && inChunk != kChunkSize - 1))
+                continue;
+            Index3 n = v;
+            (axis == 0 ? n.x : axis == 1 ? n.y : n.z) += side;
+            if (tree.inBounds(n.x, n.y, n.z))
+                chunks.push_back(chunkOf(n));
+        }
+    }
+    return chunks;
+}
+
+ChunkMesh ChunkMesher::build(const Octree& tree, Octree::Cursor& cursor, Index3 chunk)
+{
+    ChunkMesh mesh;
+    Occupancy occ;
+    if (!readOccupancy(tree, cursor, chunkOrigin(chunk), occ))
+        return mesh;
+    std::size_t faces = 0;
+    for (int z = 0; z < kChunkSize; ++z)
+        for (int y = 0; y < kChunkSize; ++y)
+            for (std::uint64_t m : exposedFaces(occ, y, z))
+                faces += std::size_t(std::popcount(m));
+    mesh.points.reserve(faces * 12);
+    mesh.normals.reserve(faces * 12);
+    for (int z = 0; z < kChunkSize; ++z)
+        for (int y = 0; y < kChunkSize; ++y) {
+            const auto exposed = exposedFaces(occ, y, z);
+            for (std::size_t f = 0; f < 6; ++f)
+                for (std::uint64_t m = exposed[f]; m != 0; m &= m - 1) {
+                    const int x = std::countr_zero(m);
+                    const FaceShape& shape = kFaces[f];
+                    for (const auto& c : shape.corners) {
+                        mesh.points.insert(mesh.points.end(), {float(x) + c[0], float(y) + c[1], float(z) + c[2]});
+                        mesh.normals.insert(mesh.normals.end(), shape.normal.begin(), shape.normal.end());
+                    }
+                }
+        }
+    return mesh;
+}
+
+std::uint64_t ChunkMesher::countFaces(const Octree& tree, Octree::Cursor& cursor, Index3 chunk)
+{
+    Occupancy occ;
+    if (!readOccupancy(tree, cursor, chunkOrigin(chunk), occ))
+        return 0;
+    std::uint64_t faces = 0;
+    for (int z = 0; z < kChunkSize; ++z)
+        for (int y = 0; y < kChunkSize; ++y)
+            for (std::uint64_t m : exposedFaces(occ, y, z))
+                faces += std::uint64_t(std::popcount(m));
+    return faces;
+}
+
+} // namespace voxtree::editor

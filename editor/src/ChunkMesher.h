@@ -1,0 +1,53 @@
+#pragma once
+// The exposed faces of one chunk of an octree's voxels, as plain arrays (no
+// Qt, no VTK): what VoxelScene turns into one VTK actor per chunk.
+//
+// A face of a solid voxel is exposed when the voxel across it is empty or
+// outside the grid. A chunk is the 32^3 block of voxels under one node of
+// level kChunkLevel, so an edit of voxel v changes the faces of v's chunk
+// and, when v lies on a chunk border, of the chunks across that border only
+// (affectedChunks); nothing else has to be rebuilt.
+
+#include <voxtree/Octree.h>
+
+#include <cstdint>
+#include <vector>
+
+namespace voxtree::editor {
+
+/// Quads, 4 corners each, counter-clockwise seen from outside the voxel.
+/// Positions are in voxel units relative to the chunk's minimum corner:
+/// small integers, exact in float whatever the grid's place in the world.
+struct ChunkMesh {
+    std::vector<float> points;  ///< xyz per corner
+    std::vector<float> normals; ///< xyz per corner, the face's outward normal
+    std::size_t faceCount() const { return points.size() / 12; }
+    bool empty() const { return points.empty(); }
+};
+
+class ChunkMesher {
+public:
+    static constexpr int kChunkLevel = 5;
+    static constexpr std::int64_t kChunkSize = nodeSize(kChunkLevel); ///< voxels per axis
+    static_assert(kChunkSize + 2 <= 64, "a padded chunk row must fit a 64-bit mask");
+
+    /// Chunk coordinates of local voxel v (v inside the grid).
+    static constexpr Index3 chunkOf(Index3 v) { return {v.x >> kChunkLevel, v.y >> kChunkLevel, v.z >> kChunkLevel}; }
+    /// Local index of the minimum voxel of `chunk`.
+    static constexpr Index3 chunkOrigin(Index3 chunk)
+    {
+        return {chunk.x * kChunkSize, chunk.y * kChunkSize, chunk.z * kChunkSize};
+    }
+    /// The chunks whose exposed faces can change when voxel v changes: v's
+    /// own and, on each axis where v lies on its chunk's border, the chunk
+    /// across that border (inside the grid). At most 4.
+    static std::vector<Index3> affectedChunks(const Octree& tree, Index3 v);
+
+    /// Builds the exposed faces of the solid voxels of `chunk` (clipped to
+    /// the grid). Reads the chunk and a one-voxel border with `cursor`.
+    static ChunkMesh build(const Octree& tree, Octree::Cursor& cursor, Index3 chunk);
+    /// Exposed faces of the chunk without building them (same rule).
+    static std::uint64_t countFaces(const Octree& tree, Octree::Cursor& cursor, Index3 chunk);
+};
+
+} // namespace voxtree::editor

@@ -1,0 +1,68 @@
+#include "Document.h"
+
+#include <voxtree/Error.h>
+
+namespace voxtree::editor {
+
+Document::Document(QObject* parent) : QObject(parent), mDisplayName(QStringLiteral("untitled.vxt")) {}
+
+Document::~Document() = default;
+
+void Document::setFilePath(const QString& path)
+{
+    mFilePath = path;
+    mDisplayName = path.isEmpty() ? QStringLiteral("untitled.vxt") : path.section(QLatin1Char('/'), -1);
+    emit filePathChanged();
+}
+
+void Document::replace(Project project, const QString& filePath, const QString& displayName)
+{
+    mProject = std::move(project);
+    mFilePath = filePath;
+    mDisplayName = displayName;
+    mCursor = {};
+    mRaycaster.reset();
+    emit replaced();
+    emit filePathChanged();
+}
+
+std::size_t Document::apply(std::span<const VoxelChange> changes)
+{
+    Octree& tree = mProject.grid.tree();
+    std::vector<Index3> changed;
+    changed.reserve(changes.size());
+    std::size_t applied = 0;
+    QString failure;
+    for (const VoxelChange& c : changes) {
+        try {
+            if (tree.isSolid(mCursor, c.voxel.x, c.voxel.y, c.voxel.z) != c.solid) {
+                tree.setSolid(mCursor, c.voxel.x, c.voxel.y, c.voxel.z, c.solid);
+                changed.push_back(c.voxel);
+            }
+        } catch (const Error& e) {
+            failure = QString::fromStdString(e.what());
+            break;
+        }
+        ++applied;
+    }
+    if (!changed.empty()) {
+        mRaycaster.reset();
+        emit voxelsChanged(changed);
+    }
+    if (!failure.isEmpty())
+        emit editFailed(failure);
+    return applied;
+}
+
+std::optional<RayHit> Document::pick(glm::dvec3 origin, glm::dvec3 direction) const
+{
+    if (!mRaycaster)
+        mRaycaster = std::make_unique<Raycaster>(mProject.grid);
+    try {
+        return mRaycaster->cast(origin, direction);
+    } catch (const Error&) {
+        return std::nullopt; // a degenerate ray (zero or non-finite): nothing hit
+    }
+}
+
+} // namespace voxtree::editor

@@ -1,0 +1,75 @@
+#pragma once
+// The open scene: a voxtree::Project (voxels, grid frame, metadata), the
+// file it came from, and the one way to edit its voxels (apply), which
+// every undo command goes through. Views follow it through its signals.
+//
+// The undo stack is not here: MainWindow owns it (one per window), and the
+// commands on it hold a reference to this document.
+
+#include <voxtree/ProjectFile.h>
+#include <voxtree/Raycaster.h>
+
+#include <QObject>
+#include <QString>
+
+#include <memory>
+#include <optional>
+#include <span>
+#include <vector>
+
+namespace voxtree::editor {
+
+/// One voxel set to a state; `solid` is the new state (commands record only
+/// changes that differ from the current state, so the inverse is !solid).
+struct VoxelChange {
+    Index3 voxel;
+    bool solid = true;
+    friend bool operator==(const VoxelChange&, const VoxelChange&) = default;
+};
+
+class Document : public QObject {
+    Q_OBJECT
+public:
+    explicit Document(QObject* parent = nullptr);
+    ~Document() override;
+
+    const Project& project() const { return mProject; }
+    const VoxelGrid& grid() const { return mProject.grid; }
+    const Octree& tree() const { return mProject.grid.tree(); }
+
+    /// The .vxt file this document is saved to; empty when it has none yet
+    /// (a new scene, or the bundled sample, which is never written over).
+    const QString& filePath() const { return mFilePath; }
+    /// The name shown in the title bar.
+    const QString& displayName() const { return mDisplayName; }
+    /// After a successful Save As.
+    void setFilePath(const QString& path);
+
+    /// Replaces the whole scene (New, Open); emits replaced().
+    void replace(Project project, const QString& filePath, const QString& displayName);
+
+    /// Applies the changes in order and returns how many were applied: all
+    /// of them unless one fails (a voxel outside the grid, or the octree's
+    /// memory budget), which stops the batch there and emits editFailed.
+    /// Emits voxelsChanged with the voxels that did change.
+    std::size_t apply(std::span<const VoxelChange> changes);
+
+    /// The first solid voxel along a world ray (the core's exact ray cast,
+    /// on a snapshot rebuilt after each edit), within the grid.
+    std::optional<RayHit> pick(glm::dvec3 origin, glm::dvec3 direction) const;
+
+signals:
+    void replaced();
+    void voxelsChanged(const std::vector<voxtree::Index3>& voxels);
+    void editFailed(const QString& reason);
+    void filePathChanged();
+
+private:
+    Project mProject;
+    QString mFilePath;
+    QString mDisplayName;
+    Octree::Cursor mCursor;
+    mutable std::unique_ptr<Raycaster> mRaycaster; ///< null when an edit made it stale
+};
+
+} // namespace voxtree::editor

@@ -1,0 +1,48 @@
+#include "PaintTool.h"
+
+#include <QCoreApplication>
+
+namespace voxtree::editor {
+
+QString PaintTool::name() const
+{
+    return QCoreApplication::translate("PaintTool", "&Paint");
+}
+
+QKeySequence PaintTool::shortcut() const
+{
+    return QKeySequence(Qt::Key_B);
+}
+
+QString PaintTool::statusTip() const
+{
+    return QCoreApplication::translate("PaintTool", "Left click on a face adds a voxel on that side; drag to paint");
+}
+
+void PaintTool::beginStroke()
+{
+    mPainted.clear();
+}
+
+std::vector<VoxelChange> PaintTool::step(const Document& document, const std::optional<Pick>& pick)
+{
+    if (!pick)
+        return {};
+    Index3 target = pick->voxel;
+    if (!pick->onFloor) {
+        if (pick->normal == glm::ivec3(0) || mPainted.contains(pick->voxel))
+            return {};
+        target = pick->voxel + Index3{pick->normal.x, pick->normal.y, pick->normal.z};
+    }
+    if (!document.tree().inBounds(target.x, target.y, target.z))
+        return {};
+    mPainted.insert(target);
+    return {{target, true}};
+}
+
+void PaintTool::endStroke()
+{
+    mPainted.clear();
+}
+
+} // namespace voxtree::editor

@@ -1,0 +1,222 @@
+#include "VoxelScene.h"
+
+#include "ChunkMesher.h"
+#include "VtkView.h"
+
+#include <vtkActor.h>
+#include <vtkCellArray.h>
+#include <vtkFloatArray.h>
+#include <vtkIdTypeArray.h>
+#include <vtkLightKit.h>
+#include <vtkNew.h>
+#include <vtkOutlineSource.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+#include <vtkPolyDataMapper.h>
+#include <vtkProperty.h>
+#include <vtkRenderer.h>
+#include <vtkSmartPointer.h>
+
+#include <algorithm>
+#include <cstring>
+#include <unordered_map>
+#include <unordered_set>
+
+namespace voxtree::editor {
+
+namespace {
+
+/// Chunk coordinates are below 2^(kMaxLevels - kChunkLevel) = 2^16: 21 bits each is plenty.
+std::uint64_t chunkKey(Index3 c)
+{
+    return std::uint64_t(c.x) | (std::uint64_t(c.y) << 21) | (std::uint64_t(c.z) << 42);
+}
+
+Index3 chunkFromKey(std::uint64_t k)
+{
+    constexpr std::uint64_t m = (std::uint64_t{1} << 21) - 1;
+    return {std::int64_t(k & m), std::int64_t((k >> 21) & m), std::int64_t((k >> 42) & m)};
+}
+
+vtkSmartPointer<vtkPolyData> toPolyData(const ChunkMesh& mesh)
+{
+    const vtkIdType corners = vtkIdType(mesh.points.size() / 3);
+    const vtkIdType faces = vtkIdType(mesh.faceCount());
+
+    vtkNew<vtkFloatArray> positions;
+    positions->SetNumberOfComponents(3);
+    positions->SetNumberOfTuples(corners);
+    std::memcpy(positions->GetPointer(0), mesh.points.data(), mesh.points.size() * sizeof(float));
+    vtkNew<vtkPoints> points;
+    points->SetData(positions);
+
+    vtkNew<vtkFloatArray> normals;
+    normals->SetName("Normals");
+    normals->SetNumberOfComponents(3);
+    normals->SetNumberOfTuples(corners);
+    std::memcpy(normals->GetPointer(0), mesh.normals.data(), mesh.normals.size() * sizeof(float));
+
+    vtkNew<vtkIdTypeArray> offsets, connectivity;
+    offsets->SetNumberOfTuples(faces + 1);
+    connectivity->SetNumberOfTuples(corners);
+    vtkIdType* o = offsets->GetPointer(0);
+    for (vtkIdType f = 0; f <= faces; ++f)
+        o[f] = 4 * f;
+    vtkIdType* c = connectivity->GetPointer(0);
+    for (vtkIdType i = 0; i < corners; ++i)
+        c[i] = i;
+    vtkNew<vtkCellArray> quads;
+    quads->SetData(offsets, connectivity);
+
+    auto poly = vtkSmartPointer<vtkPolyData>::New();
+    poly->SetPoints(points);
+    poly->GetPointData()->SetNormals(normals);
+    poly->SetPolys(quads);
+    return poly;
+}
+
+} // namespace
+
+struct VoxelScene::Impl {
+    struct Chunk {
+        vtkSmartPointer<vtkActor> actor;
+        std::uint64_t faces = 0;
+    };
+
+    VtkView& view;
+    vtkRenderer* renderer;
+    std::unordered_map<std::uint64_t, Chunk> chunks;
+    vtkNew<vtkOutlineSource> outline;
+    vtkNew<vtkActor> outlineActor;
+    vtkNew<vtkProperty> voxelProperty; ///< shared by every chunk actor
+    std::uint64_t faces = 0;
+    std::size_t lastRebuilt = 0;
+
+    explicit Impl(VtkView& v) : view(v), renderer(v.renderer()) {}
+
+    void rebuildChunk(const VoxelGrid& grid, Octree::Cursor& cursor, Index3 chunk)
+    {
+        const ChunkMesh mesh = ChunkMesher::build(grid.tree(), cursor, chunk);
+        const std::uint64_t key = chunkKey(chunk);
+        auto it = chunks.find(key);
+        if (mesh.empty()) {
+            if (it != chunks.end()) {
+                faces -= it->second.faces;
+                renderer->RemoveActor(it->second.actor);
+                chunks.erase(it);
+            }
+            return;
+        }
+        if (it == chunks.end()) {
+            Chunk c;
+            c.actor = vtkSmartPointer<vtkActor>::New();
+            vtkNew<vtkPolyDataMapper> mapper;
+            mapper->ScalarVisibilityOff();
+            c.actor->SetMapper(mapper);
+            c.actor->SetProperty(voxelProperty);
+            const double s = grid.frame().voxelSize();
+            const glm::dvec3 p = grid.frame().voxelMin(ChunkMesher::chunkOrigin(chunk));
+            c.actor->SetPosition(p.x, p.y, p.z);
+            c.actor->SetScale(s, s, s);
+            renderer->AddActor(c.actor);
+            it = chunks.emplace(key, c).first;
+        }
+        vtkMapper::SafeDownCast(it->second.actor->GetMapper())->SetInputDataObject(toPolyData(mesh));
+        faces = faces - it->second.faces + mesh.faceCount();
+        it->second.faces = mesh.faceCount();
+    }
+
+    void clear()
+    {
+        view.makeRenderContextCurrent();
+        for (auto& [key, c] : chunks)
+            renderer->RemoveActor(c.actor);
+        chunks.clear();
+        faces = 0;
+    }
+};
+
+VoxelScene::VoxelScene(VtkView& view) : d(std::make_unique<Impl>(view))
+{
+    vtkProperty* p = d->voxelProperty;
+    p->SetColor(0.86, 0.80, 0.68);
+    p->SetAmbient(0.25);
+    p->SetDiffuse(0.75);
+    p->SetSpecular(0.0);
+    p->SetInterpolationToFlat();
+    p->BackfaceCullingOn(); // only outward faces exist: the inside of a solid is never seen
+
+    vtkNew<vtkPolyDataMapper> outlineMapper;
+    outlineMapper->SetInputConnection(d->outline->GetOutputPort());
+    d->outlineActor->SetMapper(outlineMapper);
+    d->outlineActor->GetProperty()->SetColor(0.55, 0.60, 0.68);
+    d->outlineActor->PickableOff();
+    d->renderer->AddActor(d->outlineActor);
+
+    vtkNew<vtkLightKit> lights;
+    lights->AddLightsToRenderer(d->renderer);
+}
+
+VoxelScene::~VoxelScene()
+{
+    d->clear();
+    d->renderer->RemoveActor(d->outlineActor);
+}
+
+void VoxelScene::rebuildAll(const VoxelGrid& grid)
+{
+    d->clear();
+    const glm::dvec3 lo = grid.frame().voxelMin({0, 0, 0});
+    const std::int64_t n = grid.tree().size();
+    const glm::dvec3 hi = grid.frame().voxelMin({n, n, n});
+    d->outline->SetBounds(lo.x, hi.x, lo.y, hi.y, lo.z, hi.z);
+
+    std::vector<Index3> toBuild;
+    if (grid.levels() <= ChunkMesher::kChunkLevel) {
+        if (!grid.tree().empty())
+            toBuild.push_back({0, 0, 0});
+    } else {
+        grid.tree().forEachNode(ChunkMesher::kChunkLevel, [&](const Octree::Node& node) {
+            toBuild.push_back(ChunkMesher::chunkOf(node.bounds.min));
+        });
+    }
+    Octree::Cursor cursor;
+    for (const Index3& c : toBuild)
+        d->rebuildChunk(grid, cursor, c);
+    d->lastRebuilt = toBuild.size();
+    d->view.update();
+}
+
+void VoxelScene::update(const VoxelGrid& grid, std::span<const Index3> changed)
+{
+    std::unordered_set<std::uint64_t> keys;
+    for (const Index3& v : changed)
+        for (const Index3& c : ChunkMesher::affectedChunks(grid.tree(), v))
+            keys.insert(chunkKey(c));
+    std::vector<std::uint64_t> sorted(keys.begin(), keys.end());
+    std::sort(sorted.begin(), sorted.end());
+    d->view.makeRenderContextCurrent(); // a chunk that became empty drops its actor
+    Octree::Cursor cursor;
+    for (std::uint64_t k : sorted)
+        d->rebuildChunk(grid, cursor, chunkFromKey(k));
+    d->lastRebuilt = sorted.size();
+    d->view.update();
+}
+
+std::size_t VoxelScene::chunkCount() const
+{
+    return d->chunks.size();
+}
+
+std::uint64_t VoxelScene::faceCount() const
+{
+    return d->faces;
+}
+
+std::size_t VoxelScene::lastRebuiltChunks() const
+{
+    return d->lastRebuilt;
+}
+
+} // namespace voxtree::editor

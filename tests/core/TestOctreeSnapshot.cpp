@@ -1,0 +1,229 @@
+// Tests for voxtree/OctreeSnapshot.h: probes and densities against brute
+// force over the source tree, at every level, for trees of every small depth
+// (including the clipped 1- and 2-level ones), and canonical equality.
+#include <voxtree/Octree.h>
+#include <voxtree/OctreeSnapshot.h>
+
+#include <QTest>
+
+#include <random>
+
+using namespace voxtree;
+
+namespace {
+
+Octree randomTree(int levels, std::mt19937_64& rng, double fill)
+{
+    Octree t(levels);
+    const std::int64_t n = t.size();
+    std::uniform_int_distribution<std::int64_t> coord(0, n - 1);
+    for (int b = 0; b < 3; ++b) {
+        const Index3 lo{coord(rng), coord(rng), coord(rng)};
+        const std::int64_t side = std::int64_t(rng() % std::uint64_t(n));
+        t.fillBox({lo, {std::min(n - 1, lo.x + side), std::min(n - 1, lo.y + side), std::min(n - 1, lo.z + side)}});
+    }
+    for (std::int64_t i = 0; i < std::int64_t(fill * double(n * n * n)); ++i)
+        t.setSolid(coord(rng), coord(rng), coord(rng), rng() % 3 != 0);
+    return t;
+}
+
+/// Solid voxel counts of every node at every level, by brute force over
+/// the voxels: counts[level][(x, y, z) >> level].
+struct Counts {
+    int levels;
+    std::vector<std::vector<std::uint64_t>> perLevel;
+
+    explicit Counts(const Octree& t) : levels(t.levels()), perLevel(std::size_t(t.levels()) + 1)
+    {
+        for (int l = 0; l <= levels; ++l)
+            perLevel[std::size_t(l)].assign(std::size_t{1} << (3 * (levels - l)), 0);
+        t.forEachVoxel([&](std::int64_t x, std::int64_t y, std::int64_t z) {
+            for (int l = 0; l <= levels; ++l)
+                ++perLevel[std::size_t(l)][index(x >> l, y >> l, z >> l, levels - l)];
+        });
+    }
+    static std::size_t index(std::int64_t x, std::int64_t y, std::int64_t z, int bits)
+    {
+        return std::size_t(x | (y << bits) | (z << (2 * bits)));
+    }
+    std::uint64_t in(Index3 p, int level) const
+    {
+        return perLevel[std::size_t(level)][index(p.x >> level, p.y >> level, p.z >> level, levels - level)];
+    }
+};
+
+} // namespace
+
+class TestOctreeSnapshot : public QObject {
+    Q_OBJECT
+
+private slots:
+    void probesAgreeWithTheTree_data()
+    {
+        QTest::addColumn<int>("levels");
+        QTest::addColumn<double>("fill");
+        for (int levels = 1; levels <= 5; ++levels)
+            for (double fill : {0.0, 0.05, 0.5})
+                QTest::addRow("levels %d fill %g", levels, fill) << levels << fill;
+    }
+    void probesAgreeWithTheTree()
+    {
+        QFETCH(int, levels);
+        QFETCH(double, fill);
+        std::mt19937_64 rng(std::uint64_t(levels) * 100 + std::uint64_t(fill * 100));
+        for (int rep = 0; rep < 4; ++rep) {
+            const Octree t = randomTree(levels, rng, fill);
+            const OctreeSnapshot s(t);
+            QCOMPARE(s.levels(), levels);
+            QCOMPARE(s.solidVoxelCount(), t.solidVoxelCount());
+            OctreeSnapshot::Cursor c;
+            const Counts counts(t);
+            const std::int64_t n = t.size();
+            for (std::int64_t z = 0; z < n; ++z)
+                for (std::int64_t y = 0; y < n; ++y)
+                    for (std::int64_t x = 0; x < n; ++x) {
+                        const auto p = s.probe(c, std::uint32_t(x), std::uint32_t(y), std::uint32_t(z));
+                        QCOMPARE(p.solid, t.isSolid(x, y, z));
+                        // The node answering is uniform, and (within the grid)
+                        // its parent is not: the descent stopped where it must.
+                        const int level = std::min(p.level, levels);
+                        const std::uint64_t inNode = counts.in({x, y, z}, level);
+                        QCOMPARE(inNode, p.solid ? std::uint64_t{1} << (3 * level) : 0);
+                        if (p.level < levels) {
+                            const std::uint64_t inParent = counts.in({x, y, z}, p.level + 1);
+                            QVERIFY(inParent != 0 && inParent != std::uint64_t{1} << (3 * (p.level + 1)));
+                        }
+                    }
+            // Outside the grid nothing is solid.
+            QVERIFY(!s.isSolid(-1, 0, 0));
+            QVERIFY(!s.isSolid(0, n, 0));
+        }
+    }
+
+    void densitiesAreSolidFractions()
+    {
+        std::mt19937_64 rng(7);
+        for (int levels = 1; levels <= 5; ++levels) {
+            const Octree t = randomTree(levels, rng, 0.2);
+            const OctreeSnapshot s(t);
+            const Counts counts(t);
+            OctreeSnapshot::Cursor c;
+            for (int level = 0; level <= levels; ++level) {
+                const std::int64_t step = nodeSize(level);
+                for (std::int64_t z = 0; z < t.size(); z += step)
+                    for (std::int64_t y = 0; y < t.size(); y += step)
+                        for (std::int64_t x = 0; x < t.size(); x += step) {
+                            const double expected =
+                                double(counts.in({x, y, z}, level)) / double(std::uint64_t{1} << (3 * level));
+                            // Any point of the node gives the node's value.
+                            const std::int64_t dx = std::int64_t(rng() % std::uint64_t(step));
+                            const float d =
+                                s.density(c, std::uint32_t(x + dx), std::uint32_t(y), std::uint32_t(z), level);
+                            QCOMPARE(double(d), double(float(expected)));
+                        }
+            }
+        }
+    }
+
+    void deepTreesUseTheDenseTopTable()
+    {
+        // From 8 levels on, probes far apart start from a dense table of the
+        // nodes 5 levels below the root; answers must not change.
+        std::mt19937_64 rng(21);
+        for (int levels : {8, 9}) {
+            Octree t(levels);
+            const std::int64_t n = t.size();
+            std::uniform_int_distribution<std::int64_t> c(0, n - 1);
+            t.fillBox({{0, 0, 0}, {n / 2 - 1, n / 2 - 1, n / 2 - 1}});             // a full level-(L-1) node
+            t.fillBox({{n / 2, 0, 0}, {n / 2 + n / 8 - 1, n / 8 - 1, n / 8 - 1}}); // a full level-(L-3) node
+            for (int i = 0; i < 20000; ++i)
+                t.setSolid(c(rng), c(rng), c(rng), true);
+            t.clearBox({{3, 3, 3}, {40, 40, 40}});
+            const OctreeSnapshot s(t);
+            OctreeSnapshot::Cursor cursor;
+            for (int i = 0; i < 200000; ++i) {
+                // Alternate far jumps and near steps, as rays do.
+                const Index3 p = i % 2 ? Index3{c(rng), c(rng), c(rng)}
+                                       : Index3{std::min(n - 1, c(rng) % 4 + 100), c(rng), std::int64_t(i % n)};
+                const auto r = s.probe(cursor, std::uint32_t(p.x), std::uint32_t(p.y), std::uint32_t(p.z));
+                QCOMPARE(r.solid, t.isSolid(p.x, p.y, p.z));
+                QVERIFY(r.level >= 0 && r.level <= levels);
+                if (i % 50 == 0) {
+                    // A uniform node as reported: check a far corner of it.
+                    const Box b = nodeBox(p, r.level);
+                    QCOMPARE(t.isSolid(b.max.x, b.min.y, b.max.z), r.solid);
+                    QCOMPARE(t.isSolid(b.min.x, b.max.y, b.min.z), r.solid);
+                }
+            }
+            // Densities at every level, against the tree's own counts of a
+            // few nodes (through forEachNode: full nodes are 1, partial ones
+            // counted voxel by voxel).
+            for (int level : {0, 1, 2, 3, 4, 5, 6, levels - 1, levels}) {
+                int checked = 0;
+                t.forEachNode(level, [&](const Octree::Node& node) {
+                    if (checked++ % 97 != 0)
+                        return;
+                    std::uint64_t count = 0;
+                    if (node.full)
+                        count = node.bounds.volume();
+                    else
+                        for (std::int64_t z = node.bounds.min.z; z <= node.bounds.max.z; ++z)
+                            for (std::int64_t y = node.bounds.min.y; y <= node.bounds.max.y; ++y)
+                                for (std::int64_t x = node.bounds.min.x; x <= node.bounds.max.x; ++x)
+                                    count += t.isSolid(x, y, z);
+                    const float expected = float(double(count) / double(node.bounds.volume()));
+                    const Index3 q = node.bounds.max;
+                    QCOMPARE(s.density(cursor, std::uint32_t(q.x), std::uint32_t(q.y), std::uint32_t(q.z), level),
+                             expected);
+                });
+                // And an empty node's density, far from the last query.
+                QCOMPARE(s.density(cursor, 10, 10, 10, std::min(level, 2)), 0.0f);
+            }
+        }
+    }
+
+    void emptyAndFullTrees()
+    {
+        for (int levels = 1; levels <= 6; ++levels) {
+            Octree t(levels);
+            const OctreeSnapshot empty(t);
+            QVERIFY(empty.empty());
+            OctreeSnapshot::Cursor c;
+            const auto p = empty.probe(c, 0, 0, 0);
+            QVERIFY(!p.solid);
+            QVERIFY(p.level >= levels);
+            QCOMPARE(empty.density(c, 0, 0, 0, levels), 0.0f);
+            t.fillBox(t.bounds());
+            const OctreeSnapshot full(t);
+            const auto q = full.probe(c, std::uint32_t(t.size() - 1), 0, 0);
+            QVERIFY(q.solid);
+            QCOMPARE(q.level, levels);
+            QCOMPARE(full.density(c, 0, 0, 0, levels), 1.0f);
+            QCOMPARE(full.density(c, 0, 0, 0, 0), 1.0f);
+        }
+    }
+
+    void equalTreesGiveEqualSnapshots()
+    {
+        std::mt19937_64 rng(3);
+        const Octree a = randomTree(6, rng, 0.05);
+        Octree b(6);
+        std::vector<Index3> voxels;
+        a.forEachVoxel([&](std::int64_t x, std::int64_t y, std::int64_t z) { voxels.push_back({x, y, z}); });
+        std::shuffle(voxels.begin(), voxels.end(), rng);
+        for (const Index3& v : voxels) // a different history: extra voxels set and cleared
+            b.setSolid(v.z, v.x, v.y, true);
+        for (const Index3& v : voxels)
+            b.setSolid(v.z, v.x, v.y, a.isSolid(v.z, v.x, v.y));
+        for (const Index3& v : voxels)
+            b.setSolid(v.x, v.y, v.z, true);
+        QVERIFY(a == b);
+        QVERIFY(OctreeSnapshot(a) == OctreeSnapshot(b));
+        b.setSolid(voxels[0].x, voxels[0].y, voxels[0].z, false);
+        QVERIFY(!(OctreeSnapshot(a) == OctreeSnapshot(b)));
+        QVERIFY(OctreeSnapshot(a).bytes() >= a.bytes());
+    }
+};
+
+QTEST_APPLESS_MAIN(TestOctreeSnapshot)
+#include "TestOctreeSnapshot.moc"

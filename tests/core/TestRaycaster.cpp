@@ -1,0 +1,559 @@
+// Tests for voxtree/Raycaster.h: the hierarchical DDA against a brute-force
+// reference (every solid voxel's box against the ray, slab method, with the
+// tie rule of voxtree/LocalRay.h) on random scenes at several depths, and
+// every edge case the header defines, one test each.
+#include <voxtree/Error.h>
+#include <voxtree/Octree.h>
+#include <voxtree/Raycaster.h>
+#include <voxtree/VoxelGrid.h>
+
+#include <QTest>
+
+#include <glm/common.hpp>
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <random>
+#include <vector>
+
+using namespace voxtree;
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+/// The first solid voxel along the ray by testing every solid voxel's box:
+/// the ray is inside box w during [max near, min far) (LocalRay's entry and
+/// exit times per axis; a parallel axis must hold floor(origin)); the hit is
+/// the box with the earliest start max(near, 0) of a non-empty interval, its
+/// face the axis of the largest near time, the smallest index on a tie.
+std::optional<LocalRayHit> bruteForce(const std::vector<Index3>& solid, const LocalRay& ray, double maxT)
+{
+    std::optional<LocalRayHit> best;
+    for (const Index3& w : solid) {
+        const std::int64_t c[3] = {w.x, w.y, w.z};
+        double tNear = -kInf, tFar = kInf;
+        int axis = -1;
+        bool missed = false;
+        for (int a = 0; a < 3 && !missed; ++a) {
+            if (ray.parallel(a)) {
+                missed = std::floor(ray.origin()[a]) != double(c[a]);
+                continue;
+            }
+            const double n = ray.entryTime(a, c[a]);
+            if (n > tNear) {
+                tNear = n;
+                axis = a;
+            }
+            tFar = std::min(tFar, ray.exitTime(a, c[a]));
+        }
+        if (missed)
+            continue;
+        const double start = std::max(tNear, 0.0);
+        if (!(start < tFar) || start > maxT || (best && start >= best->t))
+            continue;
+        LocalRayHit h{w, glm::ivec3(0), start};
+        if (start > 0.0)
+            h.normal[axis] = -ray.step(axis);
+        best = h;
+    }
+    return best;
+}
+
+/// The same reference over the tree's leaves (full nodes) instead of its
+/// voxels, for scenes too big to test voxel by voxel: the ray enters leaf
+/// box B at start = max(near, 0) as above; the voxel it enters is, on each
+/// axis, the one whose [entry, exit) interval holds start (searched by
+/// bisection), and the face is that voxel's: the smallest axis whose entry
+/// time equals start.
+std::optional<LocalRayHit> bruteForceLeaves(const std::vector<Box>& leaves, const LocalRay& ray, double maxT)
+{
+    std::optional<LocalRayHit> best;
+    for (const Box& b : leaves) {
+        const std::int64_t lo[3] = {b.min.x, b.min.y, b.min.z}, hi[3] = {b.max.x, b.max.y, b.max.z};
+        double tNear = -kInf, tFar = kInf;
+        bool missed = false;
+        for (int a = 0; a < 3 && !missed; ++a) {
+            if (ray.parallel(a)) {
+                const double f = std::floor(ray.origin()[a]);
+                missed = f < double(lo[a]) || f > double(hi[a]);
+                continue;
+            }
+            tNear = std::max(tNear, ray.step(a) > 0 ? ray.entryTime(a, lo[a]) : ray.entryTime(a, hi[a]));
+            tFar = std::min(tFar, ray.step(a) > 0 ? ray.exitTime(a, hi[a]) : ray.exitTime(a, lo[a]));
+        }
+        if (missed)
+            continue;
+        const double start = std::max(tNear, 0.0);
+        if (!(start < tFar) || start > maxT || (best && start >= best->t))
+            continue;
+        std::int64_t v[3];
+        for (int a = 0; a < 3; ++a) {
+            if (ray.parallel(a)) {
+                v[a] = std::int64_t(std::floor(ray.origin()[a]));
+                continue;
+            }
+            // Moving up, entry times grow with the index: the last voxel
+            // entered by `start`; moving down, they shrink: the first one.
+            std::int64_t l = lo[a], h = hi[a];
+            while (l < h) {
+                if (ray.step(a) > 0) {
+                    const std::int64_t m = l + (h - l + 1) / 2;
+                    if (ray.entryTime(a, m) <= start)
+                        l = m;
+                    else
+                        h = m - 1;
+                } else {
+                    const std::int64_t m = l + (h - l) / 2;
+                    if (ray.entryTime(a, m) <= start)
+                        h = m;
+                    else
+                        l = m + 1;
+                }
+            }
+            v[a] = l;
+        }
+        LocalRayHit h{{v[0], v[1], v[2]}, glm::ivec3(0), start};
+        if (start > 0.0)
+            for (int a = 0; a < 3; ++a)
+                if (!ray.parallel(a) && ray.entryTime(a, v[a]) == start) {
+                    h.normal[a] = -ray.step(a);
+                    break;
+                }
+        best = h;
+    }
+    return best;
+}
+
+std::vector<Box> leafBoxes(const Octree& t)
+{
+    std::vector<Box> v;
+    t.forEachLeaf([&](const Octree::Node& n) { v.push_back(n.bounds); });
+    return v;
+}
+
+std::vector<Index3> solidVoxels(const Octree& t)
+{
+    std::vector<Index3> v;
+    t.forEachVoxel([&](std::int64_t x, std::int64_t y, std::int64_t z) { v.push_back({x, y, z}); });
+    return v;
+}
+
+/// A scene mixing boxes (full nodes at several levels), sparse voxels and holes.
+Octree randomScene(int levels, std::mt19937_64& rng)
+{
+    Octree t(levels);
+    const std::int64_t n = t.size();
+    std::uniform_int_distribution<std::int64_t> coord(0, n - 1);
+    const int boxes = int(std::uniform_int_distribution<int>(levels >= 7 ? 1 : 0, 4)(rng));
+    for (int b = 0; b < boxes; ++b) {
+        const int divisor = std::uniform_int_distribution<int>(2, levels >= 7 ? 3 : 8)(rng);
+        const std::int64_t side = std::max<std::int64_t>(1, n / divisor);
+        Index3 lo{coord(rng), coord(rng), coord(rng)};
+        Index3 hi{std::min(n - 1, lo.x + side), std::min(n - 1, lo.y + side), std::min(n - 1, lo.z + side)};
+        t.fillBox({lo, hi}, true);
+    }
+    const std::int64_t sparse = std::clamp<std::int64_t>(n * n * n / 200, 1, 3000);
+    for (std::int64_t i = 0; i < sparse; ++i)
+        t.setSolid(coord(rng), coord(rng), coord(rng), true);
+    for (std::int64_t i = 0; i < (levels >= 7 ? sparse / 8 : sparse); ++i) // holes, also in the boxes
+        t.setSolid(coord(rng), coord(rng), coord(rng), false);
+    return t;
+}
+
+/// Random rays, two thirds of them degenerate on purpose: origins on the
+/// integer or half-integer lattice (so they start on faces and cross edges
+/// and corners exactly) with axis-aligned, face-diagonal or space-diagonal
+/// directions, some components exactly zero. The others start anywhere
+/// around the grid and mostly aim into it.
+LocalRay randomRay(std::int64_t n, std::mt19937_64& rng)
+{
+    std::uniform_real_distribution<double> pos(-0.5 * double(n), 1.5 * double(n));
+    std::uniform_real_distribution<double> inside(0.0, double(n));
+    std::normal_distribution<double> gauss;
+    const int kind = int(rng() % 3);
+    if (kind == 0) {
+        const glm::dvec3 o{pos(rng), pos(rng), pos(rng)};
+        if (rng() % 4 == 0)
+            return LocalRay(o, {gauss(rng), gauss(rng), gauss(rng)});
+        return LocalRay(o, glm::dvec3{inside(rng), inside(rng), inside(rng)} - o);
+    }
+    std::uniform_int_distribution<std::int64_t> lattice(-2, 2 * n + 2);
+    glm::dvec3 o;
+    for (int a = 0; a < 3; ++a)
+        o[a] = double(lattice(rng)) * 0.5;
+    if (kind == 2)
+        o = glm::floor(o);
+    glm::dvec3 d;
+    do {
+        for (int a = 0; a < 3; ++a)
+            d[a] = double(int(rng() % 3) - 1) * (rng() % 4 == 0 ? 2.0 : 1.0);
+    } while (d == glm::dvec3(0.0));
+    return LocalRay(o, d);
+}
+
+QString describe(const std::optional<LocalRayHit>& h)
+{
+    if (!h)
+        return "miss";
+    return QStringLiteral("voxel (%1 %2 %3) normal (%4 %5 %6) t %7")
+        .arg(h->voxel.x)
+        .arg(h->voxel.y)
+        .arg(h->voxel.z)
+        .arg(h->normal.x)
+        .arg(h->normal.y)
+        .arg(h->normal.z)
+        .arg(h->t, 0, 'g', 17);
+}
+
+bool same(const std::optional<LocalRayHit>& a, const std::optional<LocalRayHit>& b)
+{
+    if (!a || !b)
+        return !a && !b;
+    return a->voxel == b->voxel && a->normal == b->normal && a->t == b->t;
+}
+
+std::optional<LocalRayHit> cast(const OctreeSnapshot& s, const LocalRay& r, double maxT = kInf)
+{
+    OctreeSnapshot::Cursor c;
+    return Raycaster::castLocal(s, r, maxT, c);
+}
+
+} // namespace
+
+class TestRaycaster : public QObject {
+    Q_OBJECT
+
+private slots:
+    void matchesBruteForce_data()
+    {
+        QTest::addColumn<int>("levels");
+        QTest::addColumn<int>("scenes");
+        QTest::addColumn<int>("rays");
+        for (int levels : {1, 2, 3, 4, 5, 6})
+            QTest::addRow("levels %d", levels) << levels << 12 << 600;
+        for (int levels : {7, 8, 10})
+            QTest::addRow("levels %d, by leaves", levels) << levels << 4 << 500;
+    }
+    void matchesBruteForce()
+    {
+        QFETCH(int, levels);
+        QFETCH(int, scenes);
+        QFETCH(int, rays);
+        std::mt19937_64 rng(1000 + std::uint64_t(levels));
+        int hits = 0, total = 0;
+        for (int s = 0; s < scenes; ++s) {
+            const Octree tree = randomScene(levels, rng);
+            const OctreeSnapshot snap(tree);
+            const bool byVoxel = levels <= 6;
+            const std::vector<Index3> solid = byVoxel ? solidVoxels(tree) : std::vector<Index3>{};
+            const std::vector<Box> leaves = leafBoxes(tree);
+            OctreeSnapshot::Cursor cursor; // shared across rays, as a caller would
+            for (int r = 0; r < rays; ++r) {
+                const LocalRay ray = randomRay(tree.size(), rng);
+                const double maxT = rng() % 4 == 0 ? double(rng() % (4 * std::uint64_t(tree.size()))) : kInf;
+                const auto expected = byVoxel ? bruteForce(solid, ray, maxT) : bruteForceLeaves(leaves, ray, maxT);
+                if (byVoxel && !same(bruteForceLeaves(leaves, ray, maxT), expected))
+                    QFAIL("the two references disagree");
+                const auto got = Raycaster::castLocal(snap, ray, maxT, cursor);
+                if (!same(got, expected))
+                    QFAIL(qPrintable(
+                        QStringLiteral("scene %1 ray o (%2 %3 %4) d (%5 %6 %7) maxT %8: got %9, expected %10")
+                            .arg(s)
+                            .arg(ray.origin().x, 0, 'g', 17)
+                            .arg(ray.origin().y, 0, 'g', 17)
+                            .arg(ray.origin().z, 0, 'g', 17)
+                            .arg(ray.direction().x, 0, 'g', 17)
+                            .arg(ray.direction().y, 0, 'g', 17)
+                            .arg(ray.direction().z, 0, 'g', 17)
+                            .arg(maxT)
+                            .arg(describe(got), describe(expected))));
+                hits += expected.has_value();
+                ++total;
+            }
+        }
+        // The scenes must exercise both outcomes.
+        QVERIFY2(hits > total / 10 && hits < total * 9 / 10, qPrintable(QString("%1 hits of %2").arg(hits).arg(total)));
+    }
+
+    void axisParallelRaysInEveryDirection()
+    {
+        Octree t(4);
+        t.setSolid(8, 8, 8, true);
+        const OctreeSnapshot s(t);
+        const glm::dvec3 c{8.5, 8.5, 8.5};
+        for (int a = 0; a < 3; ++a)
+            for (int sign : {-1, 1}) {
+                glm::dvec3 o = c, d{0.0};
+                o[a] -= sign * 5.25; // 4.75 voxels from the face
+                d[a] = sign;
+                const auto h = cast(s, LocalRay(o, d));
+                QVERIFY(h);
+                QCOMPARE(h->voxel, (Index3{8, 8, 8}));
+                glm::ivec3 n(0);
+                n[a] = -sign;
+                QCOMPARE(h->normal, n);
+                QCOMPARE(h->t, 4.75);
+                QVERIFY(!cast(s, LocalRay(o, -d))); // pointing away
+            }
+    }
+
+    void zeroComponentOnAFacePlaneBelongsToThePlusSide()
+    {
+        // The ray runs in the plane y = 3 between rows y = 2 and y = 3.
+        Octree t(3);
+        t.setSolid(5, 2, 1, true); // below the plane: only touched, never entered
+        const OctreeSnapshot below(t);
+        QVERIFY(!cast(below, LocalRay({0.5, 3.0, 1.5}, {1, 0, 0})));
+        t.setSolid(6, 3, 1, true); // above: hit
+        const OctreeSnapshot above(t);
+        const auto h = cast(above, LocalRay({0.5, 3.0, 1.5}, {1, 0, 0}));
+        QVERIFY(h);
+        QCOMPARE(h->voxel, (Index3{6, 3, 1}));
+        QCOMPARE(h->normal, glm::ivec3(-1, 0, 0));
+        QCOMPARE(h->t, 5.5);
+        // Moving -x along the same plane.
+        const auto back = cast(above, LocalRay({7.5, 3.0, 1.5}, {-1, 0, 0}));
+        QVERIFY(back);
+        QCOMPARE(back->voxel, (Index3{6, 3, 1}));
+        QCOMPARE(back->normal, glm::ivec3(1, 0, 0));
+        QCOMPARE(back->t, 0.5);
+    }
+
+    void edgeCrossingStepsDiagonallyInEveryOctant()
+    {
+        // In every octant of the xy plane: from the centre of voxel c the ray
+        // runs at 45 degrees through an edge of c. The two voxels that only
+        // touch the ray at that edge are solid but must not be hit; the
+        // diagonal voxel is, through the x face (smallest axis on a tie).
+        for (int sx : {-1, 1})
+            for (int sy : {-1, 1}) {
+                Octree t(3);
+                const Index3 c{3, 3, 3};
+                t.setSolid(c.x + sx, c.y, c.z, true);
+                t.setSolid(c.x, c.y + sy, c.z, true);
+                const OctreeSnapshot touching(t);
+                const LocalRay ray({3.5, 3.5, 3.5}, {sx, sy, 0});
+                QVERIFY2(!cast(touching, ray), qPrintable(QString("octant %1 %2").arg(sx).arg(sy)));
+                t.setSolid(c.x + sx, c.y + sy, c.z, true);
+                const auto h = cast(OctreeSnapshot(t), ray);
+                QVERIFY(h);
+                QCOMPARE(h->voxel, (Index3{c.x + sx, c.y + sy, c.z}));
+                QCOMPARE(h->normal, glm::ivec3(-sx, 0, 0));
+                QCOMPARE(h->t, std::sqrt(0.5));
+            }
+    }
+
+    void cornerCrossingStepsDiagonallyInEveryOctant()
+    {
+        for (int octant = 0; octant < 8; ++octant) {
+            const int sx = octant & 1 ? 1 : -1, sy = octant & 2 ? 1 : -1, sz = octant & 4 ? 1 : -1;
+            Octree t(3);
+            const Index3 c{3, 3, 3};
+            // All six voxels touching the corner but not its diagonal.
+            for (int m = 1; m < 7; ++m)
+                t.setSolid(c.x + (m & 1 ? sx : 0), c.y + (m & 2 ? sy : 0), c.z + (m & 4 ? sz : 0), true);
+            const LocalRay ray({3.5, 3.5, 3.5}, {sx, sy, sz});
+            QVERIFY2(!cast(OctreeSnapshot(t), ray), qPrintable(QString("octant %1").arg(octant)));
+            t.setSolid(c.x + sx, c.y + sy, c.z + sz, true);
+            const auto h = cast(OctreeSnapshot(t), ray);
+            QVERIFY(h);
+            QCOMPARE(h->voxel, (Index3{c.x + sx, c.y + sy, c.z + sz}));
+            QCOMPARE(h->normal, glm::ivec3(-sx, 0, 0));
+        }
+        // With no x component the tie goes to y.
+        Octree t(3);
+        t.setSolid(3, 4, 4, true);
+        const auto h = cast(OctreeSnapshot(t), LocalRay({3.5, 3.5, 3.5}, {0, 1, 1}));
+        QVERIFY(h);
+        QCOMPARE(h->normal, glm::ivec3(0, -1, 0));
+    }
+
+    void originInsideASolidVoxel()
+    {
+        VoxelGrid g(4, GridFrame(0.5, {0, 0, 0}));
+        g.tree().setSolid(2, 3, 4, true);
+        const Raycaster rc(g);
+        const glm::dvec3 o{1.2, 1.7, 2.2}; // inside voxel (2, 3, 4)
+        const auto h = rc.cast(o, {0.3, -1, 2});
+        QVERIFY(h);
+        QCOMPARE(h->voxel, (Index3{2, 3, 4}));
+        QCOMPARE(h->normal, glm::ivec3(0));
+        QCOMPARE(h->distance, 0.0);
+        QCOMPARE(h->point, o);
+        // On its min x face, moving in: still the start voxel.
+        const auto in = rc.cast({1.0, 1.7, 2.2}, {1, 0, 0});
+        QVERIFY(in);
+        QCOMPARE(in->distance, 0.0);
+        QCOMPARE(in->normal, glm::ivec3(0));
+        // On that face moving out: it starts in the empty neighbour and leaves.
+        QVERIFY(!rc.cast({1.0, 1.7, 2.2}, {-1, 0, 0}));
+        // Within Coord.h's 4-ulp tolerance of the face counts as on it.
+        QVERIFY(!rc.cast({std::nextafter(1.0, 0.0), 1.7, 2.2}, {-1, 0, 0}));
+        QVERIFY(rc.cast({std::nextafter(1.0, 0.0), 1.7, 2.2}, {1, 0, 0})->distance == 0.0);
+    }
+
+    void originsOutsideEnterTheGrid()
+    {
+        VoxelGrid g(3, GridFrame(2.0, {-4, 0, 0})); // x from -8 m to 8 m
+        g.tree().setSolid(0, 1, 2, true);
+        const Raycaster rc(g);
+        const auto h = rc.cast({-20.0, 3.0, 5.0}, {1, 0, 0});
+        QVERIFY(h);
+        QCOMPARE(h->voxel, (Index3{0, 1, 2}));
+        QCOMPARE(h->normal, glm::ivec3(-1, 0, 0));
+        QCOMPARE(h->distance, 12.0);
+        QCOMPARE(h->point, glm::dvec3(-8.0, 3.0, 5.0));
+        // Diagonal entry: into voxel (0, 0, 2) through its x face, then up
+        // into (0, 1, 2) through its y face.
+        const auto d = rc.cast({-9.0, 0.5, 5.0}, {1, 1, 0});
+        QVERIFY(d);
+        QCOMPARE(d->voxel, (Index3{0, 1, 2}));
+        QCOMPARE(d->normal, glm::ivec3(0, -1, 0));
+        QCOMPARE(d->point.y, 2.0);
+        // Aimed exactly at the voxel's min corner in xy: it steps diagonally
+        // into it, and the tie gives the x face.
+        const auto corner = rc.cast({-9.0, 1.0, 5.0}, {1, 1, 0});
+        QVERIFY(corner);
+        QCOMPARE(corner->voxel, (Index3{0, 1, 2}));
+        QCOMPARE(corner->normal, glm::ivec3(-1, 0, 0));
+        QCOMPARE(corner->point, glm::dvec3(-8.0, 2.0, 5.0));
+        // Entering straight into a solid voxel at the grid boundary: its face.
+        g.tree().setSolid(0, 0, 0, true);
+        const auto e = Raycaster(g).cast({-10.0, 1.0, 1.0}, {1, 0, 0});
+        QCOMPARE(e->voxel, (Index3{0, 0, 0}));
+        QCOMPARE(e->normal, glm::ivec3(-1, 0, 0));
+        QCOMPARE(e->distance, 2.0);
+    }
+
+    void raysThatMissOrLeave()
+    {
+        Octree t(5);
+        t.fillBox({{10, 10, 10}, {12, 12, 12}});
+        const OctreeSnapshot s(t);
+        QVERIFY(!cast(s, LocalRay({-1, -1, -1}, {-1, 0, 0})));      // away from the grid
+        QVERIFY(!cast(s, LocalRay({-1, 40, 5}, {1, 0, 0})));        // parallel, outside
+        QVERIFY(!cast(s, LocalRay({5.5, 5.5, 5.5}, {-1, -2, -3}))); // leaves through a corner region
+        QVERIFY(!cast(s, LocalRay({32.0, 11.5, 11.5}, {1, 0, 0}))); // on the far face, moving out
+        QVERIFY(cast(s, LocalRay({32.0, 11.5, 11.5}, {-1, 0, 0}))); // on the far face, moving in
+        QVERIFY(!cast(s, LocalRay({0.5, 0.5, 0.5}, {1, 1, 1e-9}))); // passes the box
+    }
+
+    void maxDistanceIsInclusive()
+    {
+        Octree t(4);
+        t.setSolid(10, 0, 0, true);
+        const OctreeSnapshot s(t);
+        const LocalRay r({0.5, 0.5, 0.5}, {1, 0, 0});
+        QCOMPARE(cast(s, r, 9.5)->t, 9.5);
+        QVERIFY(!cast(s, r, std::nextafter(9.5, 0.0)));
+        QVERIFY(!cast(s, r, 0.0));
+        VoxelGrid g(4, GridFrame(0.25, {0, 0, 0}));
+        g.tree().setSolid(10, 0, 0, true);
+        QVERIFY(Raycaster(g).cast({0.125, 0.125, 0.125}, {1, 0, 0}, 2.375));
+        QVERIFY(!Raycaster(g).cast({0.125, 0.125, 0.125}, {1, 0, 0}, 2.37));
+    }
+
+    void badRaysAreErrors()
+    {
+        VoxelGrid g(4, GridFrame(1.0, {0, 0, 0}));
+        const Raycaster rc(g);
+        const double nan = std::numeric_limits<double>::quiet_NaN();
+        QVERIFY_THROWS_EXCEPTION(Error, rc.cast({1, 1, 1}, {0, 0, 0}));
+        QVERIFY_THROWS_EXCEPTION(Error, rc.cast({1, 1, 1}, {nan, 1, 0}));
+        QVERIFY_THROWS_EXCEPTION(Error, rc.cast({1, 1, 1}, {kInf, 1, 0}));
+        QVERIFY_THROWS_EXCEPTION(Error, rc.cast({nan, 1, 1}, {1, 0, 0}));
+        QVERIFY_THROWS_EXCEPTION(Error, rc.cast({1, -kInf, 1}, {1, 0, 0}));
+        QVERIFY_THROWS_EXCEPTION(Error, rc.cast({1, 1, 1}, {1, 0, 0}, -1.0));
+        QVERIFY_THROWS_EXCEPTION(Error, rc.cast({1, 1, 1}, {1, 0, 0}, nan));
+        QVERIFY_THROWS_EXCEPTION(Error, rc.cast({1e300, 1, 1}, {1, 0, 0}));
+        QVERIFY_THROWS_EXCEPTION(Error, raycast(g, {1, 1, 1}, {0, -0.0, 0}));
+        try {
+            rc.cast({1, 1, 1}, {0, 0, 0});
+        } catch (const Error& e) {
+            QCOMPARE(e.kind(), Error::Kind::InvalidArgument);
+            QVERIFY(QString(e.what()).contains("zero"));
+        }
+        // Tiny and huge components are fine: the direction is normalised safely.
+        g.tree().setSolid(5, 1, 1, true);
+        QCOMPARE(Raycaster(g).cast({0.5, 1.5, 1.5}, {1e-310, 0, 0})->distance, 4.5);
+        QCOMPARE(Raycaster(g).cast({0.5, 1.5, 1.5}, {1e300, 1e-300, 0})->voxel, (Index3{5, 1, 1}));
+    }
+
+    void farFromTheWorldOrigin()
+    {
+        // 1 mm voxels, the grid a million metres out on every axis.
+        const double s = 0.001;
+        const std::int64_t o = 1'000'000'000;
+        VoxelGrid g(8, GridFrame(s, {o, o, o}));
+        g.tree().setSolid(100, 37, 200, true);
+        g.tree().setSolid(101, 37, 200, true);
+        const Raycaster rc(g);
+        const glm::dvec3 centre = g.frame().voxelCentre({100, 37, 200});
+        // Straight down the x axis from 5 mm before the voxel's min face.
+        const glm::dvec3 from{indexToWorldMin(o + 100, s) - 0.005, centre.y, centre.z};
+        const auto h = rc.cast(from, {1, 0, 0});
+        QVERIFY(h);
+        QCOMPARE(h->voxel, (Index3{100, 37, 200}));
+        QCOMPARE(h->normal, glm::ivec3(-1, 0, 0));
+        QVERIFY(std::abs(h->distance - 0.005) < 1e-9);
+        QCOMPARE(h->point.x, indexToWorldMin(o + 100, s));
+        // An oblique ray from the world origin's side, 1.7e6 m away: it must
+        // find the voxel whose centre it aims at.
+        const glm::dvec3 start{0.0, 0.0, 0.0};
+        const auto far = rc.cast(start, centre - start);
+        QVERIFY(far);
+        QCOMPARE(far->voxel, (Index3{100, 37, 200}));
+        QVERIFY(std::abs(far->distance - glm::length(centre - start)) < 0.001);
+        // From inside, a voxel away, in every axis direction.
+        for (int a = 0; a < 3; ++a) {
+            glm::dvec3 p = centre, d(0.0);
+            p[a] += 0.003;
+            d[a] = -1;
+            const auto back = rc.cast(p, d);
+            QVERIFY(back);
+            QCOMPARE(back->voxel, (Index3{a == 0 ? 101 : 100, 37, 200}));
+            if (a == 0)
+                QVERIFY(std::abs(back->distance - 0.0015) < 1e-9);
+        }
+    }
+
+    void skipsEmptyNodesAtEveryLevel()
+    {
+        // Across an empty 2^21 grid: a handful of steps, not millions.
+        Octree big(kMaxLevels);
+        big.setSolid(big.size() - 1, 5, 5, true);
+        const OctreeSnapshot s(big);
+        OctreeSnapshot::Cursor c;
+        std::uint64_t steps = 0;
+        const auto h = Raycaster::castLocal(s, LocalRay({0.5, 5.5, 5.5}, {1, 0, 0}), kInf, c, &steps);
+        QVERIFY(h);
+        QCOMPARE(h->voxel, (Index3{big.size() - 1, 5, 5}));
+        QVERIFY2(steps <= 2 * std::uint64_t(kMaxLevels) + 2, qPrintable(QString::number(steps)));
+        // A diagonal across an empty grid, and one that misses everything.
+        Raycaster::castLocal(s, LocalRay({0.5, 0.25, 0.75}, {1, 1, 1}), kInf, c, &steps);
+        QVERIFY2(steps <= 64 * std::uint64_t(kMaxLevels), qPrintable(QString::number(steps)));
+        QVERIFY(!Raycaster::castLocal(s, LocalRay({0.5, 0.25, 0.75}, {1, 0.7, 0.3}), kInf, c, &steps));
+        QVERIFY2(steps <= 64 * std::uint64_t(kMaxLevels), qPrintable(QString::number(steps)));
+        // A full grid: the hit is immediate.
+        Octree full(6);
+        full.fillBox(full.bounds());
+        QCOMPARE(cast(OctreeSnapshot(full), LocalRay({-3, 10.5, 10.5}, {1, 0, 0}))->t, 3.0);
+    }
+
+    void snapshotDoesNotFollowEdits()
+    {
+        VoxelGrid g(4, GridFrame(1.0, {0, 0, 0}));
+        const Raycaster before(g);
+        g.tree().setSolid(3, 0, 0, true);
+        QVERIFY(!before.cast({0.5, 0.5, 0.5}, {1, 0, 0}));
+        QVERIFY(Raycaster(g).cast({0.5, 0.5, 0.5}, {1, 0, 0}));
+        QVERIFY(raycast(g.tree(), g.frame(), {0.5, 0.5, 0.5}, {1, 0, 0}));
+    }
+};
+
+QTEST_APPLESS_MAIN(TestRaycaster)
+#include "TestRaycaster.moc"

@@ -1,0 +1,14 @@
+# GUI tests of the editor: each drives the real MainWindow (voxtree-editor-lib)
+# and needs an X server with OpenGL; ctest runs them under xvfb-run -a (see
+# .ci/setup). One QtTest class per file, each its own CTest test.
+set(VOXTREE_EDITOR_GUI_TESTS TestEditorStartup TestCameraControls TestPaintErase TestSaveOpen TestRenderBaseline)
+foreach(t ${VOXTREE_EDITOR_GUI_TESTS})
+  voxtree_add_qtest(${t} editor SOURCES ${t}.cpp EditorTestSupport.h LIBS voxtree-editor-lib TIMEOUT 180)
+  set_tests_properties(editor.${t} PROPERTIES LABELS "editor;render")
+endforeach()
+target_compile_definitions(TestRenderBaseline PRIVATE
+  VOXTREE_BASELINE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/baselines"
+  VOXTREE_FRAME_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+
+# The chunk mesher is plain C++: no window, no display needed.
+voxtree_add_qtest(TestChunkMesher editor SOURCES TestChunkMesher.cpp LIBS voxtree-editor-lib)
