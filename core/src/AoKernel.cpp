@@ -62,6 +62,26 @@ inline double floorFast(double x)
     return t > x ? t - 1.0 : t;
 }
 
+/// x^r for x in (0, 1], r > 0, to about 1e-6 relative, without the library
+/// (std::pow was a sixth of the cone mode's time): x = m 2^e with m in
+/// [1, 2), log2 m by its atanh series, 2^y by splitting off the integer part.
+inline double powUnit(double x, double r)
+{
+    const auto bits = std::bit_cast<std::uint64_t>(x);
+    const int e = int((bits >> 52) & 0x7FF) - 1023;
+    const double m = std::bit_cast<double>((bits & 0xFFFFFFFFFFFFFull) | 0x3FF0000000000000ull);
+    const double t = (m - 1.0) / (m + 1.0), t2 = t * t; // t in [0, 1/3)
+    const double log2m = 2.0 * std::numbers::log2e * t *
+                         (1.0 + t2 * (1.0 / 3 + t2 * (1.0 / 5 + t2 * (1.0 / 7 + t2 * (1.0 / 9 + t2 / 11)))));
+    const double y = r * (double(e) + log2m); // <= 0
+    if (y < -1000.0)
+        return 0.0;
+    const double i = floorFast(y), f = (y - i) * std::numbers::ln2; // 2^(y - i) = e^f, f in [0, ln 2)
+    const double ef =
+        1.0 + f * (1.0 + f * (0.5 + f * (1.0 / 6 + f * (1.0 / 24 + f * (1.0 / 120 + f * (1.0 / 720 + f / 5040))))));
+    return ef * std::bit_cast<double>(std::uint64_t(std::int64_t(i) + 1023) << 52);
+}
+
 /// Nearest level for a sample of width w >= 1: round(log2(w)).
 int levelForWidth(double w)
 {
@@ -179,32 +199,42 @@ double AoKernel::sampleDensity(const glm::dvec3& p, int level, int axis, std::in
     // the mean density of a box of the node's size centred on p, if each
     // node's solid voxels were spread evenly through it.
     const std::int64_t s = nodeSize(level);
-    const std::int64_t nodes = mSnapshot.size() >> level; // per axis (grid clipped for tiny trees)
-    std::int64_t k0[3];
-    double frac[3];
+    const std::int64_t nodes = std::max<std::int64_t>(mSnapshot.size() >> level, 1); // per axis
+    std::int64_t k[3][2];
+    double w[3][2];
     for (int a = 0; a < 3; ++a) {
         const double g = p[a] / double(s) - 0.5;
         const double f = floorFast(g);
-        k0[a] = std::int64_t(f);
-        frac[a] = g - f;
+        k[a][0] = std::int64_t(f);
+        k[a][1] = k[a][0] + 1;
+        w[a][1] = g - f;
+        w[a][0] = 1.0 - w[a][1];
+        for (int i = 0; i < 2; ++i) {
+            // Outside the grid nodes are empty; so are, for this face, the
+            // nodes wholly behind its plane: they cannot occlude it.
+            const std::int64_t lo = k[a][i] * s;
+            if (k[a][i] < 0 || k[a][i] >= nodes || (a == axis && (sign > 0 ? lo + s <= plane : lo >= plane)))
+                w[a][i] = 0.0;
+        }
     }
     double sum = 0.0;
-    for (unsigned corner = 0; corner < 8; ++corner) {
-        double weight = 1.0;
-        std::int64_t k[3];
-        for (int a = 0; a < 3; ++a) {
-            const bool high = (corner >> a) & 1u;
-            k[a] = k0[a] + (high ? 1 : 0);
-            weight *= high ? frac[a] : 1.0 - frac[a];
-        }
-        if (weight == 0.0 || k[0] < 0 || k[1] < 0 || k[2] < 0 || k[0] >= std::max<std::int64_t>(nodes, 1) ||
-            k[1] >= std::max<std::int64_t>(nodes, 1) || k[2] >= std::max<std::int64_t>(nodes, 1))
-            continue; // outside the grid: empty
-        // Wholly behind the face's plane: it cannot occlude the face.
-        const std::int64_t lo = k[axis] * s;
-        if (sign > 0 ? lo + s <= plane : lo >= plane)
+    std::int64_t c[3];
+    for (int iz = 0; iz < 2; ++iz) {
+        if (w[2][iz] == 0.0)
             continue;
-        sum += weight * double(nodeDensity(k, level, scratch));
+        c[2] = k[2][iz];
+        for (int iy = 0; iy < 2; ++iy) {
+            if (w[1][iy] == 0.0)
+                continue;
+            c[1] = k[1][iy];
+            const double wyz = w[1][iy] * w[2][iz];
+            for (int ix = 0; ix < 2; ++ix) {
+                if (w[0][ix] == 0.0)
+                    continue;
+                c[0] = k[0][ix];
+                sum += w[0][ix] * wyz * double(nodeDensity(c, level, scratch));
+            }
+        }
     }
     return sum;
 }
@@ -237,12 +267,29 @@ float AoKernel::cones(Index3 v, int face, Scratch& scratch) const
                     break;
                 --level;
             }
+            // Inside an empty node bigger than the sample's nodes, with the
+            // 2x2x2 nodes read inside it, the sample is 0: skip the reads.
+            const std::uint32_t q[3] = {std::uint32_t(p.x), std::uint32_t(p.y), std::uint32_t(p.z)};
+            const OctreeSnapshot::Probe here = mSnapshot.probe(scratch.cursor, q[0], q[1], q[2]);
+            if (!here.solid && here.level > level) {
+                const std::int64_t s = nodeSize(level), big = ~(nodeSize(here.level) - 1);
+                bool inside = true;
+                for (int a = 0; a < 3 && inside; ++a) {
+                    const auto k0 = std::int64_t(floorFast(p[a] / double(s) - 0.5));
+                    inside = ((k0 * s) & big) == (std::int64_t(q[a]) & big) &&
+                             (((k0 + 2) * s - 1) & big) == (std::int64_t(q[a]) & big);
+                }
+                if (inside) {
+                    t += width;
+                    continue;
+                }
+            }
             const double rho = sampleDensity(p, level, f.axis, f.plane, f.sign, scratch);
             if (rho > 0.0) {
                 // Opacity of a path of length `width` through a box of the
                 // node's size with that solid fraction.
                 const double ratio = width / double(nodeSize(level));
-                transmit *= rho >= 1.0 ? 0.0 : std::pow(1.0 - rho, ratio);
+                transmit *= rho >= 1.0 ? 0.0 : powUnit(1.0 - rho, ratio);
                 if (transmit <= 1.0 - kOpaque)
                     break;
             }

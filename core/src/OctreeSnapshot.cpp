@@ -38,45 +38,36 @@ constexpr std::uint64_t parentKey(std::uint64_t key, int level)
 OctreeSnapshot::OctreeSnapshot(const Octree& tree)
     : mLevels(tree.levels()), mTop(std::max(tree.levels(), 3)), mSolid(tree.solidVoxelCount())
 {
-    // Logical nodes of levels >= 2, by level, in Morton order. The children
-    // of the partial nodes of level L are exactly the nodes listed at L - 1,
-    // contiguous and in child order, because both lists are Morton ordered.
+    // Logical nodes of levels >= 2, by level, in Morton order, from one walk
+    // of the leaves (which come in Morton order): a leaf is listed at its
+    // level (full) and each of its ancestors once (partial), the first time
+    // one of their leaves comes by. The children of the partial nodes of
+    // level L are then exactly the nodes listed at L - 1, contiguous and in
+    // child order. Leaves below level 2 go into the brick of their level-2
+    // ancestor, the last one listed. Above a small tree's root the storage
+    // padding comes out as one partial node at 0 per level.
     std::vector<std::vector<std::uint64_t>> lists(std::size_t(mTop) + 1);
-    for (int level = kBrickLevel; level <= mLevels; ++level)
-        tree.forEachNode(level, [&](const Octree::Node& n) { lists[std::size_t(level)].push_back(packNode(n)); });
-    // Storage padding above a small tree's root: one partial node at 0.
-    for (int level = std::max(mLevels + 1, kBrickLevel); level <= mTop; ++level)
-        if (!tree.empty())
-            lists[std::size_t(level)].push_back(0);
-
-    // Bricks: one per partial level-2 node, filled from the level-1 and
-    // level-0 nodes, which all lie in partial level-2 nodes.
-    std::vector<std::uint64_t> brickKeys;
-    for (std::uint64_t k : lists[kBrickLevel])
-        if (!(k & kFullBit))
-            brickKeys.push_back(k);
     std::vector<std::uint64_t>& bricks = mWords[kBrickLevel];
-    bricks.assign(brickKeys.size(), 0);
-    if (mLevels >= 1 && !brickKeys.empty()) {
-        for (int level = 1; level >= 0; --level) {
-            std::size_t j = 0;
-            tree.forEachNode(level, [&](const Octree::Node& n) {
-                const std::uint64_t key = packNode(n) & ~kFullBit;
-                const std::uint64_t parent = key & ~std::uint64_t{63};
-                while (brickKeys[j] != parent)
-                    ++j;
-                const Index3 p = n.bounds.min;
-                if (level == 1) {
-                    if (n.full)
-                        bricks[j] |=
-                            kSubBlock[childIndex(std::uint32_t(p.x), std::uint32_t(p.y), std::uint32_t(p.z), 1)];
-                } else {
-                    bricks[j] |= std::uint64_t{1}
-                                 << brickBit(std::uint32_t(p.x), std::uint32_t(p.y), std::uint32_t(p.z));
-                }
-            });
+    tree.forEachLeaf([&](const Octree::Node& n) {
+        const std::uint64_t key = packNode(n) & ~kFullBit;
+        for (int level = std::max(n.level + 1, kBrickLevel); level <= mTop; ++level) {
+            const std::uint64_t ancestor = key & ~((std::uint64_t{1} << (3 * level)) - 1);
+            std::vector<std::uint64_t>& list = lists[std::size_t(level)];
+            if (!list.empty() && list.back() == ancestor)
+                break; // and so are all its ancestors
+            list.push_back(ancestor);
+            if (level == kBrickLevel)
+                bricks.push_back(0);
         }
-    }
+        const Index3 p = n.bounds.min;
+        const auto x = std::uint32_t(p.x), y = std::uint32_t(p.y), z = std::uint32_t(p.z);
+        if (n.level >= kBrickLevel)
+            lists[std::size_t(n.level)].push_back(key | kFullBit);
+        else if (n.level == 1)
+            bricks.back() |= kSubBlock[childIndex(x, y, z, 1)];
+        else
+            bricks.back() |= std::uint64_t{1} << brickBit(x, y, z);
+    });
 
     // Records, bottom up, with their solid counts.
     std::vector<std::uint64_t> belowCounts(bricks.size());

@@ -1,10 +1,10 @@
 // voxtree-bench-ao: the speed/accuracy trade of the three ambient occlusion
 // modes (voxtree/AmbientOcclusion.h). Not a CTest test; run it by hand:
 //   voxtree-bench-ao [--project FILE.vxt | --resolution N] [--reference K] [--distance D] [--threads T]
-// It prints one Markdown table: per mode and parameter, the CPU-independent
-// wall seconds of a full computation with T threads, the faces, the mean
-// value and the mean absolute error against the rays mode with K =
-// --reference (default 1024) rays, which is computed first.
+// It prints one Markdown table: per mode and parameter, the wall seconds and
+// the CPU seconds (all threads) of a full computation with T threads, the
+// faces, the mean value and the mean absolute error against the rays mode
+// with K = --reference (default 1024) rays, which is computed first.
 //
 // Scene: a project file's voxels (e.g. the bunny:
 //   voxtree voxelize resources/meshes/bunny.obj -o bunny512.vxt --resolution 512 --mode solid
@@ -20,6 +20,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -52,11 +53,24 @@ Octree blob(int resolution)
     return t;
 }
 
-double wallSeconds(const auto& f)
+double processCpuSeconds()
+{
+    timespec t{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
+struct Timing {
+    double wall, cpu;
+};
+
+/// Wall seconds, and CPU seconds of all threads (steadier on a busy machine).
+Timing timed(const auto& f)
 {
     const auto a = std::chrono::steady_clock::now();
+    const double c = processCpuSeconds();
     f();
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
+    return {std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count(), processCpuSeconds() - c};
 }
 
 } // namespace
@@ -91,21 +105,22 @@ int main(int argc, char** argv)
     s.mode = AoMode::Rays;
     s.rays = reference;
     AmbientOcclusion ref(s);
-    const double refSeconds = wallSeconds([&] { ref.compute(tree); });
+    const Timing refTime = timed([&] { ref.compute(tree); });
 
-    std::printf("| mode | parameter | seconds | faces | mean | MAE vs rays K=%d |\n|---|---|---|---|---|---|\n",
+    std::printf("| mode | parameter | wall s | CPU s | faces | mean | MAE vs rays K=%d |\n"
+                "|---|---|---|---|---|---|---|\n",
                 reference);
-    std::printf("| rays | K=%d (reference) | %.3f | %zu | %.4f | 0 |\n", reference, refSeconds, ref.faceCount(),
-                ref.meanValue());
+    std::printf("| rays | K=%d (reference) | %.3f | %.3f | %zu | %.4f | 0 |\n", reference, refTime.wall, refTime.cpu,
+                ref.faceCount(), ref.meanValue());
     const auto row = [&](const AoSettings& settings, const std::string& param) {
         AmbientOcclusion ao(settings);
-        const double sec = wallSeconds([&] { ao.compute(tree); });
+        const Timing time = timed([&] { ao.compute(tree); });
         double mae = 0;
         for (std::size_t i = 0; i < ao.faceCount(); ++i)
             mae += std::abs(double(ao.faces()[i].value) - double(ref.faces()[i].value));
         mae /= double(std::max<std::size_t>(1, ao.faceCount()));
-        std::printf("| %s | %s | %.3f | %zu | %.4f | %.4f |\n", modeName(settings.mode), param.c_str(), sec,
-                    ao.faceCount(), ao.meanValue(), mae);
+        std::printf("| %s | %s | %.3f | %.3f | %zu | %.4f | %.4f |\n", modeName(settings.mode), param.c_str(),
+                    time.wall, time.cpu, ao.faceCount(), ao.meanValue(), mae);
         std::fflush(stdout);
     };
     AoSettings sky = s;

@@ -23,7 +23,14 @@
 //   a ray that misses the grid, leaves it, or reaches maxDistance first
 //   returns no hit; a voxel entered exactly at maxDistance is a hit;
 // - a zero-length, infinite or NaN direction, a NaN or infinite origin and
-//   a negative or NaN maxDistance are Error(InvalidArgument), never a hang.
+//   a negative or NaN maxDistance are Error(InvalidArgument), an origin
+//   more than LocalRay::kMaxOrigin (2^46) voxels from the grid is
+//   Error(OutOfRange): never a hang.
+// - world <-> local conversion follows voxtree/Coord.h (an origin within 4
+//   ulps of a voxel boundary is on it), so the voxel a ray starts in is the
+//   one GridFrame::localIndex() names, unless the origin is on a face and the
+//   ray leaves through it; the world entry point lies exactly on the entered
+//   face's plane.
 // Cost: O(nodes crossed), each step a resumed descent (the path of the
 // previous step is kept).
 
