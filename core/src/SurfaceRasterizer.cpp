@@ -30,9 +30,8 @@ void SurfaceRasterizer::range(double a, double b, std::int64_t clipLo, std::int6
     hi = std::min(clampIndex(std::floor(b)), clipHi);
 }
 
-void SurfaceRasterizer::rasterize(const TriangleVoxelTest& t, BrickMap& out) const
+bool SurfaceRasterizer::clippedBounds(const TriangleVoxelTest& t, std::int64_t lo[3], std::int64_t hi[3]) const
 {
-    std::int64_t lo[3], hi[3];
     const std::int64_t clipLo[3] = {mClip.min.x, mClip.min.y, mClip.min.z};
     const std::int64_t clipHi[3] = {mClip.max.x, mClip.max.y, mClip.max.z};
     for (int k = 0; k < 3; ++k) {
@@ -40,8 +39,16 @@ void SurfaceRasterizer::rasterize(const TriangleVoxelTest& t, BrickMap& out) con
         const double b = std::max({t.vertex(0)[k], t.vertex(1)[k], t.vertex(2)[k]});
         range(a, b, clipLo[k], clipHi[k], lo[k], hi[k]);
         if (lo[k] > hi[k])
-            return;
+            return false;
     }
+    return true;
+}
+
+void SurfaceRasterizer::rasterize(const TriangleVoxelTest& t, BrickMap& out) const
+{
+    std::int64_t lo[3], hi[3];
+    if (!clippedBounds(t, lo, hi))
+        return;
     const glm::dvec3 an = glm::abs(t.normal());
     if (an.x >= an.y && an.x >= an.z)
         sweep<0>(t, lo, hi, out);
@@ -122,15 +129,8 @@ void SurfaceRasterizer::sweep(const TriangleVoxelTest& t, const std::int64_t lo[
 void SurfaceRasterizer::rasterizeBruteForce(const TriangleVoxelTest& t, BrickMap& out) const
 {
     std::int64_t lo[3], hi[3];
-    const std::int64_t clipLo[3] = {mClip.min.x, mClip.min.y, mClip.min.z};
-    const std::int64_t clipHi[3] = {mClip.max.x, mClip.max.y, mClip.max.z};
-    for (int k = 0; k < 3; ++k) {
-        const double a = std::min({t.vertex(0)[k], t.vertex(1)[k], t.vertex(2)[k]});
-        const double b = std::max({t.vertex(0)[k], t.vertex(1)[k], t.vertex(2)[k]});
-        range(a, b, clipLo[k], clipHi[k], lo[k], hi[k]);
-        if (lo[k] > hi[k])
-            return;
-    }
+    if (!clippedBounds(t, lo, hi))
+        return;
     for (std::int64_t z = lo[2]; z <= hi[2]; ++z)
         for (std::int64_t y = lo[1]; y <= hi[1]; ++y)
             for (std::int64_t x = lo[0]; x <= hi[0]; ++x) {

@@ -30,6 +30,8 @@ public:
 
     /// Voxel index range [lo, hi] whose closed voxels [i, i+1] meet the
     /// closed interval [a, b], clipped to [clipLo, clipHi].
+    /// The clipped voxel index box of t's bounds; false when it is empty.
+    bool clippedBounds(const TriangleVoxelTest& t, std::int64_t lo[3], std::int64_t hi[3]) const;
     static void range(double a, double b, std::int64_t clipLo, std::int64_t clipHi, std::int64_t& lo, std::int64_t& hi);
 
 private:
