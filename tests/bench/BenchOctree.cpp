@@ -107,9 +107,18 @@ constexpr std::uint32_t pack(std::uint32_t x, std::uint32_t y, std::uint32_t z)
 {
     return x | (y << kLevels) | (z << (2 * kLevels));
 }
-constexpr std::uint32_t unpackX(std::uint32_t p) { return p & kAxisMask; }
-constexpr std::uint32_t unpackY(std::uint32_t p) { return (p >> kLevels) & kAxisMask; }
-constexpr std::uint32_t unpackZ(std::uint32_t p) { return (p >> (2 * kLevels)) & kAxisMask; }
+constexpr std::uint32_t unpackX(std::uint32_t p)
+{
+    return p & kAxisMask;
+}
+constexpr std::uint32_t unpackY(std::uint32_t p)
+{
+    return (p >> kLevels) & kAxisMask;
+}
+constexpr std::uint32_t unpackZ(std::uint32_t p)
+{
+    return (p >> (2 * kLevels)) & kAxisMask;
+}
 
 using Voxels = std::span<const std::uint32_t>;
 
@@ -193,10 +202,18 @@ const Workload& workload(WorkloadId id)
     if (!slot) {
         slot = std::make_unique<Workload>();
         switch (id) {
-        case WorkloadId::Random: slot->voxels = makeRandom(); break;
-        case WorkloadId::Block: slot->voxels = makeBlock(100); break;
-        case WorkloadId::BlockAligned: slot->voxels = makeBlock(128); break;
-        case WorkloadId::Shell: slot->voxels = makeShell(); break;
+        case WorkloadId::Random:
+            slot->voxels = makeRandom();
+            break;
+        case WorkloadId::Block:
+            slot->voxels = makeBlock(100);
+            break;
+        case WorkloadId::BlockAligned:
+            slot->voxels = makeBlock(128);
+            break;
+        case WorkloadId::Shell:
+            slot->voxels = makeShell();
+            break;
         }
         for (const std::uint32_t p : slot->voxels)
             slot->checksum += p;
@@ -207,10 +224,14 @@ const Workload& workload(WorkloadId id)
 const char* workloadName(WorkloadId id)
 {
     switch (id) {
-    case WorkloadId::Random: return "random";
-    case WorkloadId::Block: return "block";
-    case WorkloadId::BlockAligned: return "block-aligned";
-    case WorkloadId::Shell: return "shell";
+    case WorkloadId::Random:
+        return "random";
+    case WorkloadId::Block:
+        return "block";
+    case WorkloadId::BlockAligned:
+        return "block-aligned";
+    case WorkloadId::Shell:
+        return "shell";
     }
     return "?";
 }
@@ -398,7 +419,7 @@ struct OpenVdbSystem {
 #ifdef VOXTREE_BENCH_HAVE_OCTOMAP
 struct OctoMapSystem {
     static constexpr const char* kName = "octomap";
-    static constexpr unsigned kDepth = 16;      // OctoMap's fixed tree depth
+    static constexpr unsigned kDepth = 16;        // OctoMap's fixed tree depth
     static constexpr unsigned kKeyOrigin = 32768; // key of coordinate 0 at resolution 1
     octomap::OcTree tree{1.0};
 
@@ -463,8 +484,8 @@ struct OctoMapSystem {
 void setTimePerVoxel(benchmark::State& state, std::size_t voxels)
 {
     // Rate per iteration, inverted: CPU seconds per voxel.
-    state.counters["time_per_voxel"] = benchmark::Counter(
-        double(voxels), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+    state.counters["time_per_voxel"] =
+        benchmark::Counter(double(voxels), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
     state.counters["voxels"] = double(voxels);
 }
 
@@ -643,7 +664,9 @@ template <class Sys> int iterationsFor(WorkloadId id)
 template <class Sys> void registerOp(const char* op, void (*fn)(benchmark::State&, WorkloadId), WorkloadId id)
 {
     const std::string name = std::string(workloadName(id)) + "/" + op + "/" + Sys::kName;
-    benchmark::RegisterBenchmark(name.c_str(), fn, id)->Iterations(iterationsFor<Sys>(id))->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark(name.c_str(), fn, id)
+        ->Iterations(iterationsFor<Sys>(id))
+        ->Unit(benchmark::kMillisecond);
 }
 
 template <class... Systems> void registerAll()
@@ -685,8 +708,8 @@ int main(int argc, char** argv)
     benchmark::AddCustomContext("voxtree_bench_openvdb", vdbInfo);
     benchmark::AddCustomContext("voxtree_bench_octomap", octoInfo);
     // stderr, so that --benchmark_format=json on stdout stays valid JSON.
-    std::fprintf(stderr, "voxtree-bench-octree: systems voxtree, bitset; OpenVDB: %s; OctoMap: %s\n",
-                 vdbInfo.c_str(), octoInfo.c_str());
+    std::fprintf(stderr, "voxtree-bench-octree: systems voxtree, bitset; OpenVDB: %s; OctoMap: %s\n", vdbInfo.c_str(),
+                 octoInfo.c_str());
 
     benchmark::Initialize(&argc, argv);
     if (benchmark::ReportUnrecognizedArguments(argc, argv))

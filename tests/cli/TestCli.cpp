@@ -110,7 +110,7 @@ Run runCli(const QString& workDir, const QStringList& args, const RunOptions& op
 #define VERIFY_SUCCESS(r)                                                                                              \
     do {                                                                                                               \
         QVERIFY2((r).finished, qPrintable((r).describe()));                                                            \
-        QVERIFY2((r).status == QProcess::NormalExit, qPrintable((r).describe()));                                     \
+        QVERIFY2((r).status == QProcess::NormalExit, qPrintable((r).describe()));                                      \
         QVERIFY2((r).code == 0, qPrintable((r).describe()));                                                           \
         QVERIFY2((r).err.isEmpty(), qPrintable((r).describe()));                                                       \
     } while (false)
@@ -120,13 +120,13 @@ Run runCli(const QString& workDir, const QStringList& args, const RunOptions& op
 #define VERIFY_USER_ERROR(r, needle)                                                                                   \
     do {                                                                                                               \
         QVERIFY2((r).finished, qPrintable((r).describe()));                                                            \
-        QVERIFY2((r).status == QProcess::NormalExit, qPrintable((r).describe()));                                     \
+        QVERIFY2((r).status == QProcess::NormalExit, qPrintable((r).describe()));                                      \
         QVERIFY2((r).code == 1, qPrintable((r).describe()));                                                           \
         QVERIFY2((r).out.isEmpty(), qPrintable((r).describe()));                                                       \
-        QVERIFY2((r).err.startsWith("voxtree: "), qPrintable((r).describe()));                                        \
-        QVERIFY2((r).err.endsWith('\n') && (r).err.count('\n') == 1, qPrintable((r).describe()));                     \
-        QVERIFY2((r).err.contains(QByteArray(needle)), qPrintable("expected '" + QString(needle) + "' in stderr; " +  \
-                                                                   (r).describe()));                                   \
+        QVERIFY2((r).err.startsWith("voxtree: "), qPrintable((r).describe()));                                         \
+        QVERIFY2((r).err.endsWith('\n') && (r).err.count('\n') == 1, qPrintable((r).describe()));                      \
+        QVERIFY2((r).err.contains(QByteArray(needle)),                                                                 \
+                 qPrintable("expected '" + QString(needle) + "' in stderr; " + (r).describe()));                       \
     } while (false)
 
 // ---------------------------------------------------------------- output
@@ -451,19 +451,20 @@ void TestCli::newProject_data()
     QTest::newRow("no --origin") << 4 << "0.5" << QStringList{} << 0LL << 0LL << 0LL << 0.0 << 0.0 << 0.0;
     QTest::newRow("zero origin") << 3 << "1" << QStringList{"0", "0", "0"} << 0LL << 0LL << 0LL << 0.0 << 0.0 << 0.0;
     // -1.005 / 0.01 is -100.5: snapped DOWN to voxel -101; 1.005 lies in voxel 100.
-    QTest::newRow("snap down, cm voxels") << 6 << "0.01" << QStringList{"-1.005", "1.005", "-0.001"} << -101LL << 100LL
-                                          << -1LL << -1.01 << 1.0 << -0.01;
+    QTest::newRow("snap down, cm voxels")
+        << 6 << "0.01" << QStringList{"-1.005", "1.005", "-0.001"} << -101LL << 100LL << -1LL << -1.01 << 1.0 << -0.01;
     // 0.3 / 0.1 is 2.9999999999999996 in doubles, but 0.3 is exactly voxel 3.
     QTest::newRow("decimal boundaries") << 5 << "0.1" << QStringList{"0.3", "-0.3", "0.7"} << 3LL << -3LL << 7LL << 0.3
                                         << -0.3 << 0.7;
     QTest::newRow("quarter metres") << 2 << "0.25" << QStringList{"0.3", "-0.3", "1"} << 1LL << -2LL << 4LL << 0.25
                                     << -0.5 << 1.0;
-    QTest::newRow("negative, 2 m voxels") << 3 << "2" << QStringList{"-3", "-4", "5"} << -2LL << -2LL << 2LL << -4.0
-                                          << -4.0 << 4.0;
+    QTest::newRow("negative, 2 m voxels")
+        << 3 << "2" << QStringList{"-3", "-4", "5"} << -2LL << -2LL << 2LL << -4.0 << -4.0 << 4.0;
     QTest::newRow("far, mm voxels, 21 levels")
         << 21 << "1e-3" << QStringList{"1e6", "-1e6", "123456.7891"} << 1000000000LL << -1000000000LL << 123456789LL
         << 1e6 << -1e6 << 123456.789;
-    QTest::newRow("1 level") << 1 << "3" << QStringList{"-0.5", "7", "-7"} << -1LL << 2LL << -3LL << -3.0 << 6.0 << -9.0;
+    QTest::newRow("1 level") << 1 << "3" << QStringList{"-0.5", "7", "-7"} << -1LL << 2LL << -3LL << -3.0 << 6.0
+                             << -9.0;
     QTest::newRow("smallest voxel") << 8 << "1e-9" << QStringList{"1e-6", "0", "-2.5e-9"} << 1000LL << 0LL << -3LL
                                     << 1e-6 << 0.0 << -3e-9;
     QTest::newRow("largest voxel") << 2 << "1e9" << QStringList{"-1", "1", "2.5e9"} << -1LL << 0LL << 2LL << -1e9 << 0.0
@@ -487,7 +488,9 @@ void TestCli::newProject()
     QStringList args{"new", "--levels", QString::number(levels), "--voxel-size", voxelSize};
     if (!origin.isEmpty())
         args << "--origin" << origin;
-    args << "-o" << "p.vxt" << "--json";
+    args << "-o"
+         << "p.vxt"
+         << "--json";
     const Run r = runCli(dir.path(), args);
     VERIFY_SUCCESS(r);
     PARSE_JSON(j, r.out);
@@ -644,15 +647,15 @@ void TestCli::edits_data()
                                       << QList<quint64>{1, 1, 1, 1, 1, 1, 1};
     QTest::newRow("1 level, all") << 1 << QStringList{"fill 1 1 1 0 0 0"} << quint64(8) << QList<quint64>{0, 1};
     QTest::newRow("1 level, one voxel") << 1 << QStringList{"fill 1 0 1 1 0 1"} << quint64(1) << QList<quint64>{1, 1};
-    QTest::newRow("disjoint fills add up") << 5 << QStringList{"fill 0 0 0 1 1 1", "fill 10 10 10 12 12 12"}
-                                           << quint64(8 + 27) << QList<quint64>{};
+    QTest::newRow("disjoint fills add up")
+        << 5 << QStringList{"fill 0 0 0 1 1 1", "fill 10 10 10 12 12 12"} << quint64(8 + 27) << QList<quint64>{};
     QTest::newRow("overlapping fills") << 4 << QStringList{"fill 0 0 0 3 3 3", "fill 2 2 2 5 5 5"}
                                        << quint64(64 + 64 - 8) << QList<quint64>{};
     QTest::newRow("same fill twice") << 4 << QStringList{"fill 1 1 1 2 3 4", "fill 2 3 4 1 1 1"} << quint64(2 * 3 * 4)
                                      << QList<quint64>{};
     // 7 full level-1 nodes and one with 7 voxels: 7 voxels, 8 nodes, 1 root.
-    QTest::newRow("full minus one voxel") << 2 << QStringList{"fill 0 0 0 3 3 3", "clear 0 0 0 0 0 0"} << quint64(63)
-                                          << QList<quint64>{7, 8, 1};
+    QTest::newRow("full minus one voxel")
+        << 2 << QStringList{"fill 0 0 0 3 3 3", "clear 0 0 0 0 0 0"} << quint64(63) << QList<quint64>{7, 8, 1};
     QTest::newRow("clear a hole") << 3 << QStringList{"fill 0 0 0 7 7 7", "clear 5 5 5 2 2 2"} << quint64(512 - 64)
                                   << QList<quint64>{};
     QTest::newRow("clear an empty grid") << 4 << QStringList{"clear 0 0 0 15 15 15"} << quint64(0)
@@ -663,12 +666,11 @@ void TestCli::edits_data()
                                          << quint64(32 * 32 + 1) << QList<quint64>{};
     QTest::newRow("clear everything") << 4 << QStringList{"fill 1 2 3 9 9 9", "clear 15 15 15 0 0 0"} << quint64(0)
                                       << QList<quint64>{0, 0, 0, 0, 0};
-    QTest::newRow("thin slabs") << 5
-                                << QStringList{"fill 0 0 7 31 31 7", "fill 7 0 0 7 31 31", "clear 7 7 7 7 7 7"}
+    QTest::newRow("thin slabs") << 5 << QStringList{"fill 0 0 7 31 31 7", "fill 7 0 0 7 31 31", "clear 7 7 7 7 7 7"}
                                 << quint64(2 * 32 * 32 - 32 - 1) << QList<quint64>{};
     // 2^63 voxels: more than a double holds exactly (JSON read raw).
-    QTest::newRow("2^21 cube full") << 21 << QStringList{"fill 0 0 0 2097151 2097151 2097151"}
-                                    << (quint64(1) << 63) << (QList<quint64>(21, 0) << 1);
+    QTest::newRow("2^21 cube full") << 21 << QStringList{"fill 0 0 0 2097151 2097151 2097151"} << (quint64(1) << 63)
+                                    << (QList<quint64>(21, 0) << 1);
     QTest::newRow("2^21 cube minus a voxel")
         << 21 << QStringList{"fill 2097151 2097151 2097151 0 0 0", "clear 2097151 0 2097151 2097151 0 2097151"}
         << (quint64(1) << 63) - 1 << (QList<quint64>{7} << QList<quint64>(20, 8) << 1);
@@ -684,8 +686,8 @@ void TestCli::edits()
     QTemporaryDir dir;
     QVERIFY(dir.isValid());
     const QString file = nativePath(dir.path(), "p.vxt");
-    const Run made = runCli(dir.path(), {"new", "--levels", QString::number(levels), "--voxel-size", "0.05",
-                                         "--origin", "1", "-2", "0.3", "-o", "p.vxt"});
+    const Run made = runCli(dir.path(), {"new", "--levels", QString::number(levels), "--voxel-size", "0.05", "--origin",
+                                         "1", "-2", "0.3", "-o", "p.vxt"});
     VERIFY_SUCCESS(made);
     QVERIFY2(!made.out.isEmpty(), "new without --json prints a summary");
     const std::optional<Project> created = tryLoad(file);
@@ -857,10 +859,16 @@ void TestCli::userErrors_data()
     row("info -j", "project", {"info", "-j", "p.vxt"}, "unknown option '-j'");
     row("fill-box --force", "project", box("fill-box", unit) << "--force", "fill-box: unknown option '--force'");
     row("clear-box --all", "project", QStringList{"clear-box", "--all", "p.vxt"}, "unknown option '--all'");
-    row("new --colour", "project", QStringList(newArgs) << "--colour" << "red", "new: unknown option '--colour'");
+    row("new --colour", "project",
+        QStringList(newArgs) << "--colour"
+                             << "red",
+        "new: unknown option '--colour'");
     row("-o without value", "project", {"new", "--levels", "3", "--voxel-size", "0.5", "-o"},
         "option '-o' needs 1 value(s)");
-    row("--origin with 2 values", "project", QStringList(newArgs) << "--origin" << "1" << "2",
+    row("--origin with 2 values", "project",
+        QStringList(newArgs) << "--origin"
+                             << "1"
+                             << "2",
         "option '--origin' needs 3 value(s)");
     row("--levels without value", "project", {"new", "--levels"}, "option '--levels' needs 1 value(s)");
     row("--voxel-size without value", "project", {"new", "-o", "x.vxt", "--levels", "3", "--voxel-size"},
@@ -870,7 +878,10 @@ void TestCli::userErrors_data()
         "option '--voxel-size' is required");
     row("-o missing", "project", {"new", "--levels", "3", "--voxel-size", "0.5"}, "option '-o' is required");
     row("new alone", "project", {"new"}, "option '--levels' is required");
-    row("--levels twice", "project", QStringList(newArgs) << "--levels" << "4", "option '--levels' is given twice");
+    row("--levels twice", "project",
+        QStringList(newArgs) << "--levels"
+                             << "4",
+        "option '--levels' is given twice");
     row("--json twice", "project", {"info", "--json", "p.vxt", "--json"}, "option '--json' is given twice");
 
     // Levels and voxel sizes out of range.
@@ -915,8 +926,7 @@ void TestCli::userErrors_data()
     row("fill-box without file", "project", {"fill-box", "0", "0", "0", "1", "1", "1"}, "got 6 argument(s)");
     row("fill-box, 5 corners", "project", box("fill-box", {"0", "0", "0", "1", "1"}), "got 6 argument(s)");
     row("clear-box, 3 corners", "project", box("clear-box", {"1", "2", "3"}), "got 4 argument(s)");
-    row("fill-box, 8 arguments", "project", box("fill-box", {"0", "0", "0", "1", "1", "1", "1"}),
-        "got 8 argument(s)");
+    row("fill-box, 8 arguments", "project", box("fill-box", {"0", "0", "0", "1", "1", "1", "1"}), "got 8 argument(s)");
     row("new with a positional", "project", QStringList(newArgs) << "extra",
         "new: expected no positional arguments, got 1 argument(s)");
 
@@ -989,8 +999,8 @@ void TestCli::everyFlippedByteIsRejected()
     const QByteArray sample = readBytes(file);
     QVERIFY(sample.size() > 100);
 
-    QList<int> accepted;          // offsets whose corruption went unnoticed
-    QStringList misbehaved;       // offsets with a crash or a malformed error
+    QList<int> accepted;    // offsets whose corruption went unnoticed
+    QStringList misbehaved; // offsets with a crash or a malformed error
     for (int at = 0; at < sample.size(); ++at) {
         QByteArray b = sample;
         b[at] = char(b[at] ^ 0x01);
@@ -1035,8 +1045,8 @@ void TestCli::readOnlyDirectory_data()
                               << quint64(16 * 16 * 16);
     QTest::newRow("clear-box") << QStringList{"clear-box", "0", "0", "0", "15", "15", "15", "ro/p.vxt"} << inRo
                                << quint64(0);
-    QTest::newRow("new --force") << QStringList{"new", "--levels", "2", "--voxel-size", "1", "-o", "ro/p.vxt",
-                                                "--force"}
+    QTest::newRow("new --force") << QStringList{"new", "--levels", "2",        "--voxel-size",
+                                                "1",   "-o",       "ro/p.vxt", "--force"}
                                  << inRo << quint64(0);
     QTest::newRow("new file") << QStringList{"new", "--levels", "2", "--voxel-size", "1", "-o", "ro/q.vxt"}
                               << "cannot save 'ro/q.vxt': cannot create a file in 'ro': Permission denied"
@@ -1124,11 +1134,14 @@ void TestCli::newWithUnstatableOutputPath_data()
 {
     QTest::addColumn<QString>("name");
     QTest::addColumn<QString>("needle");
-    QTest::newRow("name too long") << QString(300, 'n') + ".vxt" << "File name too long";
-    QTest::newRow("symlink loop") << "loop.vxt" << "already exists"; // the link itself is there
+    QTest::newRow("name too long") << QString(300, 'n') + ".vxt"
+                                   << "File name too long";
+    QTest::newRow("symlink loop") << "loop.vxt"
+                                  << "already exists"; // the link itself is there
     // The realistic case: a directory the user may not search (as root the
     // command runs as nobody).
-    QTest::newRow("parent not searchable") << "locked/x.vxt" << "Permission denied";
+    QTest::newRow("parent not searchable") << "locked/x.vxt"
+                                           << "Permission denied";
 }
 
 void TestCli::newWithUnstatableOutputPath()

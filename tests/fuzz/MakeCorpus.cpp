@@ -207,7 +207,8 @@ void makeProjects(const fs::path& dir)
     meta.metadata = {{"camera", "eye 1 2 3; centre 0 0 0; up 0 0 1"},
                      {"source", "/home/user/meshes/bunny.obj"},
                      {"empty", ""},
-                     {"utf-8 \xc3\xa4\xe2\x9c\x93", "\xe2\x88\x9a" "2"}};
+                     {"utf-8 \xc3\xa4\xe2\x9c\x93", "\xe2\x88\x9a"
+                                                    "2"}};
     writeValidProject(dir, "metadata.vxt", meta);
 
     // Valid layouts ProjectFile::encode never writes: other section orders, an
@@ -281,7 +282,8 @@ void makeTrees(const fs::path& dir)
         data.push_back(0);
         writeBrokenTree(dir, "trailing-byte-levels-3.bin", 3, data);
         writeBrokenTree(dir, "full-and-partial-levels-3.bin", 3, {0x01, 0x01, 1, 0, 0, 0, 0, 0, 0, 0});
-        writeBrokenTree(dir, "full-brick-levels-3.bin", 3, {0x01, 0x00, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF});
+        writeBrokenTree(dir, "full-brick-levels-3.bin", 3,
+                        {0x01, 0x00, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF});
         writeBrokenTree(dir, "outside-grid-levels-1.bin", 1, {0x01, 0x00, 0x04, 0, 0, 0, 0, 0, 0, 0});
     }
 }

@@ -123,7 +123,10 @@ constexpr std::uint64_t mortonKey(std::uint32_t x, std::uint32_t y, std::uint32_
 }
 
 /// Child index at childLevel from a Morton key (see mortonKey).
-constexpr unsigned childOfKey(std::uint64_t key, int childLevel) { return unsigned(key >> (3 * childLevel)) & 7u; }
+constexpr unsigned childOfKey(std::uint64_t key, int childLevel)
+{
+    return unsigned(key >> (3 * childLevel)) & 7u;
+}
 
 /// Offset, in voxels, of child `child` inside its parent at level childLevel+1.
 constexpr Index3 childOffset(unsigned child, int childLevel)
