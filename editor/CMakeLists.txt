@@ -30,6 +30,8 @@ find_package(VTK 9.1 REQUIRED COMPONENTS ${VOXTREE_VTK_MODULES} GLOBAL)
 list(TRANSFORM VOXTREE_VTK_MODULES PREPEND VTK:: OUTPUT_VARIABLE VOXTREE_VTK_TARGETS)
 
 add_library(voxtree-editor-lib STATIC
+  src/BackgroundTask.cpp
+  src/BackgroundTask.h
   src/ChunkMesher.cpp
   src/ChunkMesher.h
   src/Document.cpp

@@ -12,3 +12,5 @@ target_compile_definitions(TestRenderBaseline PRIVATE
 
 # The chunk mesher is plain C++: no window, no display needed.
 voxtree_add_qtest(TestChunkMesher editor SOURCES TestChunkMesher.cpp LIBS voxtree-editor-lib)
+# Widgets but no GL: runs under xvfb-run like the rest.
+voxtree_add_qtest(TestBackgroundTask editor SOURCES TestBackgroundTask.cpp LIBS voxtree-editor-lib TIMEOUT 60)
