@@ -32,6 +32,8 @@ list(TRANSFORM VOXTREE_VTK_MODULES PREPEND VTK:: OUTPUT_VARIABLE VOXTREE_VTK_TAR
 add_library(voxtree-editor-lib STATIC
   src/BackgroundTask.cpp
   src/BackgroundTask.h
+  src/Brush.cpp
+  src/Brush.h
   src/ChunkMesher.cpp
   src/ChunkMesher.h
   src/Document.cpp

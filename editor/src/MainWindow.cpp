@@ -22,6 +22,7 @@
 #include <QLocale>
 #include <QMenuBar>
 #include <QMessageBox>
+#include <QSpinBox>
 #include <QStatusBar>
 #include <QToolBar>
 
@@ -151,10 +152,70 @@ void MainWindow::createActions()
         mToolController->setTool(mTools.front().get());
     }
 
+    createBrushActions();
+
     a = make("actionControls", tr("&Mouse and Keys"), QKeySequence::HelpContents, tr("The mouse bindings"));
     connect(a, &QAction::triggered, this, &MainWindow::showControls);
     a = make("actionAbout", tr("&About Voxtree"), {}, tr("About the editor"));
     connect(a, &QAction::triggered, this, &MainWindow::showAbout);
+}
+
+void MainWindow::createBrushActions()
+{
+    // Brush shape (one of), radius up and down; the toolbar's spin box and
+    // these actions all go through ToolController::setBrush, and follow its
+    // brushChanged signal, so they never disagree.
+    mBrushShapeGroup = new QActionGroup(this);
+    mBrushShapeGroup->setExclusive(true);
+    for (BrushShape shape : {BrushShape::Cube, BrushShape::Sphere}) {
+        auto* a = new QAction(tr("%1 Brush").arg(Brush::shapeName(shape)), this);
+        a->setObjectName(shape == BrushShape::Cube ? QStringLiteral("actionBrushCube")
+                                                   : QStringLiteral("actionBrushSphere"));
+        a->setCheckable(true);
+        a->setChecked(mToolController->brush().shape == shape);
+        a->setStatusTip(tr("Tools act on a %1 of voxels around the voxel clicked").arg(Brush::shapeName(shape)));
+        mBrushShapeGroup->addAction(a);
+        connect(a, &QAction::triggered, this, [this, shape] {
+            Brush b = mToolController->brush();
+            b.shape = shape;
+            mToolController->setBrush(b);
+        });
+    }
+    auto resize = [this](int delta) {
+        Brush b = mToolController->brush();
+        b.radius += delta;
+        mToolController->setBrush(b);
+    };
+    auto* larger = new QAction(tr("&Larger Brush"), this);
+    larger->setObjectName(QStringLiteral("actionBrushLarger"));
+    larger->setShortcut(QKeySequence(Qt::Key_BracketRight));
+    larger->setStatusTip(tr("Brush radius one voxel larger"));
+    connect(larger, &QAction::triggered, this, [resize] { resize(+1); });
+    auto* smaller = new QAction(tr("&Smaller Brush"), this);
+    smaller->setObjectName(QStringLiteral("actionBrushSmaller"));
+    smaller->setShortcut(QKeySequence(Qt::Key_BracketLeft));
+    smaller->setStatusTip(tr("Brush radius one voxel smaller"));
+    connect(smaller, &QAction::triggered, this, [resize] { resize(-1); });
+
+    mBrushRadius = new QSpinBox(this);
+    mBrushRadius->setObjectName(QStringLiteral("brushRadiusSpin"));
+    mBrushRadius->setRange(0, Brush::kMaxRadius);
+    mBrushRadius->setPrefix(tr("radius "));
+    mBrushRadius->setSuffix(tr(" vox"));
+    mBrushRadius->setToolTip(tr("Brush radius in voxels (0: one voxel)"));
+    mBrushRadius->setValue(mToolController->brush().radius);
+    connect(mBrushRadius, &QSpinBox::valueChanged, this, [this](int r) {
+        Brush b = mToolController->brush();
+        b.radius = r;
+        mToolController->setBrush(b);
+    });
+    connect(mToolController, &ToolController::brushChanged, this, [this](const Brush& b) {
+        mBrushRadius->setValue(b.radius);
+        for (QAction* a : mBrushShapeGroup->actions())
+            a->setChecked(a->objectName() == (b.shape == BrushShape::Cube ? QLatin1String("actionBrushCube")
+                                                                          : QLatin1String("actionBrushSphere")));
+        statusBar()->showMessage(tr("Brush: %1, radius %2").arg(Brush::shapeName(b.shape)).arg(b.radius), 2000);
+    });
 }
 
 void MainWindow::createMenus()
@@ -182,6 +243,13 @@ void MainWindow::createMenus()
 
     QMenu* tools = menuBar()->addMenu(tr("&Tools"));
     tools->addActions(mToolGroup->actions());
+    tools->addSeparator();
+    QMenu* brush = tools->addMenu(tr("&Brush"));
+    brush->setObjectName(QStringLiteral("menuBrush"));
+    brush->addActions(mBrushShapeGroup->actions());
+    brush->addSeparator();
+    brush->addAction(act("actionBrushLarger"));
+    brush->addAction(act("actionBrushSmaller"));
 
     QMenu* help = menuBar()->addMenu(tr("&Help"));
     help->addAction(act("actionControls"));
@@ -198,6 +266,8 @@ void MainWindow::createMenus()
     bar->addAction(act("actionRedo"));
     bar->addSeparator();
     bar->addActions(mToolGroup->actions());
+    bar->addWidget(mBrushRadius);
+    bar->addActions(mBrushShapeGroup->actions());
     bar->addSeparator();
     bar->addAction(act("actionResetCamera"));
 }
@@ -353,13 +423,15 @@ void MainWindow::showControls()
 {
     auto* box = new QMessageBox(QMessageBox::Information, tr("Mouse and Keys"),
                                 tr("<table>"
-                                   "<tr><td>Left button</td><td>the active tool (Paint: add a voxel on the face "
-                                   "clicked; Erase: remove the voxel clicked); drag for a stroke</td></tr>"
+                                   "<tr><td>Left button</td><td>the active tool (Paint: add the brush on the face "
+                                   "clicked; Erase: remove the brush around the voxel clicked); drag for a "
+                                   "stroke</td></tr>"
                                    "<tr><td>Right drag</td><td>orbit around the focal point</td></tr>"
                                    "<tr><td>Middle drag, Shift + right drag</td><td>pan</td></tr>"
                                    "<tr><td>Wheel</td><td>zoom</td></tr>"
                                    "<tr><td>Home</td><td>reset the camera</td></tr>"
                                    "<tr><td>B, E</td><td>Paint, Erase</td></tr>"
+                                   "<tr><td>[, ]</td><td>brush radius smaller, larger</td></tr>"
                                    "</table>"),
                                 QMessageBox::Ok, this);
     box->setObjectName(QStringLiteral("controlsBox"));

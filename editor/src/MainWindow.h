@@ -22,6 +22,7 @@
 
 class QActionGroup;
 class QLabel;
+class QSpinBox;
 
 namespace voxtree::editor {
 
@@ -74,6 +75,7 @@ private:
     void createActions();
     void createMenus();
     void createStatusBar();
+    void createBrushActions();
 
     void newDocument();
     void openWithDialog();
@@ -103,6 +105,8 @@ private:
     QTimer mRefreshTimer;
 
     QActionGroup* mToolGroup = nullptr;
+    QActionGroup* mBrushShapeGroup = nullptr;
+    QSpinBox* mBrushRadius = nullptr; ///< toolbar control, objectName "brushRadiusSpin"
     QLabel* mHoverLabel = nullptr;
     QLabel* mCountLabel = nullptr;
     QLabel* mMemoryLabel = nullptr;

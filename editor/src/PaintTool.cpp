@@ -24,7 +24,7 @@ void PaintTool::beginStroke()
     mPainted.clear();
 }
 
-std::vector<VoxelChange> PaintTool::step(const Document& document, const std::optional<Pick>& pick)
+std::vector<VoxelChange> PaintTool::step(const Document& document, const std::optional<Pick>& pick, const Brush& brush)
 {
     if (!pick)
         return {};
@@ -34,10 +34,17 @@ std::vector<VoxelChange> PaintTool::step(const Document& document, const std::op
             return {};
         target = pick->voxel + Index3{pick->normal.x, pick->normal.y, pick->normal.z};
     }
-    if (!document.tree().inBounds(target.x, target.y, target.z))
+    const Octree& tree = document.tree();
+    if (!tree.inBounds(target.x, target.y, target.z))
         return {};
-    mPainted.insert(target);
-    return {{target, true}};
+    std::vector<VoxelChange> changes;
+    for (const Index3& v : brush.footprint(tree, target)) {
+        if (tree.isSolid(v.x, v.y, v.z))
+            continue;
+        mPainted.insert(v);
+        changes.push_back({v, true});
+    }
+    return changes;
 }
 
 void PaintTool::endStroke()

@@ -1,8 +1,8 @@
 #pragma once
-// Paint: a click on a voxel face adds the voxel on that face's side (on the
-// floor: the voxel there). While dragging, faces of voxels this stroke added
-// are skipped, so a drag paints one layer over the surface instead of
-// growing a column towards the camera.
+// Paint: a click on a voxel face adds the brush centred on the voxel on that
+// face's side (on the floor: the voxel there). While dragging, faces of
+// voxels this stroke added are skipped, so a drag paints one layer over the
+// surface instead of growing a column towards the camera.
 
 #include "Tool.h"
 
@@ -16,7 +16,8 @@ public:
     QKeySequence shortcut() const override;
     QString statusTip() const override;
     void beginStroke() override;
-    std::vector<VoxelChange> step(const Document& document, const std::optional<Pick>& pick) override;
+    std::vector<VoxelChange> step(const Document& document, const std::optional<Pick>& pick,
+                                  const Brush& brush) override;
     void endStroke() override;
 
 private:

@@ -7,6 +7,7 @@
 //
 // Tools get the document as a parameter and keep no other scene state.
 
+#include "Brush.h"
 #include "Document.h"
 
 #include <QKeySequence>
@@ -40,9 +41,11 @@ public:
     /// A new stroke starts (left button pressed).
     virtual void beginStroke() {}
     /// The voxel changes of one step of the stroke (the press, then each
-    /// drag event) with the cursor on `pick` (nullopt: on nothing). Changes
-    /// that would not change a voxel are dropped by the caller.
-    virtual std::vector<VoxelChange> step(const Document& document, const std::optional<Pick>& pick) = 0;
+    /// drag event) with the cursor on `pick` (nullopt: on nothing), using
+    /// `brush` around the voxel the tool acts on. Changes that would not
+    /// change a voxel are dropped by the caller.
+    virtual std::vector<VoxelChange> step(const Document& document, const std::optional<Pick>& pick,
+                                          const Brush& brush) = 0;
     /// The stroke ended (left button released).
     virtual void endStroke() {}
 };

@@ -5,6 +5,7 @@
 
 #include <QUndoStack>
 
+#include <algorithm>
 #include <cmath>
 
 namespace voxtree::editor {
@@ -22,6 +23,15 @@ void ToolController::setTool(Tool* tool)
 {
     release();
     mTool = tool;
+}
+
+void ToolController::setBrush(Brush brush)
+{
+    brush.radius = std::clamp(brush.radius, 0, Brush::kMaxRadius);
+    if (brush == mBrush)
+        return;
+    mBrush = brush;
+    emit brushChanged(mBrush);
 }
 
 std::optional<Pick> ToolController::pickAt(QPointF pos) const
@@ -74,7 +84,7 @@ void ToolController::release()
 
 void ToolController::stepAt(QPointF pos)
 {
-    std::vector<VoxelChange> changes = mTool->step(mDocument, pickAt(pos));
+    std::vector<VoxelChange> changes = mTool->step(mDocument, pickAt(pos), mBrush);
     const Octree& tree = mDocument.tree();
     std::erase_if(changes, [&](const VoxelChange& c) {
         return !tree.inBounds(c.voxel.x, c.voxel.y, c.voxel.z) ||

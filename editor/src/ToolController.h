@@ -26,8 +26,15 @@ public:
     Tool* tool() const { return mTool; }
     bool strokeActive() const { return mStrokeActive; }
 
+    /// The brush every tool uses (radius clamped to 0..Brush::kMaxRadius).
+    const Brush& brush() const { return mBrush; }
+    void setBrush(Brush brush);
+
     /// What is under widget point `pos` of the view.
     std::optional<Pick> pickAt(QPointF pos) const;
+
+signals:
+    void brushChanged(const voxtree::editor::Brush& brush);
 
 private:
     void press(QPointF pos);
@@ -39,6 +46,7 @@ private:
     QUndoStack& mUndoStack;
     VtkView& mView;
     Tool* mTool = nullptr;
+    Brush mBrush;
     bool mStrokeActive = false;
     int mStroke = 0;
 };

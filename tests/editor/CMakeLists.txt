@@ -12,5 +12,6 @@ target_compile_definitions(TestRenderBaseline PRIVATE
 
 # The chunk mesher is plain C++: no window, no display needed.
 voxtree_add_qtest(TestChunkMesher editor SOURCES TestChunkMesher.cpp LIBS voxtree-editor-lib)
+voxtree_add_qtest(TestBrush editor SOURCES TestBrush.cpp LIBS voxtree-editor-lib)
 # Widgets but no GL: runs under xvfb-run like the rest.
 voxtree_add_qtest(TestBackgroundTask editor SOURCES TestBackgroundTask.cpp LIBS voxtree-editor-lib TIMEOUT 60)

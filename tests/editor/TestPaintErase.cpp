@@ -10,6 +10,7 @@
 #include <VoxelScene.h>
 
 #include <QAction>
+#include <QSpinBox>
 
 #include <memory>
 
@@ -37,6 +38,7 @@ private slots:
     void undoRedoRestoreExactSets();
     void dragIsOneUndoStep();
     void editsAreDrawn();
+    void brushPaintsAndErasesItsFootprint();
 
 private:
     /// Puts the camera 1.5 m straight above the centre of the top face of
@@ -235,6 +237,56 @@ void TestPaintErase::editsAreDrawn()
     const QImage erased = mWindow->view().grabFramebuffer();
     QCOMPARE(erased.pixel(at), before.pixel(at));
     QCOMPARE(test::differingFraction(erased, before, 0), 0.0);
+}
+
+void TestPaintErase::brushPaintsAndErasesItsFootprint()
+{
+    // Radius 2 through the toolbar's spin box, the cube shape from the
+    // Tools menu; one click paints the cube centred above the chimney, in
+    // one undo step.
+    auto* radius = mWindow->findChild<QSpinBox*>(QStringLiteral("brushRadiusSpin"));
+    QVERIFY(radius);
+    radius->setValue(2);
+    QCOMPARE(mWindow->toolController().brush().radius, 2);
+    useTool("actionBrushCube");
+    useTool("toolPaint");
+    const Octree before = tree();
+    const QPoint p = lookDownOnTopFace(kChimneyTop);
+    click(p);
+    Octree expected = before;
+    for (std::int64_t z = -2; z <= 2; ++z)
+        for (std::int64_t y = -2; y <= 2; ++y)
+            for (std::int64_t x = -2; x <= 2; ++x)
+                expected.setSolid(kAboveChimney.x + x, kAboveChimney.y + y, kAboveChimney.z + z, true);
+    QVERIFY(tree() == expected);
+    QCOMPARE(mWindow->undoStack().count(), 1);
+
+    // The sphere of radius 1 from the menu's shortcut-less action and "[":
+    // Erase at the chimney's top removes the 3^3 cube around it less its
+    // corners.
+    useTool("actionBrushSphere");
+    auto* smaller = mWindow->findChild<QAction*>(QStringLiteral("actionBrushSmaller"));
+    QVERIFY(smaller);
+    smaller->trigger();
+    QCOMPARE(radius->value(), 1);
+    QVERIFY(mWindow->toolController().brush().shape == BrushShape::Sphere);
+    mWindow->undoStack().undo();
+    QVERIFY(tree() == before);
+    useTool("toolErase");
+    lookDownOnTopFace(kChimneyTop);
+    click(p);
+    expected = before;
+    const Index3 c = kChimneyTop;
+    for (std::int64_t z = -1; z <= 1; ++z)
+        for (std::int64_t y = -1; y <= 1; ++y)
+            for (std::int64_t x = -1; x <= 1; ++x)
+                if (x == 0 || y == 0 || z == 0) // the 3^3 cube without its 8 corners
+                    expected.setSolid(c.x + x, c.y + y, c.z + z, false);
+    QVERIFY(tree() == expected);
+    mWindow->undoStack().undo();
+    QVERIFY(tree() == before);
+    mWindow->undoStack().redo();
+    QVERIFY(tree() == expected);
 }
 
 QTEST_MAIN(TestPaintErase)
