@@ -17,14 +17,13 @@ void checkMaxDistance(double maxDistance)
                     "ray max distance " + std::to_string(maxDistance) + " must be zero or positive");
 }
 
-} // namespace
-
-Raycaster::Raycaster(const Octree& tree, const GridFrame& frame) : mSnapshot(tree), mFrame(frame) {}
-
-Raycaster::Raycaster(const VoxelGrid& grid) : Raycaster(grid.tree(), grid.frame()) {}
-
-std::optional<LocalRayHit> Raycaster::castLocal(const OctreeSnapshot& snap, const LocalRay& ray, double maxT,
-                                                OctreeSnapshot::Cursor& cursor, std::uint64_t* steps)
+/// The traversal, on anything that answers probe(cursor, x, y, z) with
+/// {solid, level} (OctreeSnapshot, Octree). The hit depends only on which
+/// voxels are solid (every step is exact), so both give bitwise the same
+/// hits; the nodes skipped on the way may differ.
+template <class Source, class Cursor>
+std::optional<LocalRayHit> traverse(const Source& snap, const LocalRay& ray, double maxT, Cursor& cursor,
+                                    std::uint64_t* steps)
 {
     VOXTREE_ASSERT(maxT >= 0.0);
     constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -70,8 +69,7 @@ std::optional<LocalRayHit> Raycaster::castLocal(const OctreeSnapshot& snap, cons
 
     for (;;) {
         ++visited;
-        const OctreeSnapshot::Probe p =
-            snap.probe(cursor, std::uint32_t(v[0]), std::uint32_t(v[1]), std::uint32_t(v[2]));
+        const auto p = snap.probe(cursor, std::uint32_t(v[0]), std::uint32_t(v[1]), std::uint32_t(v[2]));
         if (p.solid) {
             LocalRayHit hit{{v[0], v[1], v[2]}, glm::ivec3(0), t};
             if (t > 0.0) {
@@ -127,36 +125,63 @@ std::optional<LocalRayHit> Raycaster::castLocal(const OctreeSnapshot& snap, cons
     }
 }
 
-std::optional<RayHit> Raycaster::cast(glm::dvec3 origin, glm::dvec3 direction, double maxDistance) const
+/// RayHit in world units from a local hit of `ray` (made from origin).
+RayHit worldHit(const GridFrame& frame, const LocalRay& ray, const LocalRayHit& local, glm::dvec3 origin)
 {
-    checkMaxDistance(maxDistance);
-    const LocalRay ray = LocalRay::fromWorld(mFrame, origin, direction);
-    const double s = mFrame.voxelSize();
-    OctreeSnapshot::Cursor cursor;
-    const auto local = castLocal(mSnapshot, ray, maxDistance / s, cursor);
-    if (!local)
-        return std::nullopt;
-    RayHit hit{local->voxel, local->normal, local->t * s, origin};
-    if (local->t > 0.0) {
+    const double s = frame.voxelSize();
+    RayHit hit{local.voxel, local.normal, local.t * s, origin};
+    if (local.t > 0.0) {
         hit.point = origin + ray.direction() * hit.distance;
         // Put the point exactly on the plane of the face entered.
-        const Index3 g = mFrame.toGlobal(local->voxel);
+        const Index3 g = frame.toGlobal(local.voxel);
         for (int a = 0; a < 3; ++a)
-            if (local->normal[a] != 0) {
-                const std::int64_t plane = (a == 0 ? g.x : a == 1 ? g.y : g.z) + (local->normal[a] > 0 ? 1 : 0);
+            if (local.normal[a] != 0) {
+                const std::int64_t plane = (a == 0 ? g.x : a == 1 ? g.y : g.z) + (local.normal[a] > 0 ? 1 : 0);
                 hit.point[a] = indexToWorldMin(plane, s);
             }
     }
     return hit;
 }
 
+} // namespace
+
+Raycaster::Raycaster(const Octree& tree, const GridFrame& frame) : mSnapshot(tree), mFrame(frame) {}
+
+Raycaster::Raycaster(const VoxelGrid& grid) : Raycaster(grid.tree(), grid.frame()) {}
+
+std::optional<LocalRayHit> Raycaster::castLocal(const OctreeSnapshot& snapshot, const LocalRay& ray, double maxT,
+                                                OctreeSnapshot::Cursor& cursor, std::uint64_t* steps)
+{
+    return traverse(snapshot, ray, maxT, cursor, steps);
+}
+
+std::optional<LocalRayHit> Raycaster::castLocal(const Octree& tree, const LocalRay& ray, double maxT,
+                                                Octree::Cursor& cursor, std::uint64_t* steps)
+{
+    return traverse(tree, ray, maxT, cursor, steps);
+}
+
+std::optional<RayHit> Raycaster::cast(glm::dvec3 origin, glm::dvec3 direction, double maxDistance) const
+{
+    checkMaxDistance(maxDistance);
+    const LocalRay ray = LocalRay::fromWorld(mFrame, origin, direction);
+    OctreeSnapshot::Cursor cursor;
+    const auto local = castLocal(mSnapshot, ray, maxDistance / mFrame.voxelSize(), cursor);
+    if (!local)
+        return std::nullopt;
+    return worldHit(mFrame, ray, *local, origin);
+}
+
 std::optional<RayHit> raycast(const Octree& tree, const GridFrame& frame, glm::dvec3 origin, glm::dvec3 direction,
                               double maxDistance)
 {
     checkMaxDistance(maxDistance);
-    // Validate the ray before paying for the snapshot.
-    (void)LocalRay::fromWorld(frame, origin, direction);
-    return Raycaster(tree, frame).cast(origin, direction, maxDistance);
+    const LocalRay ray = LocalRay::fromWorld(frame, origin, direction);
+    Octree::Cursor cursor;
+    const auto local = Raycaster::castLocal(tree, ray, maxDistance / frame.voxelSize(), cursor);
+    if (!local)
+        return std::nullopt;
+    return worldHit(frame, ray, *local, origin);
 }
 
 std::optional<RayHit> raycast(const VoxelGrid& grid, glm::dvec3 origin, glm::dvec3 direction, double maxDistance)

@@ -21,7 +21,6 @@ void Document::replace(Project project, const QString& filePath, const QString& 
     mFilePath = filePath;
     mDisplayName = displayName;
     mCursor = {};
-    mRaycaster.reset();
     emit replaced();
     emit filePathChanged();
 }
@@ -45,10 +44,8 @@ std::size_t Document::apply(std::span<const VoxelChange> changes)
         }
         ++applied;
     }
-    if (!changed.empty()) {
-        mRaycaster.reset();
+    if (!changed.empty())
         emit voxelsChanged(changed);
-    }
     if (!failure.isEmpty())
         emit editFailed(failure);
     return applied;
@@ -56,10 +53,8 @@ std::size_t Document::apply(std::span<const VoxelChange> changes)
 
 std::optional<RayHit> Document::pick(glm::dvec3 origin, glm::dvec3 direction) const
 {
-    if (!mRaycaster)
-        mRaycaster = std::make_unique<Raycaster>(mProject.grid);
     try {
-        return mRaycaster->cast(origin, direction);
+        return raycast(mProject.grid, origin, direction); // the live tree: nothing to rebuild after an edit
     } catch (const Error&) {
         return std::nullopt; // a degenerate ray (zero or non-finite): nothing hit
     }

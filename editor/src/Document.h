@@ -55,7 +55,8 @@ public:
     std::size_t apply(std::span<const VoxelChange> changes);
 
     /// The first solid voxel along a world ray (the core's exact ray cast,
-    /// on a snapshot rebuilt after each edit), within the grid.
+    /// through the live octree, so an edit costs the next pick nothing),
+    /// within the grid.
     std::optional<RayHit> pick(glm::dvec3 origin, glm::dvec3 direction) const;
 
 signals:
@@ -69,7 +70,6 @@ private:
     QString mFilePath;
     QString mDisplayName;
     Octree::Cursor mCursor;
-    mutable std::unique_ptr<Raycaster> mRaycaster; ///< null when an edit made it stale
 };
 
 } // namespace voxtree::editor

@@ -126,3 +126,13 @@ endif()
 add_executable(voxtree-bench-ao BenchAo.cpp)
 target_link_libraries(voxtree-bench-ao PRIVATE Voxtree::core)
 set_target_properties(voxtree-bench-raycast voxtree-bench-ao PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+
+# The editor's geometry (issue 5): full chunk build of the bunny at 512, and
+# the scene update after one paint click. Links the editor library, so it
+# exists only when the editor is built.
+if(TARGET voxtree-editor-lib)
+  add_executable(voxtree-bench-editor BenchEditor.cpp)
+  target_link_libraries(voxtree-bench-editor PRIVATE voxtree-editor-lib benchmark::benchmark)
+  target_compile_definitions(voxtree-bench-editor PRIVATE VOXTREE_BUNNY_OBJ="${PROJECT_SOURCE_DIR}/resources/meshes/bunny.obj")
+  set_target_properties(voxtree-bench-editor PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+endif()

@@ -417,6 +417,46 @@ private slots:
         QVERIFY_THROWS_EXCEPTION(Error, a.merge(Octree(6)));
     }
 
+    void probeNamesTheLargestUniformNode()
+    {
+        // For every voxel of random block scenes: every voxel of the node
+        // the probe names shares its answer, and some probes name whole
+        // nodes (what lets a ray skip them).
+        int skipping = 0;
+        for (int levels : {3, 4, 5}) {
+            std::mt19937_64 rng(std::uint64_t(levels) * 17);
+            Octree tree(levels);
+            const std::int64_t n = tree.size();
+            for (int i = 0; i < 6; ++i) {
+                const std::int64_t s = std::int64_t(1) << (rng() % std::uint64_t(levels));
+                const Index3 lo{std::int64_t(rng() % std::uint64_t(n)) & ~(s - 1),
+                                std::int64_t(rng() % std::uint64_t(n)) & ~(s - 1),
+                                std::int64_t(rng() % std::uint64_t(n)) & ~(s - 1)};
+                tree.fillBox({lo, lo + Index3{s - 1, s - 1, s - 1}}, i % 3 != 2);
+            }
+            for (int i = 0; i < 40; ++i)
+                tree.setSolid(std::int64_t(rng() % std::uint64_t(n)), std::int64_t(rng() % std::uint64_t(n)),
+                              std::int64_t(rng() % std::uint64_t(n)), true);
+            Octree::Cursor cursor;
+            for (std::int64_t z = 0; z < n; ++z)
+                for (std::int64_t y = 0; y < n; ++y)
+                    for (std::int64_t x = 0; x < n; ++x) {
+                        const Octree::Probe p =
+                            tree.probe(cursor, std::uint32_t(x), std::uint32_t(y), std::uint32_t(z));
+                        QCOMPARE(p.solid, tree.isSolid(x, y, z));
+                        const std::int64_t s = nodeSize(p.level);
+                        const Index3 base{x & ~(s - 1), y & ~(s - 1), z & ~(s - 1)};
+                        for (std::int64_t k = 0; k < s && base.z + k < n; ++k)
+                            for (std::int64_t j = 0; j < s && base.y + j < n; ++j)
+                                for (std::int64_t i2 = 0; i2 < s && base.x + i2 < n; ++i2)
+                                    if (tree.isSolid(base.x + i2, base.y + j, base.z + k) != p.solid)
+                                        QFAIL("a voxel of the probed node differs");
+                        skipping += p.level > 0;
+                    }
+        }
+        QVERIFY(skipping > 0);
+    }
+
     void forEachNodeAgreesWithCounts()
     {
         std::mt19937_64 rng(3);

@@ -252,13 +252,26 @@ private slots:
             const std::vector<Index3> solid = byVoxel ? solidVoxels(tree) : std::vector<Index3>{};
             const std::vector<Box> leaves = leafBoxes(tree);
             OctreeSnapshot::Cursor cursor; // shared across rays, as a caller would
+            Octree::Cursor liveCursor;
             for (int r = 0; r < rays; ++r) {
                 const LocalRay ray = randomRay(tree.size(), rng);
                 const double maxT = rng() % 4 == 0 ? double(rng() % (4 * std::uint64_t(tree.size()))) : kInf;
                 const auto expected = byVoxel ? bruteForce(solid, ray, maxT) : bruteForceLeaves(leaves, ray, maxT);
                 if (byVoxel && !same(bruteForceLeaves(leaves, ray, maxT), expected))
                     QFAIL("the two references disagree");
-                const auto got = Raycaster::castLocal(snap, ray, maxT, cursor);
+                std::uint64_t steps = 0, liveSteps = 0;
+                const auto got = Raycaster::castLocal(snap, ray, maxT, cursor, &steps);
+                // The live tree: the same hit. (It may visit more nodes: the
+                // snapshot's dense top table names larger empty regions.)
+                const auto live = Raycaster::castLocal(tree, ray, maxT, liveCursor, &liveSteps);
+                if (!same(live, got))
+                    QFAIL(qPrintable(QStringLiteral("scene %1 ray %2: live tree %3 in %4 steps, snapshot %5 in %6")
+                                         .arg(s)
+                                         .arg(r)
+                                         .arg(describe(live))
+                                         .arg(liveSteps)
+                                         .arg(describe(got))
+                                         .arg(steps)));
                 if (!same(got, expected))
                     QFAIL(qPrintable(
                         QStringLiteral("scene %1 ray o (%2 %3 %4) d (%5 %6 %7) maxT %8: got %9, expected %10")
@@ -277,6 +290,33 @@ private slots:
         }
         // The scenes must exercise both outcomes.
         QVERIFY2(hits > total / 10 && hits < total * 9 / 10, qPrintable(QString("%1 hits of %2").arg(hits).arg(total)));
+    }
+
+    void theLiveTreeSeesEveryEdit()
+    {
+        // One cursor across edits, as the editor's picking keeps: each cast
+        // answers for the tree as it is now, like a fresh Raycaster.
+        std::mt19937_64 rng(77);
+        Octree tree = randomScene(6, rng);
+        Octree::Cursor cursor;
+        int changedAnswers = 0;
+        for (int i = 0; i < 300; ++i) {
+            const LocalRay ray = randomRay(tree.size(), rng);
+            const auto before = Raycaster::castLocal(tree, ray, kInf, cursor);
+            if (before && rng() % 2 == 0) {
+                tree.setSolid(before->voxel.x, before->voxel.y, before->voxel.z, false); // dig the hit out
+            } else {
+                // A slab of 1 to 4 voxels across the grid, filled or cleared.
+                const std::int64_t n = tree.size();
+                const std::int64_t x0 = std::int64_t(rng() % std::uint64_t(n));
+                const std::int64_t x1 = std::min(n - 1, x0 + std::int64_t(rng() % 4));
+                tree.fillBox({{x0, 0, 0}, {x1, n - 1, n - 1}}, rng() % 2 == 0);
+            }
+            const auto after = Raycaster::castLocal(tree, ray, kInf, cursor);
+            QVERIFY(same(after, cast(OctreeSnapshot(tree), ray)));
+            changedAnswers += !same(after, before);
+        }
+        QVERIFY(changedAnswers > 30);
     }
 
     void axisParallelRaysInEveryDirection()

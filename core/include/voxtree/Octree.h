@@ -24,6 +24,7 @@
 // concurrently with anything. A Cursor belongs to one thread.
 
 #include <voxtree/Coord.h>
+#include <voxtree/Error.h>
 #include <voxtree/NodePool.h>
 
 #include <array>
@@ -104,6 +105,32 @@ public:
             }
         }
         setSolidSlow(cursor, x, y, z, solid);
+    }
+
+    /// The answer of a point query and the size of the node that gives it:
+    /// the voxel is `solid` or empty, and so is every voxel of the node of
+    /// `level` containing it (0: a voxel of a partial brick, known alone).
+    /// That node is the largest uniform one the storage holds (a full or
+    /// absent child of a stored record), which is what lets a ray skip it.
+    /// Same contract as OctreeSnapshot::Probe: for trees of fewer than 3
+    /// levels an empty answer may name a level above levels() (that node is
+    /// clipped by the grid).
+    struct Probe {
+        bool solid = false;
+        int level = 0;
+    };
+    /// @note (x, y, z) must be inside the grid (VOXTREE_ASSERT): callers clip.
+    Probe probe(Cursor& cursor, std::uint32_t x, std::uint32_t y, std::uint32_t z) const
+    {
+        VOXTREE_ASSERT(inBounds(x, y, z));
+        const bool solid = isSolid(cursor, x, y, z);
+        // isSolid left the cursor in the uniform node that answered, if any
+        // (the slow path stores it; the uniform fast path only answers from
+        // inside it; the brick fast path leaves none).
+        const std::uint32_t diff = (x ^ cursor.mX) | (y ^ cursor.mY) | (z ^ cursor.mZ);
+        if (cursor.mUniformLevel >= 0 && (diff >> cursor.mUniformLevel) == 0)
+            return {solid, cursor.mUniformLevel};
+        return {solid, 0};
     }
 
     /// Removes every voxel and releases the node storage.

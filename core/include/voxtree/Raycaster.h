@@ -36,6 +36,7 @@
 
 #include <voxtree/GridFrame.h>
 #include <voxtree/LocalRay.h>
+#include <voxtree/Octree.h>
 #include <voxtree/OctreeSnapshot.h>
 
 #include <glm/vec3.hpp>
@@ -81,6 +82,13 @@ public:
     /// skipped plus the voxel hit), for tests and benchmarks.
     static std::optional<LocalRayHit> castLocal(const OctreeSnapshot& snapshot, const LocalRay& ray, double maxT,
                                                 OctreeSnapshot::Cursor& cursor, std::uint64_t* steps = nullptr);
+    /// The same traversal on the live tree (Octree::probe): bitwise the same
+    /// hit as on a snapshot of it, with no snapshot to build, at some cost
+    /// per step (the tree's cursor checks for edits, and the snapshot's
+    /// dense top table skips more empty space). For a few rays between
+    /// edits (picking in an editor).
+    static std::optional<LocalRayHit> castLocal(const Octree& tree, const LocalRay& ray, double maxT,
+                                                Octree::Cursor& cursor, std::uint64_t* steps = nullptr);
 
     const OctreeSnapshot& snapshot() const { return mSnapshot; }
     const GridFrame& frame() const { return mFrame; }
@@ -90,8 +98,9 @@ private:
     GridFrame mFrame;
 };
 
-/// One ray without keeping a Raycaster (snapshots the tree each call: for
-/// many rays, keep a Raycaster).
+/// One ray without keeping a Raycaster: traverses the live tree (no
+/// snapshot, so nothing to rebuild after an edit); the result is the one a
+/// Raycaster of the same tree gives. For many rays, keep a Raycaster.
 std::optional<RayHit> raycast(const Octree& tree, const GridFrame& frame, glm::dvec3 origin, glm::dvec3 direction,
                               double maxDistance = std::numeric_limits<double>::infinity());
 std::optional<RayHit> raycast(const VoxelGrid& grid, glm::dvec3 origin, glm::dvec3 direction,

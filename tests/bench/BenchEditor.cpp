@@ -1,0 +1,169 @@
+// The editor's geometry costs (issue 5), never run by CTest:
+// - full geometry build of the bunny voxelized at resolution 512: the
+//   exposed faces of every chunk (ChunkMesher alone), and the whole
+//   VoxelScene::rebuildAll (faces + VTK polydata and actors, no GPU time);
+// - the scene update after one paint click in that scene (1M+ solid
+//   voxels): the edit through Document::apply, then VoxelScene::update of
+//   the touched chunks (excluding GPU time), and separately the cost the
+//   next pick pays for the ray caster's snapshot of the edited tree.
+// Counters: solid voxels, faces, triangles drawn per solid voxel.
+//
+// Needs a QApplication for the VtkView the scene lives in; nothing is shown
+// or rendered (QT_QPA_PLATFORM defaults to offscreen here).
+#include <ChunkMesher.h>
+#include <Document.h>
+#include <VoxelScene.h>
+#include <VtkView.h>
+
+#include <voxtree/MeshImporter.h>
+#include <voxtree/Voxelizer.h>
+
+#include <benchmark/benchmark.h>
+
+#include <QApplication>
+
+#include <cstdlib>
+#include <memory>
+
+using namespace voxtree;
+using namespace voxtree::editor;
+
+namespace {
+
+const VoxelGrid& bunnyGrid(int resolution)
+{
+    static std::map<int, std::unique_ptr<VoxelGrid>> grids;
+    auto& g = grids[resolution];
+    if (!g) {
+        Voxelizer::Options o;
+        o.resolution = resolution;
+        g = std::make_unique<VoxelGrid>(Voxelizer::voxelize(MeshImporter::read(VOXTREE_BUNNY_OBJ), o).grid);
+    }
+    return *g;
+}
+
+std::vector<Index3> chunksOf(const Octree& tree)
+{
+    std::vector<Index3> chunks;
+    tree.forEachNode(ChunkMesher::kChunkLevel,
+                     [&](const Octree::Node& n) { chunks.push_back(ChunkMesher::chunkOf(n.bounds.min)); });
+    return chunks;
+}
+
+void setCounters(benchmark::State& state, const Octree& tree, std::uint64_t faces)
+{
+    state.counters["solid_voxels"] = double(tree.solidVoxelCount());
+    state.counters["faces"] = double(faces);
+    state.counters["triangles_per_voxel"] = 2.0 * double(faces) / double(tree.solidVoxelCount());
+}
+
+/// A solid voxel with an empty voxel above it, near the middle of the model:
+/// where a paint click on a top face adds its voxel.
+Index3 paintTarget(const Octree& tree)
+{
+    const std::int64_t n = tree.size();
+    for (std::int64_t y = n - 2; y >= 0; --y)
+        if (tree.isSolid(n / 2, y, n / 4 + n / 8) && !tree.isSolid(n / 2, y + 1, n / 4 + n / 8))
+            return {n / 2, y + 1, n / 4 + n / 8};
+    return {n / 2, 0, n / 2};
+}
+
+void BM_ChunkMesherFullBuild(benchmark::State& state)
+{
+    const VoxelGrid& grid = bunnyGrid(int(state.range(0)));
+    const std::vector<Index3> chunks = chunksOf(grid.tree());
+    std::uint64_t faces = 0;
+    for (auto _ : state) {
+        faces = 0;
+        Octree::Cursor cursor;
+        for (const Index3& c : chunks)
+            faces += ChunkMesher::build(grid.tree(), cursor, c).faceCount();
+        benchmark::DoNotOptimize(faces);
+    }
+    setCounters(state, grid.tree(), faces);
+    state.counters["chunks"] = double(chunks.size());
+}
+
+void BM_SceneRebuildAll(benchmark::State& state)
+{
+    const VoxelGrid& grid = bunnyGrid(int(state.range(0)));
+    VtkView view;
+    VoxelScene scene(view);
+    for (auto _ : state)
+        scene.rebuildAll(grid);
+    setCounters(state, grid.tree(), scene.faceCount());
+    state.counters["chunks"] = double(scene.chunkCount());
+}
+
+/// One paint click and its undo per two iterations: Document::apply (the
+/// octree edit) and VoxelScene::update (the touched chunks' faces and VTK
+/// polydata), as MainWindow runs them.
+void BM_PaintClickUpdate(benchmark::State& state)
+{
+    const VoxelGrid& grid = bunnyGrid(int(state.range(0)));
+    Project project;
+    project.grid = grid;
+    Document document;
+    document.replace(std::move(project), QString(), QStringLiteral("bench"));
+    VtkView view;
+    VoxelScene scene(view);
+    scene.rebuildAll(document.grid());
+    QObject::connect(&document, &Document::voxelsChanged,
+                     [&](const std::vector<Index3>& voxels) { scene.update(document.grid(), voxels); });
+    const Index3 v = paintTarget(document.tree());
+    bool solid = true;
+    std::size_t rebuilt = 0;
+    for (auto _ : state) {
+        const VoxelChange change{v, solid};
+        document.apply({&change, 1});
+        rebuilt += scene.lastRebuiltChunks();
+        solid = !solid;
+    }
+    setCounters(state, document.tree(), scene.faceCount());
+    state.counters["chunks_per_click"] = double(rebuilt) / double(state.iterations());
+}
+
+/// The first pick after an edit: Document::pick rebuilds the ray caster's
+/// snapshot of the edited tree (what a hover or the next stroke step pays).
+void BM_PickAfterEdit(benchmark::State& state)
+{
+    const VoxelGrid& grid = bunnyGrid(int(state.range(0)));
+    Project project;
+    project.grid = grid;
+    Document document;
+    document.replace(std::move(project), QString(), QStringLiteral("bench"));
+    const Index3 v = paintTarget(document.tree());
+    const GridFrame& frame = document.grid().frame();
+    const glm::dvec3 target = frame.voxelCentre(v);
+    const glm::dvec3 eye = target + glm::dvec3(0.0, 10.0, 0.0);
+    bool solid = true;
+    for (auto _ : state) {
+        state.PauseTiming();
+        const VoxelChange change{v, solid};
+        document.apply({&change, 1});
+        solid = !solid;
+        state.ResumeTiming();
+        benchmark::DoNotOptimize(document.pick(eye, glm::dvec3(0.0, -1.0, 0.0)));
+    }
+    state.counters["solid_voxels"] = double(document.tree().solidVoxelCount());
+}
+
+} // namespace
+
+BENCHMARK(BM_ChunkMesherFullBuild)->Arg(256)->Arg(512)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SceneRebuildAll)->Arg(256)->Arg(512)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PaintClickUpdate)->Arg(512)->Arg(1024)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PickAfterEdit)->Arg(512)->Arg(1024)->Unit(benchmark::kMillisecond);
+
+int main(int argc, char** argv)
+{
+    if (!std::getenv("QT_QPA_PLATFORM"))
+        setenv("QT_QPA_PLATFORM", "offscreen", 0);
+    QApplication app(argc, argv);
+    benchmark::Initialize(&argc, argv);
+    if (benchmark::ReportUnrecognizedArguments(argc, argv))
+        return 1;
+    benchmark::RunSpecifiedBenchmarks();
+    benchmark::Shutdown();
+    return 0;
+}
