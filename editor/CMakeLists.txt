@@ -38,14 +38,20 @@ add_library(voxtree-editor-lib STATIC
   src/Document.h
   src/EraseTool.cpp
   src/EraseTool.h
+  src/ImportCommand.cpp
+  src/ImportCommand.h
   src/MainWindow.cpp
   src/MainWindow.h
   src/OctreePanel.cpp
   src/OctreePanel.h
   src/PaintTool.cpp
   src/PaintTool.h
+  src/RecentFiles.cpp
+  src/RecentFiles.h
   src/SampleScene.cpp
   src/SampleScene.h
+  src/SourceMeshLayer.cpp
+  src/SourceMeshLayer.h
   src/StrokeCommand.cpp
   src/StrokeCommand.h
   src/Tool.h
@@ -55,6 +61,8 @@ add_library(voxtree-editor-lib STATIC
   src/Tools.h
   src/VoxelScene.cpp
   src/VoxelScene.h
+  src/VoxelizeDialog.cpp
+  src/VoxelizeDialog.h
   src/VtkView.cpp
   src/VtkView.h
 )

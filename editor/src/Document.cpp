@@ -22,8 +22,32 @@ void Document::replace(Project project, const QString& filePath, const QString& 
     mDisplayName = displayName;
     mCursor = {};
     mRaycaster.reset();
+    mSourceMesh.reset();
     emit replaced();
     emit filePathChanged();
+    emit sourceMeshChanged();
+}
+
+QString Document::sourceMeshPath() const
+{
+    const auto it = mProject.metadata.find(kSourceMeshKey);
+    return it == mProject.metadata.end() ? QString() : QString::fromStdString(it->second);
+}
+
+void Document::setSourceMesh(std::shared_ptr<const TriangleMesh> mesh)
+{
+    mSourceMesh = std::move(mesh);
+    emit sourceMeshChanged();
+}
+
+void Document::swapScene(Project& project, std::shared_ptr<const TriangleMesh>& mesh)
+{
+    std::swap(mProject, project);
+    std::swap(mSourceMesh, mesh);
+    mCursor = {};
+    mRaycaster.reset();
+    emit replaced();
+    emit sourceMeshChanged();
 }
 
 std::size_t Document::apply(std::span<const VoxelChange> changes)

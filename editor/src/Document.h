@@ -3,11 +3,16 @@
 // file it came from, and the one way to edit its voxels (apply), which
 // every undo command goes through. Views follow it through its signals.
 //
+// It also keeps the mesh the scene was last voxelized from (Import Mesh),
+// for View > Show Source Mesh; the mesh's path is in the project's metadata
+// under kSourceMeshKey, so a reopened project can read the mesh again.
+//
 // The undo stack is not here: MainWindow owns it (one per window), and the
 // commands on it hold a reference to this document.
 
 #include <voxtree/ProjectFile.h>
 #include <voxtree/Raycaster.h>
+#include <voxtree/TriangleMesh.h>
 
 #include <QObject>
 #include <QString>
@@ -45,8 +50,25 @@ public:
     /// After a successful Save As.
     void setFilePath(const QString& path);
 
-    /// Replaces the whole scene (New, Open); emits replaced().
+    /// Replaces the whole scene (New, Open) and drops the source mesh;
+    /// emits replaced() and sourceMeshChanged().
     void replace(Project project, const QString& filePath, const QString& displayName);
+
+    /// Metadata key of the absolute path (UTF-8) of the mesh file the scene
+    /// was last voxelized from.
+    static constexpr const char* kSourceMeshKey = "source.mesh";
+    /// The metadata's kSourceMeshKey; empty when there is none.
+    QString sourceMeshPath() const;
+    /// The source mesh in memory; null when there is none or it was not read
+    /// yet (a reopened project: see sourceMeshPath()).
+    const std::shared_ptr<const TriangleMesh>& sourceMesh() const { return mSourceMesh; }
+    /// Sets the source mesh in memory (display state, not an edit: the
+    /// voxels and metadata do not change); emits sourceMeshChanged().
+    void setSourceMesh(std::shared_ptr<const TriangleMesh> mesh);
+    /// Exchanges the scene and source mesh with the given ones, keeping the
+    /// file path: the one step of ImportCommand's redo and undo. Emits
+    /// replaced() and sourceMeshChanged().
+    void swapScene(Project& project, std::shared_ptr<const TriangleMesh>& mesh);
 
     /// Applies the changes in order and returns how many were applied: all
     /// of them unless one fails (a voxel outside the grid, or the octree's
@@ -63,11 +85,13 @@ signals:
     void voxelsChanged(const std::vector<voxtree::Index3>& voxels);
     void editFailed(const QString& reason);
     void filePathChanged();
+    void sourceMeshChanged();
 
 private:
     Project mProject;
     QString mFilePath;
     QString mDisplayName;
+    std::shared_ptr<const TriangleMesh> mSourceMesh;
     Octree::Cursor mCursor;
     mutable std::unique_ptr<Raycaster> mRaycaster; ///< null when an edit made it stale
 };

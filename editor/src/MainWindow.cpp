@@ -1,20 +1,26 @@
 #include "MainWindow.h"
 
+#include "BackgroundTask.h"
+#include "ImportCommand.h"
 #include "OctreePanel.h"
 #include "SampleScene.h"
+#include "SourceMeshLayer.h"
 #include "Tool.h"
 #include "ToolController.h"
 #include "Tools.h"
 #include "VoxelScene.h"
+#include "VoxelizeDialog.h"
 #include "VtkView.h"
 
 #include <voxtree/Error.h>
+#include <voxtree/MeshImporter.h>
 
 #include <QAction>
 #include <QActionGroup>
 #include <QApplication>
 #include <QCloseEvent>
 #include <QDir>
+#include <QEventLoop>
 #include <QFile>
 #include <QFileDialog>
 #include <QFileInfo>
@@ -22,10 +28,13 @@
 #include <QLocale>
 #include <QMenuBar>
 #include <QMessageBox>
+#include <QSignalBlocker>
 #include <QStatusBar>
 #include <QToolBar>
 
+#include <algorithm>
 #include <limits>
+#include <memory>
 
 namespace voxtree::editor {
 
@@ -64,7 +73,8 @@ QString triple(double x, double y, double z, int decimals)
 
 MainWindow::MainWindow(QWidget* parent)
     : QMainWindow(parent), mView(new VtkView(this)), mScene(std::make_unique<VoxelScene>(*mView)), mTools(makeTools()),
-      mToolController(new ToolController(mDocument, mUndoStack, *mView, this)), mOctreePanel(new OctreePanel(this))
+      mToolController(new ToolController(mDocument, mUndoStack, *mView, this)), mOctreePanel(new OctreePanel(this)),
+      mSourceMeshLayer(std::make_unique<SourceMeshLayer>(*mView)), mRecentFiles(this)
 {
     setObjectName(QStringLiteral("mainWindow"));
     mView->setObjectName(QStringLiteral("view"));
@@ -82,6 +92,8 @@ MainWindow::MainWindow(QWidget* parent)
             [this](const QString& reason) { reportError(tr("Edit failed"), reason); });
     connect(&mUndoStack, &QUndoStack::cleanChanged, this, &MainWindow::updateTitle);
     connect(mView, &VtkView::hovered, this, &MainWindow::showHover);
+    connect(&mDocument, &Document::sourceMeshChanged, this, &MainWindow::sourceMeshChanged);
+    connect(&mRecentFiles, &RecentFiles::changed, this, &MainWindow::rebuildRecentMenu);
 
     createActions();
     createMenus();
@@ -114,6 +126,11 @@ void MainWindow::createActions()
     connect(a, &QAction::triggered, this, &MainWindow::newDocument);
     a = make("actionOpen", tr("&Open..."), QKeySequence::Open, tr("Open a Voxtree project"), "document-open");
     connect(a, &QAction::triggered, this, &MainWindow::openWithDialog);
+    a = make("actionImportMesh", tr("&Import Mesh..."), QKeySequence(Qt::CTRL | Qt::Key_I),
+             tr("Voxelize a mesh file (OBJ, OFF, STL, PLY, OM) into the scene"), "document-import");
+    connect(a, &QAction::triggered, this, &MainWindow::importWithDialog);
+    a = make("actionClearRecent", tr("&Clear Menu"), {}, tr("Forget the recently used files"));
+    connect(a, &QAction::triggered, &mRecentFiles, &RecentFiles::clear);
     a = make("actionSave", tr("&Save"), QKeySequence::Save, tr("Save the project"), "document-save");
     connect(a, &QAction::triggered, this, &MainWindow::save);
     a = make("actionSaveAs", tr("Save &As..."), QKeySequence::SaveAs, tr("Save the project under a new name"),
@@ -134,6 +151,11 @@ void MainWindow::createActions()
     a = make("actionResetCamera", tr("&Reset Camera"), QKeySequence(Qt::Key_Home), tr("Look at the whole scene"),
              "zoom-fit-best");
     connect(a, &QAction::triggered, this, &MainWindow::resetCamera);
+    mShowSourceMesh = make("actionShowSourceMesh", tr("Show &Source Mesh"), {},
+                           tr("Draw the mesh the scene was voxelized from over the voxels"));
+    mShowSourceMesh->setCheckable(true);
+    mShowSourceMesh->setEnabled(false);
+    connect(mShowSourceMesh, &QAction::toggled, this, &MainWindow::showSourceMesh);
 
     mToolGroup = new QActionGroup(this);
     mToolGroup->setExclusive(true);
@@ -164,6 +186,11 @@ void MainWindow::createMenus()
     QMenu* file = menuBar()->addMenu(tr("&File"));
     file->addAction(act("actionNew"));
     file->addAction(act("actionOpen"));
+    mRecentMenu = file->addMenu(tr("Open &Recent"));
+    mRecentMenu->setObjectName(QStringLiteral("menuRecent"));
+    connect(mRecentMenu, &QMenu::aboutToShow, this, &MainWindow::rebuildRecentMenu);
+    rebuildRecentMenu();
+    file->addAction(act("actionImportMesh"));
     file->addAction(act("actionSave"));
     file->addAction(act("actionSaveAs"));
     file->addSeparator();
@@ -175,6 +202,7 @@ void MainWindow::createMenus()
 
     QMenu* view = menuBar()->addMenu(tr("&View"));
     view->addAction(act("actionResetCamera"));
+    view->addAction(mShowSourceMesh);
     view->addSeparator();
     QAction* panel = mOctreePanel->toggleViewAction();
     panel->setObjectName(QStringLiteral("actionShowOctreePanel"));
@@ -192,6 +220,7 @@ void MainWindow::createMenus()
     bar->setToolButtonStyle(Qt::ToolButtonTextBesideIcon);
     bar->addAction(act("actionNew"));
     bar->addAction(act("actionOpen"));
+    bar->addAction(act("actionImportMesh"));
     bar->addAction(act("actionSave"));
     bar->addSeparator();
     bar->addAction(act("actionUndo"));
@@ -220,7 +249,10 @@ void MainWindow::createStatusBar()
 void MainWindow::start(const QStringList& files)
 {
     if (!files.isEmpty()) {
-        load(files.front(), false);
+        if (isMeshFile(files.front()))
+            importFile(files.front());
+        else
+            load(files.front(), false);
         return;
     }
     const QString sample = sampleScenePath();
@@ -231,9 +263,32 @@ void MainWindow::start(const QStringList& files)
     load(sample, true);
 }
 
+MainWindow::TaskOutcome MainWindow::runTask(const QString& label, std::function<void(const ProgressFn&)> work)
+{
+    TaskOutcome outcome;
+    bool ended = false;
+    QEventLoop loop;
+    BackgroundTask* task = BackgroundTask::start(
+        this, label, std::move(work), [&] { outcome.succeeded = true; },
+        [&](const QString& reason, bool cancelled) {
+            outcome.reason = reason;
+            outcome.cancelled = cancelled;
+        });
+    connect(task, &BackgroundTask::ended, &loop, [&] {
+        ended = true;
+        loop.quit();
+    });
+    mTask = task;
+    emit taskStarted(task);
+    if (!ended)
+        loop.exec(); // the window keeps painting; the dialog's Cancel works
+    mTask = nullptr;
+    return outcome;
+}
+
 void MainWindow::newDocument()
 {
-    if (!maybeSave())
+    if (mTask || !maybeSave())
         return;
     mUndoStack.clear();
     mDocument.replace(newProject(), QString(), QStringLiteral("untitled.vxt"));
@@ -241,7 +296,7 @@ void MainWindow::newDocument()
 
 void MainWindow::openWithDialog()
 {
-    if (!maybeSave())
+    if (mTask || !maybeSave())
         return;
     QFileDialog dialog(this, tr("Open Project"), QFileInfo(mDocument.filePath()).absolutePath(),
                        tr("Voxtree projects (*.vxt);;All files (*)"));
@@ -255,26 +310,214 @@ void MainWindow::openWithDialog()
 
 bool MainWindow::openFile(const QString& path)
 {
-    if (!maybeSave())
+    if (mTask || !maybeSave())
         return false;
     return load(path, false);
 }
 
+bool MainWindow::openAny(const QString& path)
+{
+    return isMeshFile(path) ? importFile(path) : openFile(path);
+}
+
 bool MainWindow::load(const QString& path, bool asSample)
 {
+    if (mTask)
+        return false;
     Project project;
-    try {
-        project = ProjectFile::load(toPath(path));
-    } catch (const std::exception& e) { // voxtree::Error, or std::bad_alloc for a file too big for memory
-        reportError(tr("Open Failed"), tr("Could not open %1:\n%2").arg(nativePath(path), QString::fromUtf8(e.what())));
+    const std::filesystem::path file = toPath(path);
+    const QString name = QFileInfo(path).fileName();
+    // voxtree::Error, or std::bad_alloc for a file too big for memory
+    const TaskOutcome r = runTask(tr("Opening %1...").arg(name),
+                                  [&](const ProgressFn& progress) { project = ProjectFile::load(file, progress); });
+    if (r.cancelled) {
+        statusBar()->showMessage(tr("Opening %1 cancelled; the scene is unchanged.").arg(nativePath(path)), 6000);
+        return false;
+    }
+    if (!r.succeeded) {
+        reportError(tr("Open Failed"), tr("Could not open %1:\n%2").arg(nativePath(path), r.reason));
         return false;
     }
     mUndoStack.clear();
-    const QString name = QFileInfo(path).fileName();
     // The bundled sample is a template: Save asks where to put the copy.
     mDocument.replace(std::move(project), asSample ? QString() : QFileInfo(path).absoluteFilePath(), name);
-    statusBar()->showMessage(tr("Opened %1").arg(nativePath(path)), 4000);
+    if (!asSample)
+        mRecentFiles.add(path);
+    QString message = tr("Opened %1").arg(nativePath(path));
+    const QString source = mDocument.sourceMeshPath();
+    if (!source.isEmpty() && QFileInfo::exists(source))
+        message += tr(" · voxelized from %1: View > Show Source Mesh shows it").arg(nativePath(source));
+    statusBar()->showMessage(message, 6000);
     return true;
+}
+
+bool MainWindow::isMeshFile(const QString& path)
+{
+    const QString suffix = QLatin1Char('.') + QFileInfo(path).suffix().toLower();
+    for (const std::string& e : MeshImporter::extensions())
+        if (QString::fromStdString(e) == suffix)
+            return true;
+    return false;
+}
+
+void MainWindow::importWithDialog()
+{
+    if (mTask)
+        return;
+    QStringList patterns;
+    for (const std::string& e : MeshImporter::extensions())
+        patterns << QStringLiteral("*") + QString::fromStdString(e);
+    QString dir = QFileInfo(mDocument.sourceMeshPath()).absolutePath();
+    if (mDocument.sourceMeshPath().isEmpty())
+        dir = mDocument.filePath().isEmpty() ? QDir::homePath() : QFileInfo(mDocument.filePath()).absolutePath();
+    QFileDialog dialog(this, tr("Import Mesh"), dir,
+                       tr("Meshes (%1);;All files (*)").arg(patterns.join(QLatin1Char(' '))));
+    dialog.setObjectName(QStringLiteral("importDialog"));
+    dialog.setAcceptMode(QFileDialog::AcceptOpen);
+    dialog.setFileMode(QFileDialog::ExistingFile);
+    if (dialog.exec() != QDialog::Accepted || dialog.selectedFiles().isEmpty())
+        return;
+    importFile(dialog.selectedFiles().front());
+}
+
+bool MainWindow::importFile(const QString& path)
+{
+    if (mTask)
+        return false;
+    const QString name = QFileInfo(path).fileName();
+    const std::filesystem::path file = toPath(path);
+    auto mesh = std::make_shared<TriangleMesh>();
+    ImportReport report;
+    // MeshImporter::read has no progress callback: the dialog shows a busy
+    // state, and a Cancel drops the mesh when the read ends.
+    TaskOutcome r =
+        runTask(tr("Reading %1...").arg(name), [&](const ProgressFn&) { *mesh = MeshImporter::read(file, &report); });
+    if (r.cancelled) {
+        statusBar()->showMessage(tr("Import of %1 cancelled; the scene is unchanged.").arg(nativePath(path)), 6000);
+        return false;
+    }
+    if (!r.succeeded) {
+        reportError(tr("Import Failed"), tr("Could not import %1:\n%2").arg(nativePath(path), r.reason));
+        return false;
+    }
+
+    VoxelizeDialog settings(mesh, name, mDocument.grid(), this);
+    if (settings.exec() != QDialog::Accepted)
+        return false;
+    const Voxelizer::Options options = settings.options();
+    const bool merge = settings.merge();
+
+    // The worker builds the complete new scene; the document is not touched
+    // until it succeeded (a Cancel or failure changes nothing).
+    Project scene;
+    if (merge)
+        scene = mDocument.project(); // a copy: the worker never sees the document
+    Voxelizer::Result result;
+    r = runTask(tr("Voxelizing %1...").arg(name), [&](const ProgressFn& progress) {
+        if (merge) {
+            result = Voxelizer::voxelizeInto(scene.grid, *mesh, options, progress);
+        } else {
+            result = Voxelizer::voxelize(*mesh, options, progress);
+            scene.grid = std::move(result.grid);
+        }
+    });
+    if (r.cancelled) {
+        statusBar()->showMessage(tr("Voxelizing %1 cancelled; the scene is unchanged.").arg(nativePath(path)), 6000);
+        return false;
+    }
+    if (!r.succeeded) {
+        reportError(tr("Import Failed"), tr("Could not voxelize %1:\n%2").arg(nativePath(path), r.reason));
+        return false;
+    }
+    scene.metadata[Document::kSourceMeshKey] = QFileInfo(path).absoluteFilePath().toStdString();
+    scene.metadata["source.mode"] = Voxelizer::name(options.mode);
+    scene.metadata["source.voxelSize"] = QString::number(scene.grid.frame().voxelSize(), 'g', 17).toStdString();
+    const QString text = merge ? tr("Merge %1").arg(name) : tr("Import %1").arg(name);
+    mUndoStack.push(new ImportCommand(mDocument, std::move(scene), std::move(mesh), text));
+    mRecentFiles.add(path);
+
+    QStringList notes;
+    if (report.degenerateTriangles > 0)
+        notes << tr("%L1 degenerate triangles skipped").arg(qulonglong(report.degenerateTriangles));
+    if (!report.watertight())
+        notes << tr("the mesh is not closed");
+    if (options.mode == Voxelizer::Mode::Solid && result.insideMethod == Voxelizer::InsideMethod::ParityVoteXYZ)
+        notes << tr("inside decided by a parity vote along x, y and z");
+    QString message = tr("%1 %2: %L3 triangles in %4 s")
+                          .arg(merge ? tr("Merged") : tr("Imported"), nativePath(path))
+                          .arg(qulonglong(result.triangles))
+                          .arg(result.seconds, 0, 'f', 2);
+    if (!notes.isEmpty())
+        message += QStringLiteral(" · ") + notes.join(QStringLiteral("; "));
+    statusBar()->showMessage(message, 10000);
+    return true;
+}
+
+void MainWindow::rebuildRecentMenu()
+{
+    if (!mRecentMenu)
+        return;
+    mRecentMenu->clear();
+    const QStringList files = mRecentFiles.files();
+    for (int i = 0; i < files.size(); ++i) {
+        const QString path = files[i];
+        QAction* a = mRecentMenu->addAction(tr("&%1 %2").arg(i + 1).arg(QFileInfo(path).fileName()));
+        a->setObjectName(QStringLiteral("recentFile%1").arg(i + 1));
+        a->setData(path);
+        a->setStatusTip(nativePath(path));
+        connect(a, &QAction::triggered, this, [this, path] { openRecent(path); });
+    }
+    mRecentMenu->addSeparator();
+    QAction* clear = findChild<QAction*>(QStringLiteral("actionClearRecent"));
+    clear->setEnabled(!files.isEmpty());
+    mRecentMenu->addAction(clear);
+    mRecentMenu->setEnabled(true);
+}
+
+void MainWindow::openRecent(const QString& path)
+{
+    if (mTask)
+        return;
+    if (!QFileInfo::exists(path)) {
+        mRecentFiles.remove(path);
+        reportError(tr("File Not Found"),
+                    tr("%1 no longer exists; it was removed from the recent files.").arg(nativePath(path)));
+        return;
+    }
+    openAny(path);
+}
+
+void MainWindow::sourceMeshChanged()
+{
+    mSourceMeshLayer->setMesh(mDocument.sourceMesh());
+    const QString path = mDocument.sourceMeshPath();
+    const bool available = mDocument.sourceMesh() || (!path.isEmpty() && QFileInfo::exists(path));
+    mShowSourceMesh->setEnabled(available);
+    if (!available)
+        mShowSourceMesh->setChecked(false);
+}
+
+void MainWindow::showSourceMesh(bool show)
+{
+    if (show && !mDocument.sourceMesh()) {
+        // A reopened project: read the mesh it names.
+        const QString path = mDocument.sourceMeshPath();
+        const std::filesystem::path file = toPath(path);
+        auto mesh = std::make_shared<TriangleMesh>();
+        const TaskOutcome r = mTask ? TaskOutcome{}
+                                    : runTask(tr("Reading %1...").arg(QFileInfo(path).fileName()),
+                                              [&](const ProgressFn&) { *mesh = MeshImporter::read(file); });
+        if (!r.succeeded) {
+            const QSignalBlocker block(mShowSourceMesh);
+            mShowSourceMesh->setChecked(false);
+            if (!r.cancelled && !r.reason.isEmpty())
+                reportError(tr("Source Mesh"),
+                            tr("Could not read the source mesh %1:\n%2").arg(nativePath(path), r.reason));
+            return;
+        }
+        mDocument.setSourceMesh(std::move(mesh));
+    }
+    mSourceMeshLayer->setVisible(show);
 }
 
 bool MainWindow::save()
@@ -301,14 +544,27 @@ bool MainWindow::saveAs()
 
 bool MainWindow::saveTo(const QString& path)
 {
-    try {
-        ProjectFile::save(toPath(path), mDocument.project());
-    } catch (const std::exception& e) {
-        reportError(tr("Save Failed"), tr("Could not save %1:\n%2").arg(nativePath(path), QString::fromUtf8(e.what())));
+    if (mTask)
+        return false;
+    // The worker writes a copy taken now (one extra octree while saving), so
+    // an edit made before the progress dialog appears cannot tear the file.
+    const auto snapshot = std::make_shared<const Project>(mDocument.project());
+    const int index = mUndoStack.index();
+    const std::filesystem::path file = toPath(path);
+    const TaskOutcome r = runTask(tr("Saving %1...").arg(QFileInfo(path).fileName()),
+                                  [&](const ProgressFn& progress) { ProjectFile::save(file, *snapshot, progress); });
+    if (r.cancelled) {
+        statusBar()->showMessage(tr("Save cancelled; %1 was not changed.").arg(nativePath(path)), 6000);
+        return false;
+    }
+    if (!r.succeeded) {
+        reportError(tr("Save Failed"), tr("Could not save %1:\n%2").arg(nativePath(path), r.reason));
         return false;
     }
     mDocument.setFilePath(QFileInfo(path).absoluteFilePath());
-    mUndoStack.setClean();
+    if (mUndoStack.index() == index) // what was written is what is shown
+        mUndoStack.setClean();
+    mRecentFiles.add(path);
     statusBar()->showMessage(tr("Saved %1").arg(nativePath(path)), 4000);
     return true;
 }
@@ -334,6 +590,11 @@ bool MainWindow::maybeSave()
 
 void MainWindow::closeEvent(QCloseEvent* event)
 {
+    if (mTask) { // a job is running: cancel it first, close afterwards
+        mTask->cancel();
+        event->ignore();
+        return;
+    }
     if (maybeSave())
         event->accept();
     else

@@ -8,24 +8,36 @@
 // Dialogs: errors are shown in a window-modal QMessageBox (objectName
 // "errorBox") opened without blocking, after errorReported() is emitted;
 // "save changes?" (objectName "saveChangesBox") and the file dialogs
-// ("openDialog", "saveDialog") are modal and block until answered.
+// ("openDialog", "saveDialog", "importDialog") and the VoxelizeDialog are
+// modal and block until answered.
+//
+// Long jobs (open, save, reading and voxelizing a mesh) run in a
+// BackgroundTask; openFile, saveTo and importFile wait for it in a local
+// event loop, so the window keeps painting and the progress dialog's Cancel
+// works, and they still return whether it succeeded. One job at a time:
+// while one runs, the file actions do nothing and closing is refused.
 
 #include "Document.h"
+#include "RecentFiles.h"
 
 #include <QMainWindow>
 #include <QStringList>
 #include <QTimer>
 #include <QUndoStack>
 
+#include <functional>
 #include <memory>
 #include <vector>
 
 class QActionGroup;
 class QLabel;
+class QMenu;
 
 namespace voxtree::editor {
 
+class BackgroundTask;
 class OctreePanel;
+class SourceMeshLayer;
 class Tool;
 class ToolController;
 class VoxelScene;
@@ -49,6 +61,16 @@ public:
     /// document's file. On failure shows the error; the previous file at
     /// `path` and the document are unchanged.
     bool saveTo(const QString& path);
+    /// File > Import Mesh without the file dialog: reads the mesh off the
+    /// GUI thread, asks the VoxelizeDialog, voxelizes off the GUI thread and
+    /// pushes one ImportCommand. On a bad file shows the error naming it;
+    /// on any failure or Cancel the scene and undo stack are unchanged.
+    bool importFile(const QString& path);
+    /// True for a file name whose extension MeshImporter reads.
+    static bool isMeshFile(const QString& path);
+
+    RecentFiles& recentFiles() { return mRecentFiles; }
+    SourceMeshLayer& sourceMeshLayer() { return *mSourceMeshLayer; }
 
     Document& document() { return mDocument; }
     QUndoStack& undoStack() { return mUndoStack; }
@@ -66,6 +88,8 @@ signals:
     /// Emitted after the status bar and the Octree panel caught up with an
     /// edit or a new document.
     void statisticsRefreshed();
+    /// Emitted right after a background job started (tests cancel it here).
+    void taskStarted(voxtree::editor::BackgroundTask* task);
 
 protected:
     void closeEvent(QCloseEvent* event) override;
@@ -75,8 +99,23 @@ private:
     void createMenus();
     void createStatusBar();
 
+    struct TaskOutcome {
+        bool succeeded = false;
+        bool cancelled = false;
+        QString reason;
+    };
+    /// Runs `work` in a BackgroundTask and waits (local event loop) for it.
+    TaskOutcome runTask(const QString& label, std::function<void(const ProgressFn&)> work);
+
     void newDocument();
     void openWithDialog();
+    void importWithDialog();
+    /// A .vxt is opened, a mesh file imported.
+    bool openAny(const QString& path);
+    void rebuildRecentMenu();
+    void openRecent(const QString& path);
+    void showSourceMesh(bool show);
+    void sourceMeshChanged();
     bool save();
     bool saveAs();
     /// True when the document may be replaced (saved, discarded or clean).
@@ -101,11 +140,16 @@ private:
     ToolController* mToolController;
     OctreePanel* mOctreePanel;
     QTimer mRefreshTimer;
+    std::unique_ptr<SourceMeshLayer> mSourceMeshLayer;
+    RecentFiles mRecentFiles;
+    BackgroundTask* mTask = nullptr; ///< the job running, if any
 
     QActionGroup* mToolGroup = nullptr;
     QLabel* mHoverLabel = nullptr;
     QLabel* mCountLabel = nullptr;
     QLabel* mMemoryLabel = nullptr;
+    QMenu* mRecentMenu = nullptr;
+    QAction* mShowSourceMesh = nullptr;
 };
 
 } // namespace voxtree::editor

@@ -1,6 +1,9 @@
-// voxtree-editor [FILE.vxt]: opens FILE, or the bundled sample scene.
+// voxtree-editor [FILE]: opens FILE (a .vxt project; a mesh file goes
+// through Import Mesh), or the bundled sample scene.
 #include "MainWindow.h"
 #include "VtkView.h"
+
+#include <voxtree/MeshImporter.h>
 
 #include <QApplication>
 #include <QCommandLineParser>
@@ -11,6 +14,7 @@ int main(int argc, char** argv)
     // VTK's format must be the default before the application exists.
     QSurfaceFormat::setDefaultFormat(voxtree::editor::VtkView::defaultFormat());
     QApplication app(argc, argv);
+    QApplication::setOrganizationName(QStringLiteral("Voxtree"));
     QApplication::setApplicationName(QStringLiteral("voxtree-editor"));
     QApplication::setApplicationDisplayName(QStringLiteral("Voxtree Editor"));
     QApplication::setApplicationVersion(QStringLiteral(VOXTREE_VERSION));
@@ -19,9 +23,15 @@ int main(int argc, char** argv)
     parser.setApplicationDescription(QStringLiteral("Voxtree sparse voxel octree editor."));
     parser.addHelpOption();
     parser.addVersionOption();
-    parser.addPositionalArgument(QStringLiteral("file"),
-                                 QStringLiteral("A .vxt project to open (default: the bundled sample scene)."),
-                                 QStringLiteral("[FILE.vxt]"));
+    QStringList meshes;
+    for (const std::string& e : voxtree::MeshImporter::extensions())
+        meshes << QString::fromStdString(e);
+    parser.addPositionalArgument(
+        QStringLiteral("file"),
+        QStringLiteral("A .vxt project to open, or a mesh file (%1) to voxelize: the voxelize dialog asks for the "
+                       "voxel size and mode (default: the bundled sample scene).")
+            .arg(meshes.join(QStringLiteral(", "))),
+        QStringLiteral("[FILE]"));
     parser.process(app);
     const QStringList files = parser.positionalArguments();
     if (files.size() > 1) {

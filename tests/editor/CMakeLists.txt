@@ -1,7 +1,8 @@
 # GUI tests of the editor: each drives the real MainWindow (voxtree-editor-lib)
 # and needs an X server with OpenGL; ctest runs them under xvfb-run -a (see
 # .ci/setup). One QtTest class per file, each its own CTest test.
-set(VOXTREE_EDITOR_GUI_TESTS TestEditorStartup TestCameraControls TestPaintErase TestSaveOpen TestRenderBaseline)
+set(VOXTREE_EDITOR_GUI_TESTS TestEditorStartup TestCameraControls TestPaintErase TestSaveOpen TestRenderBaseline
+  TestImportMesh TestRecentFiles)
 foreach(t ${VOXTREE_EDITOR_GUI_TESTS})
   voxtree_add_qtest(${t} editor SOURCES ${t}.cpp EditorTestSupport.h LIBS voxtree-editor-lib TIMEOUT 180)
   set_tests_properties(editor.${t} PROPERTIES LABELS "editor;render")
@@ -9,6 +10,7 @@ endforeach()
 target_compile_definitions(TestRenderBaseline PRIVATE
   VOXTREE_BASELINE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/baselines"
   VOXTREE_FRAME_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+target_compile_definitions(TestImportMesh PRIVATE VOXTREE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The chunk mesher is plain C++: no window, no display needed.
 voxtree_add_qtest(TestChunkMesher editor SOURCES TestChunkMesher.cpp LIBS voxtree-editor-lib)

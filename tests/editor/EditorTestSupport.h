@@ -10,6 +10,7 @@
 #include <QApplication>
 #include <QImage>
 #include <QMouseEvent>
+#include <QStandardPaths>
 #include <QSurfaceFormat>
 #include <QTest>
 #include <QTimer>
@@ -18,10 +19,13 @@
 
 namespace voxtree::editor::test {
 
-/// For QTEST_MAIN's initMain(): VTK's GL format, before QApplication exists.
+/// For QTEST_MAIN's initMain(): VTK's GL format, before QApplication exists;
+/// QSettings (recent files) in a test location, never the user's.
 inline void initGuiTestMain()
 {
     QSurfaceFormat::setDefaultFormat(VtkView::defaultFormat());
+    QStandardPaths::setTestModeEnabled(true);
+    QCoreApplication::setOrganizationName(QStringLiteral("VoxtreeTests"));
 }
 
 /// Calls fn once on the first visible modal dialog of type T named `name`

@@ -4,17 +4,21 @@
 // unsaved changes are asked about before they are discarded.
 #include "EditorTestSupport.h"
 
+#include <BackgroundTask.h>
 #include <SampleScene.h>
 #include <VoxelScene.h>
 
 #include <voxtree/ProjectFile.h>
 
 #include <QAction>
+#include <QDir>
 #include <QFile>
 #include <QFileDialog>
 #include <QMessageBox>
+#include <QProgressDialog>
 #include <QPushButton>
 #include <QSignalSpy>
+#include <QStatusBar>
 #include <QTemporaryDir>
 
 #include <memory>
@@ -33,6 +37,8 @@ private slots:
     void corruptedFileShowsErrorAndChangesNothing();
     void corruptedFileOnTheCommandLine();
     void failedSaveSaysWhyAndKeepsTheDocument();
+    void cancelledSaveKeepsThePreviousFile();
+    void cancelledOpenKeepsTheDocument();
     void unsavedChangesAreAskedAbout();
 
 private:
@@ -205,6 +211,60 @@ void TestSaveOpen::failedSaveSaysWhyAndKeepsTheDocument()
     QVERIFY(file.open(QIODevice::ReadOnly));
     QCOMPARE(file.readAll(), original);
     window.undoStack().setClean();
+}
+
+void TestSaveOpen::cancelledSaveKeepsThePreviousFile()
+{
+    const QString path = mDir.filePath(QStringLiteral("cancelled.vxt"));
+    MainWindow window;
+    window.start({});
+    QVERIFY(test::showAndWaitForFrame(window));
+    QVERIFY(window.saveTo(path));
+    QFile file(path);
+    QVERIFY(file.open(QIODevice::ReadOnly));
+    const QByteArray original = file.readAll();
+    file.close();
+    paintOneVoxel(window, {10, 0, 2});
+
+    // Saving runs off the GUI thread; its Cancel always wins.
+    int tasks = 0;
+    auto c = connect(&window, &MainWindow::taskStarted, [&](BackgroundTask* task) {
+        ++tasks;
+        QVERIFY(task->dialog()->labelText().startsWith(QStringLiteral("Saving")));
+        task->dialog()->findChild<QPushButton*>()->click();
+    });
+    QSignalSpy errors(&window, &MainWindow::errorReported);
+    QVERIFY(!window.saveTo(path));
+    disconnect(c);
+    QCOMPARE(tasks, 1);
+    QCOMPARE(errors.count(), 0); // the user asked for it: a status message, not an error
+    QVERIFY2(window.statusBar()->currentMessage().contains(QStringLiteral("cancelled")),
+             qPrintable(window.statusBar()->currentMessage()));
+    QVERIFY(window.isWindowModified());
+    QVERIFY(file.open(QIODevice::ReadOnly));
+    QCOMPARE(file.readAll(), original);                                                                // byte for byte
+    QVERIFY(QDir(mDir.path()).entryList(QDir::Files).filter(QStringLiteral("cancelled")).size() == 1); // no temp left
+    window.undoStack().setClean();
+}
+
+void TestSaveOpen::cancelledOpenKeepsTheDocument()
+{
+    const QString path = mDir.filePath(QStringLiteral("to-open.vxt"));
+    {
+        MainWindow first;
+        first.start({});
+        QVERIFY(first.saveTo(path));
+    }
+    MainWindow window; // the empty scene
+    const Project before = window.document().project();
+    auto c = connect(&window, &MainWindow::taskStarted,
+                     [&](BackgroundTask* task) { task->dialog()->findChild<QPushButton*>()->click(); });
+    QVERIFY(!window.openFile(path));
+    disconnect(c);
+    QVERIFY(window.document().project() == before);
+    QCOMPARE(window.document().displayName(), QStringLiteral("untitled.vxt"));
+    QVERIFY(window.openFile(path)); // and without a Cancel it opens
+    QVERIFY(!window.document().tree().empty());
 }
 
 void TestSaveOpen::unsavedChangesAreAskedAbout()
