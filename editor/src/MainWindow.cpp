@@ -457,7 +457,15 @@ void MainWindow::rebuildRecentMenu()
 {
     if (!mRecentMenu)
         return;
-    mRecentMenu->clear();
+    // Not clear(): an entry may be rebuilt away while its own triggered()
+    // runs (a missing file removed from the list), so it is deleted later.
+    for (QAction* old : mRecentMenu->actions()) {
+        mRecentMenu->removeAction(old);
+        if (old->parent() == mRecentMenu) {
+            old->setObjectName(QString()); // findChild finds only the live entries
+            old->deleteLater();
+        }
+    }
     const QStringList files = mRecentFiles.files();
     for (int i = 0; i < files.size(); ++i) {
         const QString path = files[i];

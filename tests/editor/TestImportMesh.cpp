@@ -103,6 +103,7 @@ private slots:
     void badMeshShowsErrorAndChangesNothing_data();
     void badMeshShowsErrorAndChangesNothing();
     void cancelDuringVoxelizingChangesNothing();
+    void importWarningsGoToTheStatusBar();
     void windowPaintsWhileVoxelizing();
     void overBudgetOrTooLargeDisablesOk();
     void showSourceMeshChangesTheFrame();
@@ -323,6 +324,27 @@ void TestImportMesh::cancelDuringVoxelizingChangesNothing()
              qPrintable(window.statusBar()->currentMessage()));
 }
 
+void TestImportMesh::importWarningsGoToTheStatusBar()
+{
+    const QString path = testMesh("degenerate.obj");
+    ImportReport report;
+    MeshImporter::read(std::filesystem::path(path.toStdString()), &report);
+    QVERIFY(report.degenerateTriangles > 0);
+    MainWindow window;
+    QSignalSpy errors(&window, &MainWindow::errorReported);
+    test::WhenModal<VoxelizeDialog> voxelize(QStringLiteral("voxelizeDialog"), [&](VoxelizeDialog* dialog) {
+        setUp(dialog, {Voxelizer::Mode::Conservative, 8, 0.0, false});
+        okButton(dialog)->click();
+    });
+    QVERIFY(window.importFile(path));
+    QCOMPARE(errors.count(), 0); // a warning, not an error
+    const QString message = window.statusBar()->currentMessage();
+    QVERIFY2(message.contains(QLocale().toString(qulonglong(report.degenerateTriangles)) +
+                              QStringLiteral(" degenerate triangles skipped")),
+             qPrintable(message));
+    window.undoStack().setClean();
+}
+
 void TestImportMesh::windowPaintsWhileVoxelizing()
 {
     MainWindow window;
@@ -363,9 +385,13 @@ void TestImportMesh::overBudgetOrTooLargeDisablesOk()
         setUp(dialog, {Voxelizer::Mode::Conservative, 1 << kMaxLevels, 0.0, false}); // beyond a 2^21 grid
         tooLargeDisabled = !okButton(dialog)->isEnabled() && !dialog->acceptable();
         tooLargeWhy = warning->text();
+        auto* estimate = dialog->findChild<QLabel*>(QStringLiteral("estimateLabel"));
+        setUp(dialog, {Voxelizer::Mode::Conservative, 32, 0.0, false});
+        const QString at32 = estimate->text();
         setUp(dialog, {Voxelizer::Mode::Conservative, 64, 0.0, false});
-        fineEnabled = okButton(dialog)->isEnabled() && warning->isHidden();
-        dialog->setBudget(1024); // far below what 64^3 needs
+        fineEnabled = okButton(dialog)->isEnabled() && warning->isHidden() && !at32.isEmpty() &&
+                      estimate->text() != at32; // follows the settings live
+        dialog->setBudget(1024);                // far below what 64^3 needs
         budgetDisabled = !okButton(dialog)->isEnabled();
         budgetWhy = warning->text();
         dialog->findChild<QDialogButtonBox*>(QStringLiteral("buttonBox"))->button(QDialogButtonBox::Cancel)->click();
