@@ -21,8 +21,31 @@ void Document::replace(Project project, const QString& filePath, const QString& 
     mFilePath = filePath;
     mDisplayName = displayName;
     mCursor = {};
+    mSourceMesh.reset();
     emit replaced();
     emit filePathChanged();
+    emit sourceMeshChanged();
+}
+
+QString Document::sourceMeshPath() const
+{
+    const auto it = mProject.metadata.find(kSourceMeshKey);
+    return it == mProject.metadata.end() ? QString() : QString::fromStdString(it->second);
+}
+
+void Document::setSourceMesh(std::shared_ptr<const TriangleMesh> mesh)
+{
+    mSourceMesh = std::move(mesh);
+    emit sourceMeshChanged();
+}
+
+void Document::swapScene(Project& project, std::shared_ptr<const TriangleMesh>& mesh)
+{
+    std::swap(mProject, project);
+    std::swap(mSourceMesh, mesh);
+    mCursor = {};
+    emit replaced();
+    emit sourceMeshChanged();
 }
 
 std::size_t Document::apply(std::span<const VoxelChange> changes)
