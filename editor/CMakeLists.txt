@@ -30,6 +30,8 @@ find_package(VTK 9.1 REQUIRED COMPONENTS ${VOXTREE_VTK_MODULES} GLOBAL)
 list(TRANSFORM VOXTREE_VTK_MODULES PREPEND VTK:: OUTPUT_VARIABLE VOXTREE_VTK_TARGETS)
 
 add_library(voxtree-editor-lib STATIC
+  src/AoShading.cpp
+  src/AoShading.h
   src/BackgroundTask.cpp
   src/BackgroundTask.h
   src/ChunkMesher.cpp
@@ -38,6 +40,8 @@ add_library(voxtree-editor-lib STATIC
   src/Document.h
   src/EraseTool.cpp
   src/EraseTool.h
+  src/LevelOverlay.cpp
+  src/LevelOverlay.h
   src/MainWindow.cpp
   src/MainWindow.h
   src/OctreePanel.cpp

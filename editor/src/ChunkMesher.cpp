@@ -1,7 +1,9 @@
 #include "ChunkMesher.h"
 
+#include <algorithm>
 #include <array>
 #include <bit>
+#include <tuple>
 
 namespace voxtree::editor {
 
@@ -102,7 +104,30 @@ std::vector<Index3> ChunkMesher::affectedChunks(const Octree& tree, Index3 v)
     return chunks;
 }
 
-ChunkMesh ChunkMesher::build(const Octree& tree, Octree::Cursor& cursor, Index3 chunk)
+std::vector<Index3> ChunkMesher::chunksNear(const Octree& tree, std::span<const Box> boxes, std::int64_t radius)
+{
+    const std::int64_t last = tree.size() - 1;
+    const std::int64_t r = std::clamp<std::int64_t>(radius, 0, tree.size()); // max() for an infinite distance
+    std::vector<Index3> out;
+    for (const Box& b : boxes) {
+        const Index3 lo =
+            chunkOf({std::clamp<std::int64_t>(b.min.x - r, 0, last), std::clamp<std::int64_t>(b.min.y - r, 0, last),
+                     std::clamp<std::int64_t>(b.min.z - r, 0, last)});
+        const Index3 hi =
+            chunkOf({std::clamp<std::int64_t>(b.max.x + r, 0, last), std::clamp<std::int64_t>(b.max.y + r, 0, last),
+                     std::clamp<std::int64_t>(b.max.z + r, 0, last)});
+        for (std::int64_t z = lo.z; z <= hi.z; ++z)
+            for (std::int64_t y = lo.y; y <= hi.y; ++y)
+                for (std::int64_t x = lo.x; x <= hi.x; ++x)
+                    out.push_back({x, y, z});
+    }
+    std::sort(out.begin(), out.end(),
+              [](const Index3& a, const Index3& b) { return std::tie(a.z, a.y, a.x) < std::tie(b.z, b.y, b.x); });
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+    return out;
+}
+
+ChunkMesh ChunkMesher::build(const Octree& tree, Octree::Cursor& cursor, Index3 chunk, const AmbientOcclusion* ao)
 {
     ChunkMesh mesh;
     Occupancy occ;
@@ -115,6 +140,9 @@ ChunkMesh ChunkMesher::build(const Octree& tree, Octree::Cursor& cursor, Index3 
                 faces += std::size_t(std::popcount(m));
     mesh.points.reserve(faces * 12);
     mesh.normals.reserve(faces * 12);
+    if (ao)
+        mesh.shades.reserve(faces);
+    const Index3 origin = chunkOrigin(chunk);
     for (int z = 0; z < kChunkSize; ++z)
         for (int y = 0; y < kChunkSize; ++y) {
             const auto exposed = exposedFaces(occ, y, z);
@@ -126,6 +154,8 @@ ChunkMesh ChunkMesher::build(const Octree& tree, Octree::Cursor& cursor, Index3 
                         mesh.points.insert(mesh.points.end(), {float(x) + c[0], float(y) + c[1], float(z) + c[2]});
                         mesh.normals.insert(mesh.normals.end(), shape.normal.begin(), shape.normal.end());
                     }
+                    if (ao)
+                        mesh.shades.push_back(ao->value(origin + Index3{x, y, z}, int(f)).value_or(1.0f));
                 }
         }
     return mesh;

@@ -6,11 +6,15 @@
 // outside the grid. A chunk is the 32^3 block of voxels under one node of
 // level kChunkLevel, so an edit of voxel v changes the faces of v's chunk
 // and, when v lies on a chunk border, of the chunks across that border only
-// (affectedChunks); nothing else has to be rebuilt.
+// (affectedChunks); nothing else has to be rebuilt. With ambient occlusion
+// shown, an edit also changes the AO of faces up to
+// AmbientOcclusion::influenceRadius() away: chunksNear lists those chunks.
 
+#include <voxtree/AmbientOcclusion.h>
 #include <voxtree/Octree.h>
 
 #include <cstdint>
+#include <span>
 #include <vector>
 
 namespace voxtree::editor {
@@ -21,6 +25,10 @@ namespace voxtree::editor {
 struct ChunkMesh {
     std::vector<float> points;  ///< xyz per corner
     std::vector<float> normals; ///< xyz per corner, the face's outward normal
+    /// One per face when built with an AmbientOcclusion (else empty): the
+    /// face's AO value in [0, 1], exactly AmbientOcclusion::value(), or 1
+    /// for a face the AO does not know (values computed before an edit).
+    std::vector<float> shades;
     std::size_t faceCount() const { return points.size() / 12; }
     bool empty() const { return points.empty(); }
 };
@@ -43,9 +51,16 @@ public:
     /// across that border (inside the grid). At most 4.
     static std::vector<Index3> affectedChunks(const Octree& tree, Index3 v);
 
+    /// The chunks (inside the grid) that hold a voxel within Chebyshev
+    /// distance `radius` of one of the `boxes` (local indices, inclusive).
+    static std::vector<Index3> chunksNear(const Octree& tree, std::span<const Box> boxes, std::int64_t radius);
+
     /// Builds the exposed faces of the solid voxels of `chunk` (clipped to
     /// the grid). Reads the chunk and a one-voxel border with `cursor`.
-    static ChunkMesh build(const Octree& tree, Octree::Cursor& cursor, Index3 chunk);
+    /// With `ao`, also each face's shade (ChunkMesh::shades); the AO face
+    /// index is the order of the faces here (+x, -x, +y, -y, +z, -z).
+    static ChunkMesh build(const Octree& tree, Octree::Cursor& cursor, Index3 chunk,
+                           const AmbientOcclusion* ao = nullptr);
     /// Exposed faces of the chunk without building them (same rule).
     static std::uint64_t countFaces(const Octree& tree, Octree::Cursor& cursor, Index3 chunk);
 };

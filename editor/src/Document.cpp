@@ -22,6 +22,7 @@ void Document::replace(Project project, const QString& filePath, const QString& 
     mDisplayName = displayName;
     mCursor = {};
     mRaycaster.reset();
+    mAo.reset();
     emit replaced();
     emit filePathChanged();
 }
@@ -52,6 +53,17 @@ std::size_t Document::apply(std::span<const VoxelChange> changes)
     if (!failure.isEmpty())
         emit editFailed(failure);
     return applied;
+}
+
+void Document::setAo(std::optional<AmbientOcclusion> ao)
+{
+    mAo = std::move(ao);
+}
+
+void Document::updateAo(std::span<const Box> edited)
+{
+    if (mAo)
+        mAo->update(mProject.grid.tree(), edited);
 }
 
 std::optional<RayHit> Document::pick(glm::dvec3 origin, glm::dvec3 direction) const

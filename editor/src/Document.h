@@ -6,6 +6,7 @@
 // The undo stack is not here: MainWindow owns it (one per window), and the
 // commands on it hold a reference to this document.
 
+#include <voxtree/AmbientOcclusion.h>
 #include <voxtree/ProjectFile.h>
 #include <voxtree/Raycaster.h>
 
@@ -54,6 +55,17 @@ public:
     /// Emits voxelsChanged with the voxels that did change.
     std::size_t apply(std::span<const VoxelChange> changes);
 
+    /// The ambient occlusion of the voxel faces, when computed (View > AO
+    /// Shading). Invariant: when set, it equals AmbientOcclusion::compute on
+    /// tree() except right after an edit, until updateAo() is given the
+    /// edited boxes (MainWindow does that, coalesced). replace() drops it.
+    const std::optional<AmbientOcclusion>& ao() const { return mAo; }
+    /// Sets (or, with nullopt, drops) the AO; the caller computed it for tree().
+    void setAo(std::optional<AmbientOcclusion> ao);
+    /// AmbientOcclusion::update on tree() for edits confined to `edited`
+    /// (no-op without AO). Same exceptions as AmbientOcclusion::update.
+    void updateAo(std::span<const Box> edited);
+
     /// The first solid voxel along a world ray (the core's exact ray cast,
     /// on a snapshot rebuilt after each edit), within the grid.
     std::optional<RayHit> pick(glm::dvec3 origin, glm::dvec3 direction) const;
@@ -68,6 +80,7 @@ private:
     Project mProject;
     QString mFilePath;
     QString mDisplayName;
+    std::optional<AmbientOcclusion> mAo;
     Octree::Cursor mCursor;
     mutable std::unique_ptr<Raycaster> mRaycaster; ///< null when an edit made it stale
 };

@@ -1,5 +1,7 @@
 #include "MainWindow.h"
 
+#include "AoShading.h"
+#include "LevelOverlay.h"
 #include "OctreePanel.h"
 #include "SampleScene.h"
 #include "Tool.h"
@@ -64,7 +66,8 @@ QString triple(double x, double y, double z, int decimals)
 
 MainWindow::MainWindow(QWidget* parent)
     : QMainWindow(parent), mView(new VtkView(this)), mScene(std::make_unique<VoxelScene>(*mView)), mTools(makeTools()),
-      mToolController(new ToolController(mDocument, mUndoStack, *mView, this)), mOctreePanel(new OctreePanel(this))
+      mToolController(new ToolController(mDocument, mUndoStack, *mView, this)), mOctreePanel(new OctreePanel(this)),
+      mOverlay(std::make_unique<LevelOverlay>(*mView)), mAoShading(new AoShading(mDocument, *mScene, this))
 {
     setObjectName(QStringLiteral("mainWindow"));
     mView->setObjectName(QStringLiteral("view"));
@@ -82,6 +85,13 @@ MainWindow::MainWindow(QWidget* parent)
             [this](const QString& reason) { reportError(tr("Edit failed"), reason); });
     connect(&mUndoStack, &QUndoStack::cleanChanged, this, &MainWindow::updateTitle);
     connect(mView, &VtkView::hovered, this, &MainWindow::showHover);
+
+    mOverlayTimer.setSingleShot(true);
+    mOverlayTimer.setInterval(0);
+    connect(&mOverlayTimer, &QTimer::timeout, this, &MainWindow::refreshOverlay);
+    connect(mOctreePanel, &OctreePanel::overlayToggled, this, &MainWindow::setOverlayLevel);
+    connect(mAoShading, &AoShading::message, this,
+            [this](const QString& text) { statusBar()->showMessage(text, 5000); });
 
     createActions();
     createMenus();
@@ -175,6 +185,10 @@ void MainWindow::createMenus()
 
     QMenu* view = menuBar()->addMenu(tr("&View"));
     view->addAction(act("actionResetCamera"));
+    view->addSeparator();
+    mOverlayMenu = view->addMenu(tr("Level &Overlay"));
+    mOverlayMenu->setObjectName(QStringLiteral("menuLevelOverlay"));
+    view->addAction(mAoShading->action());
     view->addSeparator();
     QAction* panel = mOctreePanel->toggleViewAction();
     panel->setObjectName(QStringLiteral("actionShowOctreePanel"));
@@ -377,7 +391,10 @@ void MainWindow::showAbout()
 
 void MainWindow::documentReplaced()
 {
-    mScene->rebuildAll(mDocument.grid());
+    mScene->rebuildAll(mDocument.grid(), mAoShading->shown());
+    mAoShading->documentReplaced();
+    rebuildOverlayMenu();
+    refreshOverlay();
     resetCamera();
     updateTitle();
     scheduleRefresh();
@@ -385,8 +402,69 @@ void MainWindow::documentReplaced()
 
 void MainWindow::voxelsChanged(const std::vector<Index3>& voxels)
 {
-    mScene->update(mDocument.grid(), voxels);
+    mScene->update(mDocument.grid(), voxels, mAoShading->shown());
+    mAoShading->voxelsChanged(voxels);
+    mOverlayTimer.start();
     scheduleRefresh();
+}
+
+// ----------------------------------------------------------- level overlay
+
+bool MainWindow::setOverlayLevel(int level, bool shown)
+{
+    bool ok = false;
+    if (shown) {
+        ok = mOverlay->show(mDocument.grid(), level);
+        if (!ok) {
+            const Octree& tree = mDocument.tree();
+            if (level < 0 || level > tree.levels())
+                statusBar()->showMessage(tr("The octree has no level %1.").arg(level));
+            else
+                statusBar()->showMessage(
+                    tr("Level %1 not shown: its %L2 nodes are more than the overlay's limit of %L3 boxes.")
+                        .arg(level)
+                        .arg(qulonglong(tree.nodesPerLevel()[std::size_t(level)]))
+                        .arg(qulonglong(LevelOverlay::kMaxBoxes)));
+        }
+    } else {
+        mOverlay->hide(level);
+    }
+    syncOverlayControls();
+    return ok;
+}
+
+void MainWindow::rebuildOverlayMenu()
+{
+    const QList<QAction*> old = mOverlayMenu->actions();
+    mOverlayMenu->clear();
+    qDeleteAll(old);
+    for (int level = mDocument.grid().levels(); level >= 0; --level) { // root first, like the Octree panel
+        auto* a = new QAction(tr("Level %1 (%2³ voxels)").arg(level).arg(nodeSize(level)), this);
+        a->setObjectName(QStringLiteral("actionOverlayLevel%1").arg(level));
+        a->setCheckable(true);
+        a->setData(level);
+        a->setStatusTip(tr("Draw the boxes of the octree's level-%1 nodes").arg(level));
+        connect(a, &QAction::triggered, this, [this, level](bool checked) { setOverlayLevel(level, checked); });
+        mOverlayMenu->addAction(a);
+    }
+}
+
+void MainWindow::refreshOverlay()
+{
+    const std::vector<int> dropped = mOverlay->refresh(mDocument.grid());
+    if (!dropped.empty())
+        statusBar()->showMessage(tr("Level overlay: level %1 hidden (no such level now, or more than %L2 nodes).")
+                                     .arg(dropped.front())
+                                     .arg(qulonglong(LevelOverlay::kMaxBoxes)));
+    syncOverlayControls();
+}
+
+void MainWindow::syncOverlayControls()
+{
+    for (QAction* a : mOverlayMenu->actions())
+        a->setChecked(mOverlay->isShown(a->data().toInt()));
+    for (int level = 0; level <= kMaxLevels; ++level)
+        mOctreePanel->setOverlayShown(level, mOverlay->isShown(level));
 }
 
 void MainWindow::scheduleRefresh()

@@ -22,9 +22,12 @@
 
 class QActionGroup;
 class QLabel;
+class QMenu;
 
 namespace voxtree::editor {
 
+class AoShading;
+class LevelOverlay;
 class OctreePanel;
 class Tool;
 class ToolController;
@@ -56,6 +59,15 @@ public:
     VoxelScene& scene() { return *mScene; }
     ToolController& toolController() { return *mToolController; }
     OctreePanel& octreePanel() { return *mOctreePanel; }
+    LevelOverlay& levelOverlay() { return *mOverlay; }
+    AoShading& aoShading() { return *mAoShading; }
+
+    /// Shows or hides `level`'s boxes in the level overlay, as View > Level
+    /// Overlay > Level N (objectName "actionOverlayLevel<N>") and the
+    /// Octree panel's Level cell do; both are kept in step. A level with
+    /// more than LevelOverlay::kMaxBoxes nodes is refused with a status bar
+    /// message. Returns whether the level is shown.
+    bool setOverlayLevel(int level, bool shown);
 
     /// Points the camera at the solid voxels (the whole grid when empty).
     void resetCamera();
@@ -92,6 +104,9 @@ private:
     void refreshStatistics();
     void updateTitle();
     void showHover(QPointF pos);
+    void rebuildOverlayMenu();
+    void refreshOverlay();
+    void syncOverlayControls();
 
     Document mDocument;
     QUndoStack mUndoStack;
@@ -101,6 +116,10 @@ private:
     ToolController* mToolController;
     OctreePanel* mOctreePanel;
     QTimer mRefreshTimer;
+    std::unique_ptr<LevelOverlay> mOverlay;
+    AoShading* mAoShading;
+    QMenu* mOverlayMenu = nullptr;
+    QTimer mOverlayTimer; ///< coalesces a burst of edits into one overlay rebuild
 
     QActionGroup* mToolGroup = nullptr;
     QLabel* mHoverLabel = nullptr;

@@ -63,18 +63,59 @@ OctreePanel::OctreePanel(QWidget* parent) : QDockWidget(tr("Octree"), parent), m
     mTable->setEditTriggers(QAbstractItemView::NoEditTriggers);
     mTable->setSelectionBehavior(QAbstractItemView::SelectRows);
     setWidget(mTable);
+    connect(mTable, &QTableWidget::itemChanged, this, &OctreePanel::itemChanged);
+}
+
+int OctreePanel::rowOfLevel(int level) const
+{
+    return level < 0 || level > mLevels ? -1 : mLevels - level;
+}
+
+void OctreePanel::setOverlayShown(int level, bool shown)
+{
+    if (shown)
+        mShown.insert(level);
+    else
+        mShown.erase(level);
+    const int row = rowOfLevel(level);
+    if (QTableWidgetItem* item = row >= 0 ? mTable->item(row, LevelColumn) : nullptr) {
+        mUpdating = true;
+        item->setCheckState(shown ? Qt::Checked : Qt::Unchecked);
+        mUpdating = false;
+    }
+}
+
+void OctreePanel::itemChanged(QTableWidgetItem* item)
+{
+    if (mUpdating || item->column() != LevelColumn || !(item->flags() & Qt::ItemIsUserCheckable))
+        return;
+    const int level = mLevels - item->row();
+    const bool shown = item->checkState() == Qt::Checked;
+    if (shown == isOverlayShown(level))
+        return;
+    if (shown)
+        mShown.insert(level);
+    else
+        mShown.erase(level);
+    emit overlayToggled(level, shown);
 }
 
 void OctreePanel::refresh(const Octree& tree, double voxelSize)
 {
     const std::vector<LevelStats> rows = levelStats(tree, voxelSize);
     const QLocale locale;
+    mUpdating = true;
+    mLevels = tree.levels();
     mTable->setRowCount(int(rows.size()) + 1);
     std::uint64_t nodes = 0;
     for (int r = 0; r < int(rows.size()); ++r) {
         const LevelStats& s = rows[std::size_t(r)];
         nodes += s.nodes;
-        mTable->setItem(r, LevelColumn, cell(QString::number(s.level)));
+        QTableWidgetItem* level = cell(QString::number(s.level));
+        level->setFlags(level->flags() | Qt::ItemIsUserCheckable);
+        level->setCheckState(isOverlayShown(s.level) ? Qt::Checked : Qt::Unchecked);
+        level->setToolTip(tr("Show the boxes of level %1's nodes in the view").arg(s.level));
+        mTable->setItem(r, LevelColumn, level);
         mTable->setItem(r, NodesColumn, cell(locale.toString(qulonglong(s.nodes))));
         mTable->setItem(r, SizeVoxelsColumn, cell(QString::number(s.nodeVoxels) + QStringLiteral("³")));
         mTable->setItem(r, SizeMetresColumn, cell(metres(s.nodeMetres)));
@@ -86,6 +127,7 @@ void OctreePanel::refresh(const Octree& tree, double voxelSize)
     mTable->setItem(total, SizeVoxelsColumn, cell(QString()));
     mTable->setItem(total, SizeMetresColumn, cell(QString()));
     mTable->setItem(total, BytesColumn, cell(locale.toString(qulonglong(tree.bytes()))));
+    mUpdating = false;
 }
 
 } // namespace voxtree::editor

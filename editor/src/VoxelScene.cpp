@@ -5,9 +5,11 @@
 
 #include <vtkActor.h>
 #include <vtkCellArray.h>
+#include <vtkCellData.h>
 #include <vtkFloatArray.h>
 #include <vtkIdTypeArray.h>
 #include <vtkLightKit.h>
+#include <vtkLookupTable.h>
 #include <vtkNew.h>
 #include <vtkOutlineSource.h>
 #include <vtkPointData.h>
@@ -20,12 +22,18 @@
 
 #include <algorithm>
 #include <cstring>
+#include <tuple>
 #include <unordered_map>
 #include <unordered_set>
 
 namespace voxtree::editor {
 
 namespace {
+
+constexpr double kVoxelColour[3] = {0.86, 0.80, 0.68};
+/// A face of AO value a is drawn in kVoxelColour * (kDarkest + (1 - kDarkest) a).
+constexpr double kDarkest = 0.2;
+constexpr char kShadeArray[] = "AO";
 
 /// Chunk coordinates are below 2^(kMaxLevels - kChunkLevel) = 2^16: 21 bits each is plenty.
 std::uint64_t chunkKey(Index3 c)
@@ -73,6 +81,13 @@ vtkSmartPointer<vtkPolyData> toPolyData(const ChunkMesh& mesh)
     poly->SetPoints(points);
     poly->GetPointData()->SetNormals(normals);
     poly->SetPolys(quads);
+    if (!mesh.shades.empty()) {
+        vtkNew<vtkFloatArray> shades;
+        shades->SetName(kShadeArray);
+        shades->SetNumberOfTuples(faces);
+        std::memcpy(shades->GetPointer(0), mesh.shades.data(), mesh.shades.size() * sizeof(float));
+        poly->GetCellData()->SetScalars(shades);
+    }
     return poly;
 }
 
@@ -82,6 +97,7 @@ struct VoxelScene::Impl {
     struct Chunk {
         vtkSmartPointer<vtkActor> actor;
         std::uint64_t faces = 0;
+        bool shaded = false;
     };
 
     VtkView& view;
@@ -90,14 +106,15 @@ struct VoxelScene::Impl {
     vtkNew<vtkOutlineSource> outline;
     vtkNew<vtkActor> outlineActor;
     vtkNew<vtkProperty> voxelProperty; ///< shared by every chunk actor
+    vtkNew<vtkLookupTable> shadeTable; ///< AO value -> colour, shared by every shaded chunk
     std::uint64_t faces = 0;
     std::size_t lastRebuilt = 0;
 
     explicit Impl(VtkView& v) : view(v), renderer(v.renderer()) {}
 
-    void rebuildChunk(const VoxelGrid& grid, Octree::Cursor& cursor, Index3 chunk)
+    void rebuildChunk(const VoxelGrid& grid, Octree::Cursor& cursor, Index3 chunk, const AmbientOcclusion* ao)
     {
-        const ChunkMesh mesh = ChunkMesher::build(grid.tree(), cursor, chunk);
+        const ChunkMesh mesh = ChunkMesher::build(grid.tree(), cursor, chunk, ao);
         const std::uint64_t key = chunkKey(chunk);
         auto it = chunks.find(key);
         if (mesh.empty()) {
@@ -122,7 +139,17 @@ struct VoxelScene::Impl {
             renderer->AddActor(c.actor);
             it = chunks.emplace(key, c).first;
         }
-        vtkMapper::SafeDownCast(it->second.actor->GetMapper())->SetInputDataObject(toPolyData(mesh));
+        vtkMapper* mapper = it->second.actor->GetMapper();
+        mapper->SetInputDataObject(toPolyData(mesh));
+        const bool shaded = !mesh.shades.empty();
+        if (shaded) {
+            mapper->SetLookupTable(shadeTable);
+            mapper->SetScalarRange(0.0, 1.0);
+            mapper->SetScalarModeToUseCellData();
+            mapper->SetColorModeToMapScalars();
+        }
+        mapper->SetScalarVisibility(shaded);
+        it->second.shaded = shaded;
         faces = faces - it->second.faces + mesh.faceCount();
         it->second.faces = mesh.faceCount();
     }
@@ -140,12 +167,21 @@ struct VoxelScene::Impl {
 VoxelScene::VoxelScene(VtkView& view) : d(std::make_unique<Impl>(view))
 {
     vtkProperty* p = d->voxelProperty;
-    p->SetColor(0.86, 0.80, 0.68);
+    p->SetColor(kVoxelColour[0], kVoxelColour[1], kVoxelColour[2]);
     p->SetAmbient(0.25);
     p->SetDiffuse(0.75);
     p->SetSpecular(0.0);
     p->SetInterpolationToFlat();
     p->BackfaceCullingOn(); // only outward faces exist: the inside of a solid is never seen
+
+    constexpr int kShades = 256;
+    d->shadeTable->SetNumberOfTableValues(kShades);
+    d->shadeTable->SetTableRange(0.0, 1.0);
+    for (int i = 0; i < kShades; ++i) {
+        const double f = kDarkest + (1.0 - kDarkest) * double(i) / (kShades - 1);
+        d->shadeTable->SetTableValue(i, kVoxelColour[0] * f, kVoxelColour[1] * f, kVoxelColour[2] * f, 1.0);
+    }
+    d->shadeTable->Build();
 
     vtkNew<vtkPolyDataMapper> outlineMapper;
     outlineMapper->SetInputConnection(d->outline->GetOutputPort());
@@ -164,7 +200,7 @@ VoxelScene::~VoxelScene()
     d->renderer->RemoveActor(d->outlineActor);
 }
 
-void VoxelScene::rebuildAll(const VoxelGrid& grid)
+void VoxelScene::rebuildAll(const VoxelGrid& grid, const AmbientOcclusion* ao)
 {
     d->clear();
     const glm::dvec3 lo = grid.frame().voxelMin({0, 0, 0});
@@ -183,12 +219,12 @@ void VoxelScene::rebuildAll(const VoxelGrid& grid)
     }
     Octree::Cursor cursor;
     for (const Index3& c : toBuild)
-        d->rebuildChunk(grid, cursor, c);
+        d->rebuildChunk(grid, cursor, c, ao);
     d->lastRebuilt = toBuild.size();
     d->view.update();
 }
 
-void VoxelScene::update(const VoxelGrid& grid, std::span<const Index3> changed)
+void VoxelScene::update(const VoxelGrid& grid, std::span<const Index3> changed, const AmbientOcclusion* ao)
 {
     std::unordered_set<std::uint64_t> keys;
     for (const Index3& v : changed)
@@ -199,9 +235,58 @@ void VoxelScene::update(const VoxelGrid& grid, std::span<const Index3> changed)
     d->view.makeRenderContextCurrent(); // a chunk that became empty drops its actor
     Octree::Cursor cursor;
     for (std::uint64_t k : sorted)
-        d->rebuildChunk(grid, cursor, chunkFromKey(k));
+        d->rebuildChunk(grid, cursor, chunkFromKey(k), ao);
     d->lastRebuilt = sorted.size();
     d->view.update();
+}
+
+void VoxelScene::updateNear(const VoxelGrid& grid, std::span<const Box> boxes, std::int64_t radius,
+                            const AmbientOcclusion* ao)
+{
+    d->view.makeRenderContextCurrent();
+    Octree::Cursor cursor;
+    std::size_t rebuilt = 0;
+    for (const Index3& c : ChunkMesher::chunksNear(grid.tree(), boxes, radius))
+        if (d->chunks.count(chunkKey(c))) { // an empty chunk stays empty: only its faces' shades change
+            d->rebuildChunk(grid, cursor, c, ao);
+            ++rebuilt;
+        }
+    d->lastRebuilt = rebuilt;
+    d->view.update();
+}
+
+std::vector<AmbientOcclusion::Face> VoxelScene::shownShades() const
+{
+    std::vector<AmbientOcclusion::Face> out;
+    for (const auto& [key, c] : d->chunks) {
+        if (!c.shaded)
+            continue;
+        vtkPolyData* poly = vtkPolyData::SafeDownCast(c.actor->GetMapper()->GetInputDataObject(0, 0));
+        vtkFloatArray* shades = vtkFloatArray::SafeDownCast(poly->GetCellData()->GetArray(kShadeArray));
+        vtkDataArray* normals = poly->GetPointData()->GetNormals();
+        const Index3 origin = ChunkMesher::chunkOrigin(chunkFromKey(key));
+        for (vtkIdType f = 0; f < poly->GetNumberOfPolys(); ++f) {
+            // Corner 0 of a face is the voxel's min corner, moved by one along a positive normal.
+            double p[3], n[3];
+            poly->GetPoint(4 * f, p);
+            normals->GetTuple(4 * f, n);
+            const Index3 v =
+                origin + Index3{std::int64_t(p[0] - std::max(n[0], 0.0)), std::int64_t(p[1] - std::max(n[1], 0.0)),
+                                std::int64_t(p[2] - std::max(n[2], 0.0))};
+            const int axis = n[0] != 0.0 ? 0 : n[1] != 0.0 ? 1 : 2;
+            const std::uint8_t face = std::uint8_t(2 * axis + (n[axis] < 0.0 ? 1 : 0));
+            out.push_back(
+                {mortonKey(std::uint32_t(v.x), std::uint32_t(v.y), std::uint32_t(v.z)), face, shades->GetValue(f)});
+        }
+    }
+    std::sort(out.begin(), out.end(),
+              [](const auto& a, const auto& b) { return std::tie(a.key, a.face) < std::tie(b.key, b.face); });
+    return out;
+}
+
+bool VoxelScene::shaded() const
+{
+    return std::any_of(d->chunks.begin(), d->chunks.end(), [](const auto& kv) { return kv.second.shaded; });
 }
 
 std::size_t VoxelScene::chunkCount() const

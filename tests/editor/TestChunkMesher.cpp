@@ -1,7 +1,8 @@
 // Tests for editor/src/ChunkMesher.h: exposed faces per chunk against a
 // brute-force count on random scenes (faces across chunk borders and on
 // the grid boundary included), the geometry of every quad, and which chunks
-// an edit touches.
+// an edit touches; the AO shade of every face (ChunkMesh::shades) against
+// AmbientOcclusion::value, and the chunks near an edit (chunksNear).
 #include <ChunkMesher.h>
 
 #include <QTest>
@@ -9,6 +10,7 @@
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
+#include <cmath>
 #include <random>
 #include <set>
 
@@ -62,6 +64,9 @@ private slots:
     void quadsAreOutwardUnitSquaresOnExposedFaces();
     void fullChunkShowsOnlyItsSurface();
     void affectedChunks();
+    void shadesAreTheAoValuesOfTheFaces();
+    void facesTheAoDoesNotKnowAreUnshaded();
+    void chunksNear();
 };
 
 void TestChunkMesher::facesMatchBruteForce_data()
@@ -158,6 +163,96 @@ void TestChunkMesher::affectedChunks()
     QCOMPARE(sorted({31, 31, 31}), (std::vector<Index3>{{0, 0, 0}, {0, 0, 1}, {0, 1, 0}, {1, 0, 0}}));
     QCOMPARE(sorted({0, 0, 0}), (std::vector<Index3>{{0, 0, 0}})); // nothing outside the grid
     QCOMPARE(sorted({127, 127, 127}), (std::vector<Index3>{{3, 3, 3}}));
+}
+
+namespace {
+
+/// A floor slab and a tower across the chunk borders at 32: the floor
+/// around the tower's foot is occluded, the tower's top is open sky.
+Octree floorAndTower()
+{
+    Octree tree(6);
+    tree.fillBox({{0, 0, 0}, {63, 1, 63}});
+    tree.fillBox({{24, 2, 24}, {40, 30, 40}});
+    return tree;
+}
+
+/// (voxel, AO face index) of face f of `mesh`, from its geometry alone.
+std::pair<Index3, int> faceOf(const ChunkMesh& mesh, std::size_t f, Index3 origin)
+{
+    const float* p = &mesh.points[12 * f];
+    const float* n = &mesh.normals[12 * f];
+    Index3 v = origin;
+    // The centre of the quad (corners 0 and 2 are opposite), half a voxel inside.
+    v.x += std::int64_t(std::floor((p[0] + p[6]) * 0.5 - 0.5 * n[0]));
+    v.y += std::int64_t(std::floor((p[1] + p[7]) * 0.5 - 0.5 * n[1]));
+    v.z += std::int64_t(std::floor((p[2] + p[8]) * 0.5 - 0.5 * n[2]));
+    const int axis = n[0] != 0.0f ? 0 : n[1] != 0.0f ? 1 : 2;
+    return {v, 2 * axis + (n[axis] < 0.0f ? 1 : 0)};
+}
+
+} // namespace
+
+void TestChunkMesher::shadesAreTheAoValuesOfTheFaces()
+{
+    const Octree tree = floorAndTower();
+    AmbientOcclusion ao;
+    ao.compute(tree);
+    Octree::Cursor cursor;
+    std::size_t faces = 0, darker = 0, open = 0;
+    for (const Index3& chunk : allChunks(tree)) {
+        QVERIFY(ChunkMesher::build(tree, cursor, chunk).shades.empty()); // no AO, no shades
+        const ChunkMesh mesh = ChunkMesher::build(tree, cursor, chunk, &ao);
+        QCOMPARE(mesh.shades.size(), mesh.faceCount());
+        for (std::size_t f = 0; f < mesh.faceCount(); ++f) {
+            const auto [voxel, face] = faceOf(mesh, f, ChunkMesher::chunkOrigin(chunk));
+            const std::optional<float> expected = ao.value(voxel, face);
+            QVERIFY(expected.has_value()); // every drawn face is an exposed face of the AO
+            QCOMPARE(mesh.shades[f], *expected);
+            darker += mesh.shades[f] < 0.9f;
+            open += mesh.shades[f] == 1.0f;
+        }
+        faces += mesh.faceCount();
+    }
+    QCOMPARE(faces, ao.faceCount()); // and every exposed face is drawn
+    QVERIFY(darker > 0);
+    QVERIFY(open > 0);
+    // The floor right at the tower's foot is darker than the open floor far away.
+    QVERIFY(*ao.value({23, 1, 30}, 2) < *ao.value({2, 1, 2}, 2));
+}
+
+void TestChunkMesher::facesTheAoDoesNotKnowAreUnshaded()
+{
+    Octree tree = floorAndTower();
+    AmbientOcclusion ao;
+    ao.compute(tree);
+    tree.setSolid(10, 2, 10, true); // after the AO: its faces are unknown to it
+    Octree::Cursor cursor;
+    const ChunkMesh mesh = ChunkMesher::build(tree, cursor, {0, 0, 0}, &ao);
+    std::size_t unknown = 0;
+    for (std::size_t f = 0; f < mesh.faceCount(); ++f) {
+        const auto [voxel, face] = faceOf(mesh, f, {0, 0, 0});
+        if (voxel == Index3{10, 2, 10}) {
+            QCOMPARE(mesh.shades[f], 1.0f);
+            ++unknown;
+        }
+    }
+    QCOMPARE(unknown, std::size_t(5)); // its bottom face rests on the floor
+}
+
+void TestChunkMesher::chunksNear()
+{
+    const Octree tree(7); // 4^3 chunks
+    const auto near = [&](Box b, std::int64_t r) {
+        return ChunkMesher::chunksNear(tree, std::span<const Box>(&b, 1), r);
+    };
+    QCOMPARE(near({{64, 64, 64}, {64, 64, 64}}, 0), (std::vector<Index3>{{2, 2, 2}}));
+    QCOMPARE(near({{64, 64, 64}, {64, 64, 64}}, 1).size(), std::size_t(8)); // 63 is in chunk 1
+    QCOMPARE(near({{0, 0, 0}, {0, 0, 0}}, 40).size(), std::size_t(8));      // clipped at 0; 40 is in chunk 1
+    QCOMPARE(near({{0, 0, 0}, {0, 0, 0}}, 1000).size(), std::size_t(64));   // clipped to the grid
+    QCOMPARE(near({{10, 0, 0}, {70, 0, 0}}, 0), (std::vector<Index3>{{0, 0, 0}, {1, 0, 0}, {2, 0, 0}}));
+    const std::vector<Box> two{{{0, 0, 0}, {0, 0, 0}}, {{1, 1, 1}, {1, 1, 1}}};
+    QCOMPARE(ChunkMesher::chunksNear(tree, two, 0), (std::vector<Index3>{{0, 0, 0}})); // no duplicates
 }
 
 QTEST_APPLESS_MAIN(TestChunkMesher)

@@ -1,0 +1,153 @@
+#include "AoShading.h"
+
+#include "BackgroundTask.h"
+#include "Document.h"
+#include "VoxelScene.h"
+
+#include <voxtree/Error.h>
+
+#include <QAction>
+#include <QElapsedTimer>
+#include <QWidget>
+
+#include <algorithm>
+#include <memory>
+
+namespace voxtree::editor {
+
+AoShading::AoShading(Document& document, VoxelScene& scene, QWidget* window)
+    : QObject(window), mDocument(document), mScene(scene), mWindow(window),
+      mAction(new QAction(tr("&AO Shading"), window))
+{
+    mAction->setObjectName(QStringLiteral("actionAoShading"));
+    mAction->setCheckable(true);
+    mAction->setStatusTip(tr("Shade the voxel faces by their ambient occlusion"));
+    connect(mAction, &QAction::toggled, this, &AoShading::toggled);
+    mFlushTimer.setSingleShot(true);
+    mFlushTimer.setInterval(0);
+    connect(&mFlushTimer, &QTimer::timeout, this, &AoShading::flush);
+}
+
+AoShading::~AoShading()
+{
+    ++mJob; // a task ending in its destructor changes nothing
+    delete mTask.data();
+}
+
+const AmbientOcclusion* AoShading::shown() const
+{
+    return mAction->isChecked() && mDocument.ao() ? &*mDocument.ao() : nullptr;
+}
+
+BackgroundTask* AoShading::task() const
+{
+    return mTask.data();
+}
+
+bool AoShading::upToDate() const
+{
+    return shown() && !mTask && mPending.empty();
+}
+
+void AoShading::toggled(bool on)
+{
+    if (on)
+        startCompute();
+    else
+        turnOff({});
+}
+
+void AoShading::startCompute()
+{
+    ++mJob;
+    if (mTask)
+        mTask->cancel(); // its result belongs to an older job: dropped
+    mPending.clear();
+    mFlushTimer.stop();
+    const int job = mJob;
+    // The worker reads a copy: the tree may change (an edit, a new
+    // document) while it runs.
+    auto tree = std::make_shared<const Octree>(mDocument.tree());
+    auto ao = std::make_shared<AmbientOcclusion>();
+    mTask = BackgroundTask::start(
+        mWindow, tr("Computing ambient occlusion..."),
+        [tree, ao](const ProgressFn& progress) { ao->compute(*tree, progress); },
+        [this, job, ao] {
+            if (job != mJob)
+                return;
+            mTask = nullptr;
+            mDocument.setAo(std::move(*ao));
+            if (!mPending.empty()) { // edits made while it ran
+                mDocument.updateAo(mPending);
+                mPending.clear();
+            }
+            mScene.rebuildAll(mDocument.grid(), shown());
+            emit shadingChanged();
+        },
+        [this, job](const QString& reason, bool cancelled) {
+            if (job != mJob)
+                return;
+            mTask = nullptr;
+            turnOff(cancelled ? tr("Ambient occlusion cancelled.") : tr("Ambient occlusion failed: %1").arg(reason));
+        });
+}
+
+void AoShading::turnOff(const QString& why)
+{
+    ++mJob;
+    if (mTask)
+        mTask->cancel(); // it ends on its own; its result is dropped
+    mTask = nullptr;
+    mPending.clear();
+    mFlushTimer.stop();
+    mDocument.setAo(std::nullopt);
+    if (mAction->isChecked()) {
+        const QSignalBlocker block(mAction);
+        mAction->setChecked(false);
+    }
+    if (mScene.shaded())
+        mScene.rebuildAll(mDocument.grid());
+    if (!why.isEmpty())
+        emit message(why);
+    emit shadingChanged();
+}
+
+void AoShading::voxelsChanged(const std::vector<Index3>& voxels)
+{
+    if (!mAction->isChecked() || voxels.empty())
+        return;
+    Box box{voxels.front(), voxels.front()};
+    for (const Index3& v : voxels) {
+        box.min = {std::min(box.min.x, v.x), std::min(box.min.y, v.y), std::min(box.min.z, v.z)};
+        box.max = {std::max(box.max.x, v.x), std::max(box.max.y, v.y), std::max(box.max.z, v.z)};
+    }
+    mPending.push_back(box);
+    if (!mTask)
+        mFlushTimer.start();
+}
+
+void AoShading::flush()
+{
+    if (mTask || !mDocument.ao() || mPending.empty())
+        return;
+    QElapsedTimer clock;
+    clock.start();
+    try {
+        mDocument.updateAo(mPending);
+    } catch (const std::exception& e) {
+        turnOff(tr("Ambient occlusion dropped: %1").arg(QString::fromUtf8(e.what())));
+        return;
+    }
+    mScene.updateNear(mDocument.grid(), mPending, mDocument.ao()->influenceRadius(), shown());
+    mPending.clear();
+    emit message(tr("Ambient occlusion updated in %1 ms").arg(clock.elapsed()));
+    emit shadingChanged();
+}
+
+void AoShading::documentReplaced()
+{
+    if (mAction->isChecked())
+        startCompute(); // the new document has no AO yet
+}
+
+} // namespace voxtree::editor

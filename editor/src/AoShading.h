@@ -1,0 +1,82 @@
+#pragma once
+// View > AO Shading (objectName "actionAoShading"): the voxel faces shaded
+// by their ambient occlusion (voxtree::AmbientOcclusion, default settings:
+// cones). The controller between the toggle, the Document's AO and the
+// VoxelScene.
+//
+// On: computes the AO of a copy of the tree in a BackgroundTask (progress,
+// Cancel); when it ends, the Document gets it and the scene is rebuilt with
+// shades. Cancel (or a failure) turns the toggle back off; the scene was
+// never touched. Off: drops the Document's AO and rebuilds plain.
+// Edits while on: every voxelsChanged batch adds its bounding box to the
+// pending boxes and starts a 0 ms timer, so a burst of edits (a stroke's
+// moves, an undo) is one AmbientOcclusion::update (exact: equal to a full
+// compute) followed by rebuilding the chunks within influenceRadius() of
+// the boxes. It runs synchronously (see editor/README.md for the figures).
+// Edits made while the first compute runs are kept pending and applied to
+// its result. A new document drops the AO, and recomputes it when on.
+//
+// Invariant: whenever upToDate(), Document::ao() equals
+// AmbientOcclusion::compute(document.tree()) and the scene shows it.
+
+#include <voxtree/AmbientOcclusion.h>
+
+#include <QObject>
+#include <QPointer>
+#include <QTimer>
+
+#include <vector>
+
+class QAction;
+class QWidget;
+
+namespace voxtree::editor {
+
+class BackgroundTask;
+class Document;
+class VoxelScene;
+
+class AoShading : public QObject {
+    Q_OBJECT
+public:
+    /// `window` parents the action and the progress dialog.
+    AoShading(Document& document, VoxelScene& scene, QWidget* window);
+    ~AoShading() override;
+
+    QAction* action() const { return mAction; }
+    /// The AO the scene is to be drawn with: the Document's, when on and
+    /// computed; else null.
+    const AmbientOcclusion* shown() const;
+    /// The running computation, or null.
+    BackgroundTask* task() const;
+    /// On, computed, and no edit waiting for its update.
+    bool upToDate() const;
+
+    /// After the scene drew an edit (MainWindow::voxelsChanged).
+    void voxelsChanged(const std::vector<Index3>& voxels);
+    /// After the scene was rebuilt for a new document (its AO is dropped).
+    void documentReplaced();
+
+signals:
+    /// A message for the status bar.
+    void message(const QString& text);
+    /// The scene now shows the AO (or, after off, plain shading).
+    void shadingChanged();
+
+private:
+    void toggled(bool on);
+    void startCompute();
+    void flush();
+    void turnOff(const QString& why);
+
+    Document& mDocument;
+    VoxelScene& mScene;
+    QWidget* mWindow;
+    QAction* mAction;
+    QPointer<BackgroundTask> mTask;
+    std::vector<Box> mPending; ///< edits the Document's AO (or the running job) has not seen
+    QTimer mFlushTimer;
+    int mJob = 0; ///< bumped by every start, off and new document: a task's result counts only for its own job
+};
+
+} // namespace voxtree::editor
