@@ -1,7 +1,8 @@
 # GUI tests of the editor: each drives the real MainWindow (voxtree-editor-lib)
 # and needs an X server with OpenGL; ctest runs them under xvfb-run -a (see
 # .ci/setup). One QtTest class per file, each its own CTest test.
-set(VOXTREE_EDITOR_GUI_TESTS TestEditorStartup TestCameraControls TestPaintErase TestSaveOpen TestRenderBaseline)
+set(VOXTREE_EDITOR_GUI_TESTS TestEditorStartup TestCameraControls TestPaintErase TestSaveOpen TestRenderBaseline
+  TestLevelOverlay TestAoShading)
 foreach(t ${VOXTREE_EDITOR_GUI_TESTS})
   voxtree_add_qtest(${t} editor SOURCES ${t}.cpp EditorTestSupport.h LIBS voxtree-editor-lib TIMEOUT 180)
   set_tests_properties(editor.${t} PROPERTIES LABELS "editor;render")

@@ -1,0 +1,196 @@
+// View > AO Shading (editor/src/AoShading.h) through the real window: on,
+// the sample's faces get darker where they are occluded and nowhere
+// brighter, and off restores the frame exactly; the AO the scene draws is
+// AmbientOcclusion::compute of the document's tree, face for face; after a
+// paint click and after its undo the AO is again exactly compute's (the
+// undo gives back the AO from before the click); Cancel leaves the toggle
+// off and the scene plain; a new document gets its own AO.
+#include "EditorTestSupport.h"
+
+#include <AoShading.h>
+#include <BackgroundTask.h>
+#include <VoxelScene.h>
+
+#include <QAction>
+#include <QPushButton>
+#include <QStatusBar>
+
+#include <memory>
+
+using namespace voxtree;
+using namespace voxtree::editor;
+
+namespace {
+
+constexpr QSize kViewSize(480, 360);
+constexpr int kAoTimeoutMs = 120000; // the whole sample on a loaded machine
+// The sample's chimney is voxels (80..85, 50..70, 40..45); nothing is above it.
+constexpr Index3 kChimneyTop{82, 70, 42};
+
+AmbientOcclusion computed(const Octree& tree)
+{
+    AmbientOcclusion ao;
+    ao.compute(tree);
+    return ao;
+}
+
+int brightness(QRgb c)
+{
+    return qRed(c) + qGreen(c) + qBlue(c);
+}
+
+} // namespace
+
+class TestAoShading : public QObject {
+    Q_OBJECT
+public:
+    static void initMain() { test::initGuiTestMain(); }
+
+private slots:
+    void init();
+    void cleanup();
+    void shadingDarkensOccludedFacesAndOffRestores();
+    void shownAoIsTheComputedAo();
+    void paintAndUndoKeepTheAoExact();
+    void cancelLeavesTheToggleOff();
+    void newDocumentGetsItsOwnAo();
+
+private:
+    QAction* toggle() const { return mWindow->findChild<QAction*>(QStringLiteral("actionAoShading")); }
+    QImage frame() const { return mWindow->view().grabFramebuffer().convertToFormat(QImage::Format_RGB32); }
+    bool turnOnAndWait()
+    {
+        toggle()->trigger();
+        return toggle()->isChecked() && QTest::qWaitFor([&] { return mWindow->aoShading().upToDate(); }, kAoTimeoutMs);
+    }
+    void checkSceneShowsComputedAo();
+
+    std::unique_ptr<MainWindow> mWindow;
+};
+
+void TestAoShading::init()
+{
+    mWindow = std::make_unique<MainWindow>();
+    mWindow->view().setFixedSize(kViewSize);
+    mWindow->start({});
+    QVERIFY(test::showAndWaitForFrame(*mWindow));
+    QVERIFY(QTest::qWaitFor([&] { return mWindow->view().size() == kViewSize; }));
+    mWindow->resetCamera();
+    QVERIFY(toggle());
+    QVERIFY(!toggle()->isChecked());
+}
+
+void TestAoShading::cleanup()
+{
+    mWindow->undoStack().setClean();
+    mWindow.reset();
+}
+
+void TestAoShading::checkSceneShowsComputedAo()
+{
+    const AmbientOcclusion expected = computed(mWindow->document().tree());
+    QVERIFY(mWindow->document().ao().has_value());
+    QVERIFY(*mWindow->document().ao() == expected);
+    const std::vector<AmbientOcclusion::Face> shown = mWindow->scene().shownShades();
+    QCOMPARE(shown.size(), expected.faceCount());
+    QVERIFY(std::equal(shown.begin(), shown.end(), expected.faces().begin()));
+}
+
+void TestAoShading::shadingDarkensOccludedFacesAndOffRestores()
+{
+    const QImage plain = frame();
+    QVERIFY(turnOnAndWait());
+    QVERIFY(mWindow->scene().shaded());
+    const QImage shaded = frame();
+    qint64 darker = 0, brighter = 0;
+    for (int y = 0; y < plain.height(); ++y)
+        for (int x = 0; x < plain.width(); ++x) {
+            const int d = brightness(shaded.pixel(x, y)) - brightness(plain.pixel(x, y));
+            darker += d < -24;
+            brighter += d > 6;
+        }
+    const qint64 pixels = qint64(plain.width()) * plain.height();
+    // The house's inner corners, the floor by its walls, under the eaves.
+    QVERIFY2(darker > pixels / 100, qPrintable(QString::number(darker)));
+    QVERIFY2(brighter == 0, qPrintable(QString::number(brighter))); // AO only takes light away
+
+    toggle()->trigger();
+    QVERIFY(!toggle()->isChecked());
+    QVERIFY(!mWindow->scene().shaded());
+    QVERIFY(!mWindow->document().ao());
+    QCOMPARE(test::differingFraction(frame(), plain, 0), 0.0);
+}
+
+void TestAoShading::shownAoIsTheComputedAo()
+{
+    QVERIFY(turnOnAndWait());
+    checkSceneShowsComputedAo();
+}
+
+void TestAoShading::paintAndUndoKeepTheAoExact()
+{
+    QVERIFY(turnOnAndWait());
+    const AmbientOcclusion before = *mWindow->document().ao();
+
+    // A paint click on the chimney's top face, from straight above.
+    const GridFrame& f = mWindow->document().grid().frame();
+    const double s = f.voxelSize();
+    const glm::dvec3 centre = f.voxelMin(kChimneyTop + Index3{0, 1, 0}) + glm::dvec3(0.5 * s, 0.0, 0.5 * s);
+    CameraState camera;
+    camera.focalPoint = centre;
+    camera.position = centre + glm::dvec3(0.0, 1.5, 0.0);
+    camera.viewUp = {0.0, 0.0, 1.0};
+    mWindow->view().setCamera(camera);
+    const std::optional<QPointF> p = mWindow->view().project(centre);
+    QVERIFY(p);
+    mWindow->findChild<QAction*>(QStringLiteral("toolPaint"))->trigger();
+    QTest::mouseClick(&mWindow->view(), Qt::LeftButton, {}, p->toPoint());
+    QCOMPARE(mWindow->undoStack().count(), 1);
+    QVERIFY(mWindow->document().tree().isSolid(kChimneyTop.x, kChimneyTop.y + 1, kChimneyTop.z));
+
+    QTRY_VERIFY_WITH_TIMEOUT(mWindow->aoShading().upToDate(), kAoTimeoutMs);
+    qInfo("AO update after a click: %s", qPrintable(mWindow->statusBar()->currentMessage()));
+    QVERIFY(*mWindow->document().ao() != before);
+    checkSceneShowsComputedAo();
+
+    mWindow->undoStack().undo();
+    QTRY_VERIFY_WITH_TIMEOUT(mWindow->aoShading().upToDate(), kAoTimeoutMs);
+    QVERIFY(*mWindow->document().ao() == before);
+    checkSceneShowsComputedAo();
+
+    mWindow->undoStack().redo();
+    QTRY_VERIFY_WITH_TIMEOUT(mWindow->aoShading().upToDate(), kAoTimeoutMs);
+    checkSceneShowsComputedAo();
+}
+
+void TestAoShading::cancelLeavesTheToggleOff()
+{
+    const QImage plain = frame();
+    toggle()->trigger();
+    BackgroundTask* task = mWindow->aoShading().task();
+    QVERIFY(task && task->dialog());
+    auto* cancel = task->dialog()->findChild<QPushButton*>();
+    QVERIFY(cancel);
+    cancel->click(); // what the user's click does
+    QTRY_VERIFY(!toggle()->isChecked());
+    QTRY_VERIFY(!mWindow->aoShading().task());
+    QVERIFY(!mWindow->document().ao());
+    QVERIFY(!mWindow->scene().shaded());
+    QVERIFY(mWindow->statusBar()->currentMessage().contains(QStringLiteral("cancelled")));
+    QCOMPARE(test::differingFraction(frame(), plain, 0), 0.0);
+}
+
+void TestAoShading::newDocumentGetsItsOwnAo()
+{
+    QVERIFY(turnOnAndWait());
+    mWindow->findChild<QAction*>(QStringLiteral("actionNew"))->trigger();
+    QVERIFY(toggle()->isChecked());
+    const std::vector<VoxelChange> box{{{10, 0, 10}, true}, {{10, 1, 10}, true}, {{11, 0, 10}, true}};
+    mWindow->document().apply(box); // while it computes, or after: either way exact
+    QTRY_VERIFY_WITH_TIMEOUT(mWindow->aoShading().upToDate(), kAoTimeoutMs);
+    QCOMPARE(mWindow->document().ao()->faceCount(), computed(mWindow->document().tree()).faceCount());
+    checkSceneShowsComputedAo();
+}
+
+QTEST_MAIN(TestAoShading)
+#include "TestAoShading.moc"
