@@ -439,7 +439,8 @@ void MainWindow::rebuildOverlayMenu()
     mOverlayMenu->clear();
     qDeleteAll(old);
     for (int level = mDocument.grid().levels(); level >= 0; --level) { // root first, like the Octree panel
-        auto* a = new QAction(tr("Level %1 (%2 voxels)").arg(level).arg(QString::number(nodeSize(level)) + QStringLiteral("³")), this);
+        auto* a = new QAction(
+            tr("Level %1 (%2 voxels)").arg(level).arg(QString::number(nodeSize(level)) + QStringLiteral("³")), this);
         a->setObjectName(QStringLiteral("actionOverlayLevel%1").arg(level));
         a->setCheckable(true);
         a->setData(level);
