@@ -22,6 +22,7 @@ void Document::replace(Project project, const QString& filePath, const QString& 
     mDisplayName = displayName;
     mCursor = {};
     mSourceMesh.reset();
+    mAo.reset();
     emit replaced();
     emit filePathChanged();
     emit sourceMeshChanged();
@@ -44,6 +45,7 @@ void Document::swapScene(Project& project, std::shared_ptr<const TriangleMesh>& 
     std::swap(mProject, project);
     std::swap(mSourceMesh, mesh);
     mCursor = {};
+    mAo.reset(); // computed for the scene swapped out
     emit replaced();
     emit sourceMeshChanged();
 }
@@ -72,6 +74,17 @@ std::size_t Document::apply(std::span<const VoxelChange> changes)
     if (!failure.isEmpty())
         emit editFailed(failure);
     return applied;
+}
+
+void Document::setAo(std::optional<AmbientOcclusion> ao)
+{
+    mAo = std::move(ao);
+}
+
+void Document::updateAo(std::span<const Box> edited)
+{
+    if (mAo)
+        mAo->update(mProject.grid.tree(), edited);
 }
 
 std::optional<RayHit> Document::pick(glm::dvec3 origin, glm::dvec3 direction) const
