@@ -69,17 +69,29 @@ private:
     bool mErr, mLog, mOut;
 };
 
+/// Progress after the file check, and after OpenMesh's read.
+constexpr double kCheckedFraction = 0.15, kReadFraction = 0.9;
+
 [[noreturn]] void fail(const std::filesystem::path& path, const std::string& why)
 {
     throw Error(Error::Kind::Format, MeshFileCheck::quoted(path) + why);
 }
 
 /// Runs OpenMesh on the file and returns what it read.
-TriangleCollector readWithOpenMesh(const std::filesystem::path& path, const MeshFileCheck::Facts& facts)
+TriangleCollector readWithOpenMesh(const std::filesystem::path& path, const MeshFileCheck::Facts& facts,
+                                   const ProgressFn& progress)
 {
     // A little slack over the size-derived bounds: they are not exact for
     // every writer's layout, only a guard against lying headers.
     TriangleCollector c(facts.maxVertices + 16, facts.maxFaces + 16, facts.maxFaceIndices + 64);
+    // Elements to expect, for the progress: the header's counts, else the
+    // vertices the check parsed and about two triangles per vertex (a
+    // closed triangle mesh has F = 2V - 4 + 4g).
+    const std::uint64_t vertices = facts.declaredVertices >= 0 ? std::uint64_t(facts.declaredVertices)
+                                   : facts.haveDoubles         ? facts.doubles.size()
+                                                               : 0;
+    const std::uint64_t faces = facts.declaredFaces >= 0 ? std::uint64_t(facts.declaredFaces) : 2 * vertices;
+    c.setProgress(&progress, kCheckedFraction, kReadFraction, vertices + faces);
     std::lock_guard lock(openMeshLock());
     SilenceOpenMesh quiet;
     const auto why = [](const std::string& what) { return what; };
@@ -144,10 +156,18 @@ const std::vector<std::string>& MeshImporter::extensions()
     return e;
 }
 
-TriangleMesh MeshImporter::read(const std::filesystem::path& path, ImportReport* report, const glm::dmat4& transform)
+TriangleMesh MeshImporter::read(const std::filesystem::path& path, ImportReport* report, const glm::dmat4& transform,
+                                const ProgressFn& progress)
 {
+    const auto step = [&](double fraction) {
+        if (progress && !progress(fraction))
+            throw Error(Error::Kind::Cancelled, "reading the mesh was cancelled");
+    };
+    step(0.0);
     const MeshFileCheck::Facts facts = MeshFileCheck::check(path);
-    TriangleCollector c = readWithOpenMesh(path, facts);
+    step(kCheckedFraction);
+    TriangleCollector c = readWithOpenMesh(path, facts, progress);
+    step(kReadFraction);
 
     if (facts.declaredVertices >= 0 && c.positions.size() != std::uint64_t(facts.declaredVertices))
         fail(path, "OpenMesh read " + std::to_string(c.positions.size()) + " vertices where the header declares " +
@@ -226,6 +246,7 @@ TriangleMesh MeshImporter::read(const std::filesystem::path& path, ImportReport*
     r.topology = mesh.topology();
     if (report)
         *report = std::move(r);
+    step(1.0);
     return mesh;
 }
 

@@ -1,5 +1,8 @@
 #include "TriangleCollector.h"
 
+#include <voxtree/Error.h>
+
+#include <algorithm>
 #include <string>
 
 namespace voxtree {
@@ -10,6 +13,7 @@ TriangleCollector::VH TriangleCollector::push(const glm::dvec3& p)
         throw LimitExceeded("the reader produced more than the " + std::to_string(mMaxVertices) +
                             " vertices the file can hold");
     positions.push_back(p);
+    tick();
     return VH(int(positions.size() - 1));
 }
 
@@ -23,7 +27,17 @@ TriangleCollector::FH TriangleCollector::add_face(const VHandles& vs)
     for (const VH& v : vs)
         indices.push_back(v.idx());
     faceOffsets.push_back(indices.size());
+    tick();
     return FH(int(faceOffsets.size() - 2));
+}
+
+void TriangleCollector::report()
+{
+    double fraction = 0.0;
+    if (mExpected > 0)
+        fraction = std::min(1.0, double(positions.size() + n_faces()) / double(mExpected));
+    if (!(*mProgress)(mFrom + (mTo - mFrom) * fraction))
+        throw Error(Error::Kind::Cancelled, "reading the mesh was cancelled");
 }
 
 } // namespace voxtree

@@ -7,6 +7,8 @@
 
 #include <OpenMesh/Core/IO/importer/BaseImporter.hh>
 
+#include <voxtree/Progress.h>
+
 #include <glm/vec3.hpp>
 
 #include <cstdint>
@@ -25,6 +27,18 @@ public:
     TriangleCollector(std::uint64_t maxVertices, std::uint64_t maxFaces, std::uint64_t maxFaceIndices)
         : mMaxVertices(maxVertices), mMaxFaces(maxFaces), mMaxIndices(maxFaceIndices)
     {
+    }
+
+    /// Reports (vertices + faces read) / expectedElements, mapped onto
+    /// [from, to], every kProgressEvery elements; when `progress` returns
+    /// false, throws Error(Cancelled) through OpenMesh's reader.
+    /// expectedElements 0: unknown (nothing is reported, Cancel still works).
+    void setProgress(const ProgressFn* progress, double from, double to, std::uint64_t expectedElements)
+    {
+        mProgress = progress && *progress ? progress : nullptr;
+        mFrom = from;
+        mTo = to;
+        mExpected = expectedElements;
     }
 
     std::vector<glm::dvec3> positions;
@@ -90,11 +104,25 @@ public:
     size_t n_edges() const override { return 0; }
 
 private:
+    static constexpr std::uint64_t kProgressEvery = 8192;
+
     VH push(const glm::dvec3& p);
+    void tick()
+    {
+        if (mProgress && ++mSinceReport >= kProgressEvery) {
+            mSinceReport = 0;
+            report();
+        }
+    }
+    void report();
 
     std::uint64_t mMaxVertices;
     std::uint64_t mMaxFaces;
     std::uint64_t mMaxIndices;
+    const ProgressFn* mProgress = nullptr;
+    double mFrom = 0.0, mTo = 1.0;
+    std::uint64_t mExpected = 0;
+    std::uint64_t mSinceReport = 0;
 };
 
 } // namespace voxtree

@@ -1,8 +1,8 @@
 #include "MainWindow.h"
 
+#include "AoShading.h"
 #include "BackgroundTask.h"
 #include "ImportCommand.h"
-#include "AoShading.h"
 #include "LevelOverlay.h"
 #include "OctreePanel.h"
 #include "SampleScene.h"
@@ -347,6 +347,15 @@ void MainWindow::start(const QStringList& files)
     load(sample, true);
 }
 
+void MainWindow::setEditingEnabled(bool enabled)
+{
+    mToolController->setEnabled(enabled);
+    auto* undo = findChild<QAction*>(QStringLiteral("actionUndo"));
+    auto* redo = findChild<QAction*>(QStringLiteral("actionRedo"));
+    undo->setEnabled(enabled && mUndoStack.canUndo());
+    redo->setEnabled(enabled && mUndoStack.canRedo());
+}
+
 MainWindow::TaskOutcome MainWindow::runTask(const QString& label, std::function<void(const ProgressFn&)> work)
 {
     TaskOutcome outcome;
@@ -363,10 +372,15 @@ MainWindow::TaskOutcome MainWindow::runTask(const QString& label, std::function<
         loop.quit();
     });
     mTask = task;
+    // Until the window-modal dialog shows (BackgroundTask::kShowDelayMs),
+    // the window still takes input: no edit may slip in under the job, whose
+    // result is built from (and replaces) the scene as it was.
+    setEditingEnabled(false);
     emit taskStarted(task);
     if (!ended)
         loop.exec(); // the window keeps painting; the dialog's Cancel works
     mTask = nullptr;
+    setEditingEnabled(true);
     return outcome;
 }
 
@@ -472,10 +486,9 @@ bool MainWindow::importFile(const QString& path)
     const std::filesystem::path file = toPath(path);
     auto mesh = std::make_shared<TriangleMesh>();
     ImportReport report;
-    // MeshImporter::read has no progress callback: the dialog shows a busy
-    // state, and a Cancel drops the mesh when the read ends.
-    TaskOutcome r =
-        runTask(tr("Reading %1...").arg(name), [&](const ProgressFn&) { *mesh = MeshImporter::read(file, &report); });
+    TaskOutcome r = runTask(tr("Reading %1...").arg(name), [&](const ProgressFn& progress) {
+        *mesh = MeshImporter::read(file, &report, glm::dmat4(1.0), progress);
+    });
     if (r.cancelled) {
         statusBar()->showMessage(tr("Import of %1 cancelled; the scene is unchanged.").arg(nativePath(path)), 6000);
         return false;
@@ -596,9 +609,11 @@ void MainWindow::showSourceMesh(bool show)
         const QString path = mDocument.sourceMeshPath();
         const std::filesystem::path file = toPath(path);
         auto mesh = std::make_shared<TriangleMesh>();
-        const TaskOutcome r = mTask ? TaskOutcome{}
-                                    : runTask(tr("Reading %1...").arg(QFileInfo(path).fileName()),
-                                              [&](const ProgressFn&) { *mesh = MeshImporter::read(file); });
+        const TaskOutcome r =
+            mTask ? TaskOutcome{}
+                  : runTask(tr("Reading %1...").arg(QFileInfo(path).fileName()), [&](const ProgressFn& progress) {
+                        *mesh = MeshImporter::read(file, nullptr, glm::dmat4(1.0), progress);
+                    });
         if (!r.succeeded) {
             const QSignalBlocker block(mShowSourceMesh);
             mShowSourceMesh->setChecked(false);
@@ -715,6 +730,12 @@ void MainWindow::showControls()
                                    "<tr><td>Home</td><td>reset the camera</td></tr>"
                                    "<tr><td>B, E</td><td>Paint, Erase</td></tr>"
                                    "<tr><td>[, ]</td><td>brush radius smaller, larger</td></tr>"
+                                   "<tr><td>Ctrl+I</td><td>import a mesh and voxelize it</td></tr>"
+                                   "<tr><td>Ctrl+N, Ctrl+O, Ctrl+S, Ctrl+Shift+S</td><td>new, open, save, save "
+                                   "as</td></tr>"
+                                   "<tr><td>Ctrl+Z, Ctrl+Shift+Z</td><td>undo, redo</td></tr>"
+                                   "<tr><td>View menu</td><td>level overlay (also the Octree panel's Level "
+                                   "checkboxes), AO shading, source mesh</td></tr>"
                                    "</table>"),
                                 QMessageBox::Ok, this);
     box->setObjectName(QStringLiteral("controlsBox"));

@@ -119,6 +119,8 @@ private:
     };
     /// Runs `work` in a BackgroundTask and waits (local event loop) for it.
     TaskOutcome runTask(const QString& label, std::function<void(const ProgressFn&)> work);
+    /// Tools and undo/redo on or off (off while runTask's job runs).
+    void setEditingEnabled(bool enabled);
 
     void newDocument();
     void openWithDialog();

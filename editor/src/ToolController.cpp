@@ -56,9 +56,16 @@ std::optional<Pick> ToolController::pickAt(QPointF pos) const
     return Pick{voxel, {0, 1, 0}, true, {p.x, floorY, p.z}};
 }
 
+void ToolController::setEnabled(bool enabled)
+{
+    if (!enabled)
+        release();
+    mEnabled = enabled;
+}
+
 void ToolController::press(QPointF pos)
 {
-    if (!mTool)
+    if (!mTool || !mEnabled)
         return;
     release();
     mStrokeActive = true;

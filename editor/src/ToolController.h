@@ -25,6 +25,10 @@ public:
     void setTool(Tool* tool);
     Tool* tool() const { return mTool; }
     bool strokeActive() const { return mStrokeActive; }
+    /// While disabled (a file job runs), presses start no stroke; disabling
+    /// ends a stroke in progress.
+    void setEnabled(bool enabled);
+    bool isEnabled() const { return mEnabled; }
 
     /// The brush every tool uses (radius clamped to 0..Brush::kMaxRadius).
     const Brush& brush() const { return mBrush; }
@@ -48,6 +52,7 @@ private:
     Tool* mTool = nullptr;
     Brush mBrush;
     bool mStrokeActive = false;
+    bool mEnabled = true;
     int mStroke = 0;
 };
 

@@ -280,6 +280,65 @@ private slots:
         QCOMPARE(errors + reads, 200);
         QVERIFY(errors > 0);
     }
+
+    void reportsProgressAndCancels_data()
+    {
+        QTest::addColumn<QString>("suffix");
+        QTest::newRow("off (counts in the header)") << ".off";
+        QTest::newRow("obj (counts from the pre-check)") << ".obj";
+    }
+    void reportsProgressAndCancels()
+    {
+        // A 150 x 150 grid of quads: 22,801 vertices, 22,500 faces, enough
+        // for the reader to report on its way.
+        QFETCH(QString, suffix);
+        QTemporaryDir dir;
+        const std::filesystem::path file =
+            std::filesystem::path(dir.path().toStdString()) / ("grid" + suffix.toStdString());
+        constexpr int n = 150;
+        {
+            std::ofstream out(file);
+            const bool off = suffix == ".off";
+            if (off)
+                out << "OFF\n" << (n + 1) * (n + 1) << " " << n * n << " 0\n";
+            for (int j = 0; j <= n; ++j)
+                for (int i = 0; i <= n; ++i)
+                    out << (off ? "" : "v ") << i << " " << j << " " << ((i * 7 + j * 3) % 5) << "\n";
+            for (int j = 0; j < n; ++j)
+                for (int i = 0; i < n; ++i) {
+                    const int a = j * (n + 1) + i, b = a + 1, c = a + n + 2, d = a + n + 1;
+                    if (off)
+                        out << "4 " << a << " " << b << " " << c << " " << d << "\n";
+                    else
+                        out << "f " << a + 1 << " " << b + 1 << " " << c + 1 << " " << d + 1 << "\n";
+                }
+        }
+        std::vector<double> seen;
+        const TriangleMesh mesh = MeshImporter::read(file, nullptr, glm::dmat4(1.0), [&](double f) {
+            seen.push_back(f);
+            return true;
+        });
+        QCOMPARE(mesh.triangles().size(), std::size_t(2 * n * n));
+        QVERIFY(seen.size() >= 4);
+        QCOMPARE(seen.front(), 0.0);
+        QCOMPARE(seen.back(), 1.0);
+        QVERIFY(std::is_sorted(seen.begin(), seen.end()));
+        const auto midway = std::count_if(seen.begin(), seen.end(), [](double f) { return f > 0.2 && f < 0.85; });
+        QVERIFY2(midway >= 2, "no progress reported while OpenMesh reads");
+
+        // Cancel in the middle of the read: Error(Cancelled), not a format error.
+        int calls = 0;
+        try {
+            MeshImporter::read(file, nullptr, glm::dmat4(1.0), [&](double f) {
+                ++calls;
+                return !(f > 0.2 && f < 0.85);
+            });
+            QFAIL("not cancelled");
+        } catch (const Error& e) {
+            QCOMPARE(e.kind(), Error::Kind::Cancelled);
+        }
+        QVERIFY(calls < int(seen.size())); // stopped early
+    }
 };
 
 QTEST_GUILESS_MAIN(TestMeshImporter)

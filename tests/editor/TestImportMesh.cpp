@@ -7,6 +7,7 @@
 
 #include <BackgroundTask.h>
 #include <SourceMeshLayer.h>
+#include <ToolController.h>
 #include <VoxelScene.h>
 #include <VoxelizeDialog.h>
 
@@ -105,6 +106,7 @@ private slots:
     void cancelDuringVoxelizingChangesNothing();
     void importWarningsGoToTheStatusBar();
     void windowPaintsWhileVoxelizing();
+    void editsAreRefusedWhileAJobRuns();
     void overBudgetOrTooLargeDisablesOk();
     void showSourceMeshChangesTheFrame();
     void meshOnTheCommandLineIsImported();
@@ -371,6 +373,46 @@ void TestImportMesh::windowPaintsWhileVoxelizing()
     QVERIFY(voxelize.done());
     QVERIFY(paintedWhileRunning);
     QVERIFY(window.document().tree().empty());
+}
+
+void TestImportMesh::editsAreRefusedWhileAJobRuns()
+{
+    // The sample scene with one edit to undo; during a long voxelize job a
+    // click on the scene and Undo change nothing, and both work again after.
+    MainWindow window;
+    window.start({});
+    QVERIFY(test::showAndWaitForFrame(window));
+    window.undoStack().push(new QUndoCommand(QStringLiteral("marker")));
+    auto* undo = window.findChild<QAction*>(QStringLiteral("actionUndo"));
+    QVERIFY(undo && undo->isEnabled());
+    const Octree before = window.document().tree();
+    bool checked = false, undoDisabled = false, toolsDisabled = false, unchanged = false;
+    connect(&window, &MainWindow::taskStarted, this, [&](BackgroundTask* task) {
+        if (!task->dialog()->labelText().startsWith(QStringLiteral("Voxelizing")))
+            return;
+        undoDisabled = !undo->isEnabled();
+        toolsDisabled = !window.toolController().isEnabled();
+        undo->trigger(); // a disabled action does nothing
+        QTest::mouseClick(&window.view(), Qt::LeftButton, {}, window.view().rect().center());
+        unchanged = window.document().tree() == before && window.undoStack().index() == 1;
+        checked = true;
+        task->cancel();
+    });
+    test::WhenModal<VoxelizeDialog> voxelize(QStringLiteral("voxelizeDialog"), [&](VoxelizeDialog* dialog) {
+        setUp(dialog, {Voxelizer::Mode::Conservative, 2048, 0.0, false});
+        okButton(dialog)->click();
+    });
+    QVERIFY(!window.importFile(bunnyPath()));
+    QVERIFY(checked);
+    QVERIFY(undoDisabled);
+    QVERIFY(toolsDisabled);
+    QVERIFY(unchanged);
+    QVERIFY(undo->isEnabled());
+    QVERIFY(window.toolController().isEnabled());
+    // The same click now paints: the check above was not vacuous.
+    QTest::mouseClick(&window.view(), Qt::LeftButton, {}, window.view().rect().center());
+    QVERIFY(window.document().tree() != before);
+    window.undoStack().setClean();
 }
 
 void TestImportMesh::overBudgetOrTooLargeDisablesOk()

@@ -28,6 +28,7 @@
 // part of each runs under one process-wide lock (its readers keep state).
 
 #include <voxtree/ImportReport.h>
+#include <voxtree/Progress.h>
 #include <voxtree/TriangleMesh.h>
 
 #include <glm/mat4x4.hpp>
@@ -50,10 +51,14 @@ public:
     static const std::vector<std::string>& extensions();
 
     /// Reads one file and applies `transform` (see TriangleMesh::transform).
+    /// `progress` follows the elements read against the counts the file
+    /// declares (or the vertices the pre-check found); returning false
+    /// cancels at the next few thousand elements (OM files: after the read).
     /// @throw Error(Io) when the file cannot be opened, Error(Format) naming
-    /// the file and the problem, Error(InvalidArgument) for a bad transform.
+    /// the file and the problem, Error(InvalidArgument) for a bad transform,
+    /// Error(Cancelled).
     static TriangleMesh read(const std::filesystem::path& path, ImportReport* report = nullptr,
-                             const glm::dmat4& transform = glm::dmat4(1.0));
+                             const glm::dmat4& transform = glm::dmat4(1.0), const ProgressFn& progress = {});
 
     /// Reads several files into one mesh, each with its own transform.
     /// `reports` receives one entry per source, in order. Fails as a whole
