@@ -1,5 +1,6 @@
 // ao: ambient occlusion of every exposed face of a project's voxels, by one
-// of the three modes of voxtree/AmbientOcclusion.h, with its timing.
+// of the three modes of voxtree/AmbientOcclusion.h, with its timing; with
+// -o, the project is written (atomically) with the values in its AOCC section.
 #include "Arguments.h"
 #include "Command.h"
 #include "JsonWriter.h"
@@ -10,6 +11,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <iostream>
 #include <limits>
 
@@ -25,6 +27,7 @@ int runAo(const std::vector<std::string>& args)
                        {"--seed", 1},
                        {"--threads", 1},
                        {"-o", 1},
+                       {"--force", 0},
                        {"--json", 0}});
     a.expectPositional(1, "FILE.vxt");
     AoSettings s;
@@ -55,20 +58,33 @@ int runAo(const std::vector<std::string>& args)
         if (!(s.distance > 0))
             throw Error(Error::Kind::InvalidArgument, "ao: --distance must be positive (voxels)");
     }
-    if (a.has("-o"))
-        throw Error(Error::Kind::InvalidArgument,
-                    "ao: -o needs the project file's ambient occlusion section (AOCC), which this build cannot "
-                    "write yet; run without -o to compute and report the values");
+    try {
+        s.validate();
+    } catch (const Error& e) {
+        throw Error(e.kind(), std::string("ao: ") + e.what());
+    }
     const std::string& file = a.positional()[0];
-    const Project p = ProjectFile::load(file);
-    AmbientOcclusion ao(s);
+    const std::string out = a.has("-o") ? a.option("-o") : std::string();
+    if (!out.empty() && !a.has("--force")) {
+        // Writing back over the input is an update; any other existing file needs --force.
+        std::error_code ec;
+        if (std::filesystem::exists(out, ec) && !std::filesystem::equivalent(out, file, ec))
+            throw Error(Error::Kind::InvalidArgument, "ao: '" + out + "' already exists; pass --force to replace it");
+    }
+    Project p = ProjectFile::load(file);
+    p.ao.emplace(s);
+    AmbientOcclusion& ao = *p.ao;
     const auto start = std::chrono::steady_clock::now();
     ao.compute(p.grid.tree());
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (!out.empty())
+        ProjectFile::save(out, p);
     if (a.has("--json")) {
         JsonWriter j;
         j.beginObject();
         j.key("file").value(file);
+        if (!out.empty())
+            j.key("output").value(out);
         j.key("mode").value(modeName(s.mode));
         j.key("faces").value(std::uint64_t(ao.faceCount()));
         j.key("seconds").value(seconds);
@@ -93,6 +109,8 @@ int runAo(const std::vector<std::string>& args)
               << "  exposed faces " << ao.faceCount() << "\n"
               << "  mean value    " << ao.meanValue() << "\n"
               << "  seconds       " << seconds << "\n";
+    if (!out.empty())
+        std::cout << "  written to    " << out << "\n";
     return 0;
 }
 

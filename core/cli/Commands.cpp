@@ -5,7 +5,9 @@ namespace voxtree::cli {
 const std::vector<Command>& commands()
 {
     static const std::vector<Command> table = {
-        {"info", "info FILE.vxt [--json]\n      describe a project: frame, voxel count, nodes per level, bytes",
+        {"info",
+         "info FILE.vxt [--json]\n"
+         "      describe a project: frame, voxel count, nodes per level, bytes, stored ambient occlusion",
          runInfo},
         {"new",
          "new --levels N --voxel-size S [--origin X Y Z] -o FILE.vxt [--force] [--json]\n"
@@ -29,9 +31,10 @@ const std::vector<Command>& commands()
          runRaycast},
         {"ao",
          "ao FILE.vxt [--mode sky|rays|cones] [--rays K] [--cones C] [--distance D] [--seed S]\n"
-         "         [--threads T] [--json]\n"
+         "         [--threads T] [-o OUT.vxt [--force]] [--json]\n"
          "      ambient occlusion of every exposed voxel face (D in voxels, default 32; K 64; C 6;\n"
-         "      mode cones); reports faces, mode, seconds and the mean value",
+         "      mode cones); reports faces, mode, seconds and the mean value; with -o, writes the\n"
+         "      project with the values stored (OUT may be FILE; fill-box and clear-box keep them current)",
          runAo},
     };
     return table;

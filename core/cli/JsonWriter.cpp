@@ -126,4 +126,11 @@ JsonWriter& JsonWriter::value(double v)
     return *this;
 }
 
+JsonWriter& JsonWriter::null()
+{
+    separate();
+    mOut += "null";
+    return *this;
+}
+
 } // namespace voxtree::cli

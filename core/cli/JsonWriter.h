@@ -24,6 +24,7 @@ public:
     JsonWriter& value(std::uint64_t v);
     JsonWriter& value(int v) { return value(std::int64_t(v)); }
     JsonWriter& value(double v);
+    JsonWriter& null();
 
     const std::string& str() const { return mOut; }
 

@@ -4,6 +4,7 @@
 #include "Command.h"
 #include "JsonWriter.h"
 
+#include <voxtree/AmbientOcclusion.h>
 #include <voxtree/Error.h>
 #include <voxtree/ProjectFile.h>
 
@@ -37,6 +38,24 @@ void writeSummary(JsonWriter& j, const std::string& file, const Project& p)
         j.value(n);
     j.endArray();
     j.key("bytes").value(std::uint64_t(g.tree().bytes()));
+    j.key("ao");
+    if (!p.ao) {
+        j.null();
+        return;
+    }
+    const AoSettings& s = p.ao->settings();
+    j.beginObject();
+    j.key("mode").value(modeName(s.mode));
+    if (s.mode == AoMode::Rays) {
+        j.key("rays").value(s.rays);
+        j.key("seed").value(std::uint64_t(s.seed));
+    }
+    if (s.mode == AoMode::Cones)
+        j.key("cones").value(s.cones);
+    j.key("distance").value(s.distance);
+    j.key("faces").value(std::uint64_t(p.ao->faceCount()));
+    j.key("mean_ao").value(p.ao->meanValue());
+    j.endObject();
 }
 
 void printSummary(const std::string& file, const Project& p)
@@ -55,6 +74,19 @@ void printSummary(const std::string& file, const Project& p)
     for (std::size_t l = 0; l < counts.size(); ++l)
         std::cout << (l % 8 == 0 ? "\n   " : "") << " " << l << ":" << counts[l];
     std::cout << "\n";
+    std::cout << "  ambient occ.  ";
+    if (p.ao) {
+        const AoSettings& s = p.ao->settings();
+        std::cout << modeName(s.mode);
+        if (s.mode == AoMode::Rays)
+            std::cout << " (" << s.rays << " rays, seed " << s.seed << ")";
+        if (s.mode == AoMode::Cones)
+            std::cout << " (" << s.cones << " cones)";
+        std::cout << ", distance " << s.distance << " voxels, " << p.ao->faceCount() << " faces, mean "
+                  << p.ao->meanValue() << "\n";
+    } else {
+        std::cout << "none\n";
+    }
     for (const auto& [k, v] : p.metadata)
         std::cout << "  meta " << k << " = " << v << "\n";
 }
@@ -97,6 +129,9 @@ int runBox(const std::vector<std::string>& args, bool solid)
                         std::to_string(p.grid.tree().size() - 1) + " on each axis; '" + file + "' is unchanged");
     try {
         p.grid.tree().fillBox(box, solid);
+        // Stored AO follows the edit (only the faces near the box are recomputed).
+        if (p.ao)
+            p.ao->update(p.grid.tree(), {&box, 1});
     } catch (const Error& e) {
         throw Error(e.kind(), std::string(name) + ": " + e.what() + "; '" + file + "' is unchanged");
     }

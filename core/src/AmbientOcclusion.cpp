@@ -48,10 +48,14 @@ Box spanning(Index3 a, Index3 b)
 /// leaf's sides are split like a quadtree: a square of the side whose
 /// neighbouring layer lies in one uniform node (probe) is settled whole, so
 /// the cost follows the exposed surface, not the leaves' total area.
+/// With a `limit`, it stops once it has found more than `limit` faces
+/// (overflowed()), so a hostile file's tree cannot make it enumerate the
+/// 6 * 4^20 faces of a full 21-level grid.
 class FaceCollector {
 public:
-    FaceCollector(const OctreeSnapshot& s, std::span<const Box> regions, std::vector<AmbientOcclusion::Face>& out)
-        : mSnapshot(s), mRegions(regions), mOut(out),
+    FaceCollector(const OctreeSnapshot& s, std::span<const Box> regions, std::vector<AmbientOcclusion::Face>& out,
+                  std::size_t limit = std::numeric_limits<std::size_t>::max())
+        : mSnapshot(s), mRegions(regions), mOut(out), mLimit(limit),
           mEverywhere(regions.size() == 1 &&
                       regions[0].contains(Box{{0, 0, 0}, {s.size() - 1, s.size() - 1, s.size() - 1}}))
     {
@@ -65,6 +69,8 @@ public:
     void run()
     {
         mSnapshot.forEachLeaf(mRegions, [this](const OctreeSnapshot::Leaf& leaf) {
+            if (overflowed())
+                return;
             if (leaf.level == 0) {
                 const Index3 v = leaf.min;
                 if (!wanted(v))
@@ -79,12 +85,14 @@ public:
             }
             mLeaf = leaf;
             const std::size_t first = mOut.size();
-            for (int f = 0; f < AmbientOcclusion::kFaces; ++f)
+            for (int f = 0; f < AmbientOcclusion::kFaces && !overflowed(); ++f)
                 side(f, 0, 0, nodeSize(leaf.level));
             std::sort(mOut.begin() + std::ptrdiff_t(first), mOut.end(),
                       [this](const auto& a, const auto& b) { return faceLess(a, b); });
         });
     }
+
+    bool overflowed() const { return mOut.size() > mLimit; }
 
 private:
     bool wanted(Index3 v) const { return mEverywhere || inAny(mRegions, v); }
@@ -107,6 +115,8 @@ private:
     /// The k x k square at (i, j) of side f: settle it whole or split it.
     void side(int f, std::int64_t i, std::int64_t j, std::int64_t k)
     {
+        if (overflowed())
+            return;
         const Index3 lo = voxelOnSide(f, i, j, false), hi = voxelOnSide(f, i + k - 1, j + k - 1, false);
         if (!mEverywhere && !overlapsAny(mRegions, spanning(lo, hi)))
             return;
@@ -127,8 +137,8 @@ private:
         }
         if (!exposed)
             return;
-        for (std::int64_t jj = j; jj < j + k; ++jj)
-            for (std::int64_t ii = i; ii < i + k; ++ii) {
+        for (std::int64_t jj = j; jj < j + k && !overflowed(); ++jj)
+            for (std::int64_t ii = i; ii < i + k && !overflowed(); ++ii) {
                 const Index3 v = voxelOnSide(f, ii, jj, false);
                 if (wanted(v))
                     mOut.push_back(
@@ -139,6 +149,7 @@ private:
     const OctreeSnapshot& mSnapshot;
     std::span<const Box> mRegions;
     std::vector<AmbientOcclusion::Face>& mOut;
+    std::size_t mLimit;
     bool mEverywhere;
     OctreeSnapshot::Cursor mCursor;
     OctreeSnapshot::Leaf mLeaf;
@@ -412,6 +423,20 @@ double AmbientOcclusion::meanValue() const
     return sum / double(mFaces.size());
 }
 
+bool AmbientOcclusion::matches(const Octree& tree) const
+{
+    if (mLevels != tree.levels())
+        return false;
+    const OctreeSnapshot snapshot(tree);
+    std::vector<Face> faces;
+    const Box all = tree.bounds();
+    FaceCollector collector(snapshot, {&all, 1}, faces, mFaces.size());
+    collector.run();
+    return !collector.overflowed() &&
+           std::equal(faces.begin(), faces.end(), mFaces.begin(), mFaces.end(),
+                      [](const Face& a, const Face& b) { return a.key == b.key && a.face == b.face; });
+}
+
 // ------------------------------------------------------------- section
 //
 // AOCC section layout (all little-endian), version 1:
@@ -488,7 +513,11 @@ AmbientOcclusion AmbientOcclusion::decode(std::span<const std::uint8_t> b, const
     ao.mLevels = tree.levels();
     const OctreeSnapshot snapshot(tree);
     const Box all = tree.bounds();
-    FaceCollector(snapshot, {&all, 1}, ao.mFaces).run();
+    FaceCollector collector(snapshot, {&all, 1}, ao.mFaces, std::size_t(n));
+    collector.run();
+    if (collector.overflowed())
+        badSection("it holds " + std::to_string(n) +
+                   " face values but the voxels have more exposed faces; compute the ambient occlusion again");
     if (ao.mFaces.size() != n)
         badSection("it holds " + std::to_string(n) + " face values but the voxels have " +
                    std::to_string(ao.mFaces.size()) + " exposed faces; compute the ambient occlusion again");

@@ -3,6 +3,7 @@
 #include <voxtree/Error.h>
 #include <voxtree/ProjectFile.h>
 
+#include <algorithm>
 #include <array>
 #include <bit>
 #include <cstring>
@@ -20,6 +21,8 @@ using Tag = std::array<char, 4>;
 constexpr Tag kFrame{'F', 'R', 'A', 'M'};
 constexpr Tag kTree{'T', 'R', 'E', 'E'};
 constexpr Tag kMeta{'M', 'E', 'T', 'A'};
+constexpr Tag kAo{AmbientOcclusion::kSectionTag[0], AmbientOcclusion::kSectionTag[1], AmbientOcclusion::kSectionTag[2],
+                  AmbientOcclusion::kSectionTag[3]};
 
 [[noreturn]] void bad(const std::string& why)
 {
@@ -170,18 +173,48 @@ VoxelGrid decodeFrameAndTree(std::span<const std::uint8_t> frame, std::span<cons
     return grid;
 }
 
+bool sameAo(const AmbientOcclusion& a, const AmbientOcclusion& b)
+{
+    AoSettings sa = a.settings(), sb = b.settings();
+    sa.threads = sb.threads = 0;
+    return sa == sb && a.levels() == b.levels() && std::ranges::equal(a.faces(), b.faces());
+}
+
 } // namespace
+
+bool operator==(const Project& a, const Project& b)
+{
+    return a.grid == b.grid && a.metadata == b.metadata && a.ao.has_value() == b.ao.has_value() &&
+           (!a.ao || sameAo(*a.ao, *b.ao));
+}
 
 std::vector<std::uint8_t> ProjectFile::encode(const Project& project)
 {
-    const std::vector<std::uint8_t> payloads[3] = {encodeFrame(project.grid), project.grid.tree().encode(),
-                                                   encodeMeta(project.metadata)};
-    const Tag tags[3] = {kFrame, kTree, kMeta};
-    const std::uint32_t flags[3] = {kRequired, kRequired, 0};
+    if (project.ao && !project.ao->matches(project.grid.tree()))
+        throw Error(Error::Kind::InvalidArgument,
+                    project.ao->levels() == 0
+                        ? std::string("the project's ambient occlusion was never computed")
+                        : "the project's ambient occlusion (" + std::to_string(project.ao->faceCount()) + " faces, " +
+                              std::to_string(project.ao->levels()) +
+                              " levels) was computed for other voxels than the project's (" +
+                              std::to_string(project.grid.levels()) +
+                              " levels); update or compute it again, or drop it");
+    std::vector<std::vector<std::uint8_t>> payloads;
+    payloads.push_back(encodeFrame(project.grid));
+    payloads.push_back(project.grid.tree().encode());
+    payloads.push_back(encodeMeta(project.metadata));
+    std::vector<Tag> tags = {kFrame, kTree, kMeta};
+    std::vector<std::uint32_t> flags = {kRequired, kRequired, 0};
+    if (project.ao) {
+        payloads.push_back(project.ao->encode());
+        tags.push_back(kAo);
+        flags.push_back(0);
+    }
+    const std::uint32_t count = std::uint32_t(payloads.size());
 
     Writer table;
-    std::uint64_t offset = kHeaderSize + 3 * kSectionEntrySize;
-    for (int i = 0; i < 3; ++i) {
+    std::uint64_t offset = kHeaderSize + count * kSectionEntrySize;
+    for (std::size_t i = 0; i < count; ++i) {
         table.raw(std::span(reinterpret_cast<const std::uint8_t*>(tags[i].data()), 4));
         table.u32(flags[i]);
         table.u64(offset);
@@ -193,7 +226,7 @@ std::vector<std::uint8_t> ProjectFile::encode(const Project& project)
     Writer head;
     head.raw(kMagic);
     head.u32(kVersion);
-    head.u32(3);
+    head.u32(count);
     head.u64(offset);
     Crc32 crc;
     crc.update(head.bytes);
@@ -265,7 +298,7 @@ Project ProjectFile::decode(std::span<const std::uint8_t> bytes)
                 bad("sections " + tagName(a.tag) + " and " + tagName(b.tag) + " overlap");
         }
 
-    std::optional<std::span<const std::uint8_t>> frame, tree, meta;
+    std::optional<std::span<const std::uint8_t>> frame, tree, meta, ao;
     for (const Section& s : sections) {
         const auto payload = bytes.subspan(s.offset, s.length);
         if (Crc32::of(payload) != s.crc)
@@ -276,6 +309,8 @@ Project ProjectFile::decode(std::span<const std::uint8_t> bytes)
             tree = payload;
         else if (s.tag == kMeta)
             meta = payload;
+        else if (s.tag == kAo)
+            ao = payload;
         else if (s.flags & kRequired)
             bad("the file needs a newer Voxtree (it has a required section " + tagName(s.tag) + ")");
     }
@@ -286,6 +321,8 @@ Project ProjectFile::decode(std::span<const std::uint8_t> bytes)
     Project p{decodeFrameAndTree(*frame, *tree), {}};
     if (meta)
         p.metadata = decodeMeta(*meta);
+    if (ao)
+        p.ao = AmbientOcclusion::decode(*ao, p.grid.tree());
     return p;
 }
 
@@ -293,7 +330,12 @@ void ProjectFile::save(const std::filesystem::path& path, const Project& project
 {
     if (progress && !progress(0.0))
         throw Error(Error::Kind::Cancelled, "saving '" + path.string() + "' was cancelled");
-    const std::vector<std::uint8_t> bytes = encode(project);
+    std::vector<std::uint8_t> bytes;
+    try {
+        bytes = encode(project);
+    } catch (const Error& e) {
+        throw Error(e.kind(), "cannot save '" + path.string() + "': " + e.what());
+    }
     AtomicFile::write(path, bytes,
                       progress ? ProgressFn([&](double f) { return progress(0.1 + 0.9 * f); }) : ProgressFn());
 }

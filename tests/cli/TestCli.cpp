@@ -11,10 +11,13 @@
 // Tests for known CLI bugs are marked with QEXPECT_FAIL and a comment that
 // starts with "BUG"; they turn into XPASS failures once the bug is fixed, so
 // the mark has to be removed then.
+#include <voxtree/AmbientOcclusion.h>
 #include <voxtree/Coord.h>
 #include <voxtree/GridFrame.h>
+#include <voxtree/MeshImporter.h>
 #include <voxtree/Octree.h>
 #include <voxtree/ProjectFile.h>
+#include <voxtree/Voxelizer.h>
 
 #include <QDir>
 #include <QDirIterator>
@@ -44,6 +47,9 @@
 
 #ifndef VOXTREE_CLI_PATH
 #error "VOXTREE_CLI_PATH must name the voxtree binary (see tests/cli/CMakeLists.txt)"
+#endif
+#if !defined(VOXTREE_TEST_DATA) || !defined(VOXTREE_BUNNY_OBJ)
+#error "VOXTREE_TEST_DATA and VOXTREE_BUNNY_OBJ must name the test meshes (see tests/cli/CMakeLists.txt)"
 #endif
 
 using namespace voxtree;
@@ -381,6 +387,17 @@ private slots:
     void fileNameWithNewlineStillGivesOneLine();
     void failedWriteToStdoutIsAnError_data();
     void failedWriteToStdoutIsAnError();
+
+    // voxelize, raycast and ao
+    void voxelizeMatchesTheCore_data();
+    void voxelizeMatchesTheCore();
+    void voxelizeBadMeshNamesTheFile_data();
+    void voxelizeBadMeshNamesTheFile();
+    void raycastHitsAFilledBox();
+    void aoIsStoredAndReported();
+    void aoEditsKeepStoredAoCurrent();
+    void aoRefusesBadSettings_data();
+    void aoRefusesBadSettings();
 
 private:
     void checkReadOnlyDirectory(bool asNobody);
@@ -1235,6 +1252,296 @@ void TestCli::failedWriteToStdoutIsAnError()
     // Regression: a failed write to stdout once still exited 0.
     QCOMPARE(r.code, 1);
     QVERIFY2(r.err.startsWith("voxtree: ") && r.err.count('\n') == 1, qPrintable(r.describe()));
+}
+
+// ------------------------------------------------ voxelize, raycast, ao
+
+void TestCli::voxelizeMatchesTheCore_data()
+{
+    QTest::addColumn<QString>("mesh");
+    QTest::addColumn<QString>("mode");
+    QTest::addColumn<int>("resolution");
+    for (const char* mode : {"conservative", "thin", "solid"})
+        QTest::newRow(qPrintable(QString("bunny, %1").arg(mode))) << VOXTREE_BUNNY_OBJ << mode << 40;
+    QTest::newRow("cube.obj, solid") << VOXTREE_TEST_DATA "/meshes/cube.obj"
+                                     << "solid" << 7;
+    QTest::newRow("cube_binary.stl, thin") << VOXTREE_TEST_DATA "/meshes/cube_binary.stl"
+                                           << "thin" << 9;
+}
+
+// The CLI's voxels are the core's for the same mesh and settings, voxel for voxel.
+void TestCli::voxelizeMatchesTheCore()
+{
+    QFETCH(QString, mesh);
+    QFETCH(QString, mode);
+    QFETCH(int, resolution);
+    QTemporaryDir dir;
+    QVERIFY(dir.isValid());
+    const Run r = runCli(dir.path(), {"voxelize", mesh, "-o", "v.vxt", "--resolution", QString::number(resolution),
+                                      "--mode", mode, "--threads", "2", "--json"});
+    VERIFY_SUCCESS(r);
+    PARSE_JSON(j, r.out);
+    QCOMPARE(j.value("mode").toString(), mode);
+
+    Voxelizer::Options o;
+    o.mode = Voxelizer::modeFromName(mode.toStdString());
+    o.resolution = resolution;
+    o.threads = 1;
+    const Voxelizer::Result expected =
+        Voxelizer::voxelize(MeshImporter::read(QFile::encodeName(mesh).toStdString()), o);
+    QVERIFY(expected.grid.tree().solidVoxelCount() > 0);
+    QCOMPARE(rawUInt(r.out, "solid_voxels"), std::optional<quint64>(expected.grid.tree().solidVoxelCount()));
+    QCOMPARE(rawUInt(r.out, "bytes"), std::optional<quint64>(expected.grid.tree().bytes()));
+    QString why;
+    const std::optional<Project> written = tryLoad(nativePath(dir.path(), "v.vxt"), &why);
+    QVERIFY2(written, qPrintable(why));
+    QVERIFY(written->grid.frame() == expected.grid.frame());
+    QVERIFY(written->grid.tree() == expected.grid.tree());
+    QCOMPARE(QString::fromStdString(written->metadata.at("voxelize.mode")), mode);
+    QVERIFY(!written->ao.has_value());
+}
+
+void TestCli::voxelizeBadMeshNamesTheFile_data()
+{
+    QTest::addColumn<QString>("mesh");
+    QTest::addColumn<QString>("reason");
+    QTest::newRow("missing") << "missing.obj"
+                             << "";
+    QTest::newRow("garbage obj") << "bad_garbage.obj"
+                                 << "";
+    QTest::newRow("NaN vertex") << "bad_nan.obj"
+                                << "";
+    QTest::newRow("truncated stl") << "bad_truncated.stl"
+                                   << "truncated";
+    QTest::newRow("empty ply") << "bad_empty.ply"
+                               << "";
+}
+
+// A bad mesh: one error line naming the file, exit 1, and no output file
+// (a new one is not created, an existing one is not touched even with --force).
+void TestCli::voxelizeBadMeshNamesTheFile()
+{
+    QFETCH(QString, mesh);
+    QFETCH(QString, reason);
+    QTemporaryDir dir;
+    QVERIFY(dir.isValid());
+    const QString path = QStringLiteral(VOXTREE_TEST_DATA "/meshes/") + mesh;
+    const auto before = snapshot(dir.path());
+    const Run r = runCli(dir.path(), {"voxelize", path, "-o", "v.vxt", "--resolution", "16"});
+    VERIFY_USER_ERROR(r, QFile::encodeName(path));
+    QVERIFY2(r.err.contains(reason.toUtf8()), qPrintable(r.describe()));
+    VERIFY_UNCHANGED(before, snapshot(dir.path()));
+
+    QVERIFY(saveSample(nativePath(dir.path(), "v.vxt")));
+    const auto withOld = snapshot(dir.path());
+    const Run forced = runCli(dir.path(), {"voxelize", path, "-o", "v.vxt", "--resolution", "16", "--force"});
+    VERIFY_USER_ERROR(forced, QFile::encodeName(path));
+    VERIFY_UNCHANGED(withOld, snapshot(dir.path()));
+}
+
+// A box made with fill-box, hit along +x through the centre of one of its
+// voxel rows: 0.5 m voxels at origin 0, box x 4..7 -> its -x face is x = 2 m.
+void TestCli::raycastHitsAFilledBox()
+{
+    QTemporaryDir dir;
+    QVERIFY(dir.isValid());
+    {
+        const Run step = runCli(dir.path(), {"new", "--levels", "4", "--voxel-size", "0.5", "-o", "p.vxt"});
+        VERIFY_SUCCESS(step);
+    }
+    {
+        const Run step = runCli(dir.path(), {"fill-box", "4", "5", "6", "7", "8", "9", "p.vxt"});
+        VERIFY_SUCCESS(step);
+    }
+    const auto before = snapshot(dir.path());
+
+    const Run r = runCli(dir.path(), {"raycast", "p.vxt", "-1", "3.25", "3.75", "1", "0", "0", "--json"});
+    VERIFY_SUCCESS(r);
+    PARSE_JSON(j, r.out);
+    QVERIFY(j.value("hit").toBool());
+    const auto ints = [](const QJsonValue& v) {
+        QList<int> out;
+        for (const QJsonValue x : v.toArray())
+            out << x.toInt(-999);
+        return out;
+    };
+    QCOMPARE(ints(j.value("voxel")), (QList<int>{4, 6, 7}));
+    QCOMPARE(ints(j.value("voxel_global")), (QList<int>{4, 6, 7}));
+    QCOMPARE(ints(j.value("normal")), (QList<int>{-1, 0, 0}));
+    QVERIFY(std::abs(j.value("distance").toDouble() - 3.0) < 1e-12);
+    const QJsonArray point = j.value("point").toArray();
+    QCOMPARE(point.size(), 3);
+    QCOMPARE(point[0].toDouble(), 2.0);
+    QCOMPARE(point[1].toDouble(), 3.25);
+    QCOMPARE(point[2].toDouble(), 3.75);
+
+    // Down from above (+y, entering the box's top face y = 4.5 m).
+    const Run down = runCli(dir.path(), {"raycast", "p.vxt", "2.75", "7.9", "3.25", "0", "-2", "0", "--json"});
+    VERIFY_SUCCESS(down);
+    PARSE_JSON(jd, down.out);
+    QVERIFY(jd.value("hit").toBool());
+    QCOMPARE(ints(jd.value("voxel")), (QList<int>{5, 8, 6}));
+    QCOMPARE(ints(jd.value("normal")), (QList<int>{0, 1, 0}));
+    QVERIFY(std::abs(jd.value("distance").toDouble() - 3.4) < 1e-12);
+
+    // Away from the box, and stopped short of it: no hit.
+    const Run away = runCli(dir.path(), {"raycast", "p.vxt", "-1", "3.25", "3.75", "-1", "0", "0", "--json"});
+    VERIFY_SUCCESS(away);
+    PARSE_JSON(ja, away.out);
+    QCOMPARE(ja.value("hit").toBool(true), false);
+    const Run shortRay = runCli(
+        dir.path(), {"raycast", "p.vxt", "-1", "3.25", "3.75", "1", "0", "0", "--max-distance", "2.99", "--json"});
+    VERIFY_SUCCESS(shortRay);
+    PARSE_JSON(js, shortRay.out);
+    QCOMPARE(js.value("hit").toBool(true), false);
+    const Run text = runCli(dir.path(), {"raycast", "p.vxt", "-1", "3.25", "3.75", "1", "0", "0"});
+    VERIFY_SUCCESS(text);
+    QVERIFY2(text.out.startsWith("hit voxel 4 6 7\n"), qPrintable(text.describe()));
+    VERIFY_UNCHANGED(before, snapshot(dir.path()));
+}
+
+/// The "ao" object of `info --json` output.
+QJsonValue infoAo(const QString& dir, const QString& file)
+{
+    const Run r = runCli(dir, {"info", file, "--json"});
+    QString why;
+    const QJsonObject j = singleJsonObject(r.out, &why);
+    return r.code == 0 && why.isEmpty() && j.contains("ao") ? j.value("ao") : QJsonValue(QJsonValue::Undefined);
+}
+
+// ao -o writes the project with the values the core computes, keeping
+// everything else; info reports them; the input is untouched.
+void TestCli::aoIsStoredAndReported()
+{
+    QTemporaryDir dir;
+    QVERIFY(dir.isValid());
+    const QString in = nativePath(dir.path(), "p.vxt");
+    QVERIFY(saveSample(in));
+    const QByteArray inBytes = readBytes(in);
+    QCOMPARE(infoAo(dir.path(), "p.vxt"), QJsonValue(QJsonValue::Null));
+    const Run textNone = runCli(dir.path(), {"info", "p.vxt"});
+    VERIFY_SUCCESS(textNone);
+    QVERIFY2(textNone.out.contains("ambient occ.  none\n"), qPrintable(textNone.describe()));
+
+    const Run r = runCli(dir.path(), {"ao", "p.vxt", "--mode", "rays", "--rays", "16", "--distance", "4", "--seed", "7",
+                                      "--threads", "2", "-o", "out.vxt", "--json"});
+    VERIFY_SUCCESS(r);
+    PARSE_JSON(j, r.out);
+    QCOMPARE(j.value("output").toString(), QString("out.vxt"));
+    QCOMPARE(readBytes(in), inBytes);
+
+    AoSettings s;
+    s.mode = AoMode::Rays;
+    s.rays = 16;
+    s.distance = 4.0;
+    s.seed = 7;
+    AmbientOcclusion expected(s);
+    expected.compute(sampleProject().grid.tree());
+    QVERIFY(expected.faceCount() > 0);
+    QCOMPARE(rawUInt(r.out, "faces"), std::optional<quint64>(expected.faceCount()));
+    QCOMPARE(j.value("mean_ao").toDouble(), expected.meanValue());
+
+    QString why;
+    const std::optional<Project> out = tryLoad(nativePath(dir.path(), "out.vxt"), &why);
+    QVERIFY2(out, qPrintable(why));
+    QVERIFY(out->grid == sampleProject().grid);
+    QVERIFY(out->metadata == sampleProject().metadata);
+    QVERIFY(out->ao.has_value());
+    QVERIFY(*out->ao == expected);
+
+    const QJsonValue info = infoAo(dir.path(), "out.vxt");
+    QVERIFY2(info.isObject(), "info --json has no ao object");
+    const QJsonObject ao = info.toObject();
+    QCOMPARE(ao.value("mode").toString(), QString("rays"));
+    QCOMPARE(ao.value("rays").toInt(), 16);
+    QCOMPARE(ao.value("distance").toDouble(), 4.0);
+    QCOMPARE(qint64(ao.value("faces").toDouble()), qint64(expected.faceCount()));
+    QCOMPARE(ao.value("mean_ao").toDouble(), expected.meanValue());
+    const Run text = runCli(dir.path(), {"info", "out.vxt"});
+    VERIFY_SUCCESS(text);
+    QVERIFY2(text.out.contains("ambient occ.  rays (16 rays, seed 7), distance 4 voxels, " +
+                               QByteArray::number(qulonglong(expected.faceCount())) + " faces"),
+             qPrintable(text.describe()));
+
+    // Without -o nothing is written; over another existing file only with --force; over the input in place.
+    const auto before = snapshot(dir.path());
+    {
+        const Run step = runCli(dir.path(), {"ao", "p.vxt", "--mode", "sky"});
+        VERIFY_SUCCESS(step);
+    }
+    VERIFY_UNCHANGED(before, snapshot(dir.path()));
+    const Run exists = runCli(dir.path(), {"ao", "p.vxt", "-o", "out.vxt"});
+    VERIFY_USER_ERROR(exists, "already exists");
+    VERIFY_UNCHANGED(before, snapshot(dir.path()));
+    {
+        const Run step = runCli(dir.path(), {"ao", "p.vxt", "--mode", "sky", "-o", "out.vxt", "--force"});
+        VERIFY_SUCCESS(step);
+    }
+    QCOMPARE(infoAo(dir.path(), "out.vxt").toObject().value("mode").toString(), QString("sky"));
+    {
+        const Run step = runCli(dir.path(), {"ao", "out.vxt", "--mode", "cones", "--cones", "3", "-o", "out.vxt"});
+        VERIFY_SUCCESS(step);
+    }
+    QCOMPARE(infoAo(dir.path(), "out.vxt").toObject().value("cones").toInt(), 3);
+}
+
+// fill-box and clear-box on a project with AO keep it equal to a fresh compute.
+void TestCli::aoEditsKeepStoredAoCurrent()
+{
+    QTemporaryDir dir;
+    QVERIFY(dir.isValid());
+    QVERIFY(saveSample(nativePath(dir.path(), "p.vxt")));
+    {
+        const Run step = runCli(dir.path(), {"ao", "p.vxt", "--mode", "cones", "--distance", "5", "-o", "p.vxt"});
+        VERIFY_SUCCESS(step);
+    }
+    {
+        const Run step = runCli(dir.path(), {"fill-box", "8", "8", "8", "11", "12", "13", "p.vxt"});
+        VERIFY_SUCCESS(step);
+    }
+    {
+        const Run step = runCli(dir.path(), {"clear-box", "2", "2", "3", "3", "5", "4", "p.vxt"});
+        VERIFY_SUCCESS(step);
+    }
+    QString why;
+    const std::optional<Project> p = tryLoad(nativePath(dir.path(), "p.vxt"), &why);
+    QVERIFY2(p, qPrintable(why));
+    QVERIFY(p->grid.tree().isSolid(10, 10, 10));
+    QVERIFY(!p->grid.tree().isSolid(2, 2, 3));
+    QVERIFY(p->ao.has_value());
+    AoSettings s;
+    s.mode = AoMode::Cones;
+    s.distance = 5.0;
+    AmbientOcclusion fresh(s);
+    fresh.compute(p->grid.tree());
+    QVERIFY(*p->ao == fresh);
+}
+
+void TestCli::aoRefusesBadSettings_data()
+{
+    QTest::addColumn<QStringList>("options");
+    QTest::addColumn<QString>("message");
+    QTest::newRow("no rays") << QStringList{"--mode", "rays", "--rays", "0"} << "--rays must be between 1 and 65536";
+    QTest::newRow("too many rays") << QStringList{"--rays", "65537"} << "--rays must be between 1 and 65536";
+    QTest::newRow("too many cones") << QStringList{"--cones", "257"} << "--cones must be between 1 and 256";
+    QTest::newRow("rays not a number") << QStringList{"--rays", "many"} << "--rays";
+    QTest::newRow("negative distance") << QStringList{"--distance", "-1"} << "--distance must be positive";
+    QTest::newRow("NaN distance") << QStringList{"--distance", "nan"} << "--distance";
+    QTest::newRow("unknown mode") << QStringList{"--mode", "magic"} << "unknown ambient occlusion mode 'magic'";
+    QTest::newRow("too many threads") << QStringList{"--threads", "5000"} << "--threads must be between 0 and 1024";
+}
+
+void TestCli::aoRefusesBadSettings()
+{
+    QFETCH(QStringList, options);
+    QFETCH(QString, message);
+    QTemporaryDir dir;
+    QVERIFY(dir.isValid());
+    QVERIFY(saveSample(nativePath(dir.path(), "p.vxt")));
+    const auto before = snapshot(dir.path());
+    const Run r = runCli(dir.path(), QStringList{"ao", "p.vxt", "-o", "out.vxt"} + options);
+    VERIFY_USER_ERROR(r, message.toUtf8());
+    VERIFY_UNCHANGED(before, snapshot(dir.path()));
 }
 
 QTEST_GUILESS_MAIN(TestCli)

@@ -426,6 +426,48 @@ private slots:
         QVERIFY(expectFormat(bytes, edited)); // faces no longer match
         QVERIFY(expectFormat(bytes, Octree(6)));
     }
+
+    void matchesOnlyTheTreeComputedFor()
+    {
+        std::mt19937_64 rng(11);
+        const Octree t = randomScene(5, rng);
+        AmbientOcclusion ao(settingsFor(AoMode::Sky, 4.0));
+        QVERIFY(!ao.matches(t)); // never computed
+        ao.compute(t);
+        QVERIFY(ao.matches(t));
+        Octree edited = t;
+        edited.setSolid(3, 4, 5, !t.isSolid(3, 4, 5));
+        QVERIFY(!ao.matches(edited));
+        QVERIFY(!ao.matches(Octree(6)));
+        // Same face count, other faces: one voxel moved.
+        Octree a(4), b(4);
+        a.setSolid(1, 1, 1, true);
+        b.setSolid(2, 2, 2, true);
+        AmbientOcclusion ofA(settingsFor(AoMode::Sky, 4.0));
+        ofA.compute(a);
+        QCOMPARE(ofA.faceCount(), std::size_t(6));
+        QVERIFY(ofA.matches(a));
+        QVERIFY(!ofA.matches(b));
+    }
+
+    // A section claiming few faces for a tree with a vast surface (a full
+    // 21-level grid has 6 * 4^20 faces) is refused without enumerating it.
+    void decodeDoesNotEnumerateAHugeSurface()
+    {
+        AmbientOcclusion none(settingsFor(AoMode::Sky, 4.0));
+        none.compute(Octree(21));
+        QCOMPARE(none.faceCount(), std::size_t(0));
+        Octree full(21);
+        full.fillBox(full.bounds());
+        try {
+            AmbientOcclusion::decode(none.encode(), full);
+            QFAIL("decode did not throw");
+        } catch (const Error& e) {
+            QCOMPARE(e.kind(), Error::Kind::Format);
+            QVERIFY2(QString(e.what()).contains("more exposed faces"), e.what());
+        }
+        QVERIFY(!none.matches(full));
+    }
 };
 
 QTEST_APPLESS_MAIN(TestAmbientOcclusion)

@@ -8,8 +8,8 @@
 // never get past the checksums. When built for libFuzzer
 // (VOXTREE_FUZZ_CUSTOM_MUTATOR), a custom mutator therefore mutates either
 // the whole file or one section's payload and then, most of the time,
-// repairs the size field and the checksums, so mutants reach the frame, tree
-// and metadata decoders. fuzz-octree fuzzes the tree decoder directly as well.
+// repairs the size field and the checksums, so mutants reach the frame, tree,
+// metadata and ambient occlusion decoders. fuzz-octree fuzzes the tree decoder directly as well.
 #include "FuzzCheck.h"
 
 #include <voxtree/ProjectFile.h>
@@ -31,6 +31,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
 
     VOXTREE_FUZZ_CHECK(project->grid.tree().validate());
     VOXTREE_FUZZ_CHECK(project->grid.levels() == project->grid.tree().levels());
+    VOXTREE_FUZZ_CHECK(!project->ao || project->ao->matches(project->grid.tree()));
 
     std::vector<std::uint8_t> encoded;
     std::optional<Project> again;

@@ -5,6 +5,7 @@
 // tests/fuzz/corpus). Output is deterministic; every file stays under 4 KiB.
 // Each seed is checked on the way: valid ones must decode back to what was
 // written, broken ones must be refused with a voxtree::Error.
+#include <voxtree/AmbientOcclusion.h>
 #include <voxtree/Crc32.h>
 #include <voxtree/Error.h>
 #include <voxtree/ProjectFile.h>
@@ -243,6 +244,37 @@ void makeProjects(const fs::path& dir)
     // A metadata key repeated, checksums fixed.
     Bytes twice = {2, 0, 0, 0, 1, 0, 0, 0, 'k', 1, 0, 0, 0, 'a', 1, 0, 0, 0, 'k', 1, 0, 0, 0, 'b'};
     writeBrokenProject(dir, "duplicate-metadata-key.vxt", assemble({fram, tree, {"META", 0, twice}}));
+
+    // Ambient occlusion (AOCC): one per mode, then sections that do not fit the tree.
+    Project small = makeProject(4, 0.1, {-3, 0, 2});
+    small.grid.tree().fillBox({{2, 2, 2}, {6, 5, 4}});
+    small.grid.tree().setSolid(9, 1, 12, true);
+    for (AoMode mode : {AoMode::Sky, AoMode::Rays, AoMode::Cones}) {
+        Project withAo = small;
+        withAo.grid.tree().setSolid(4, 6, 3, true);
+        AoSettings s;
+        s.mode = mode;
+        s.rays = 4;
+        s.cones = 3;
+        s.distance = 8.0;
+        withAo.ao.emplace(s);
+        withAo.ao->compute(withAo.grid.tree());
+        writeValidProject(dir, std::string("ao-") + modeName(mode) + ".vxt", withAo);
+    }
+    Project aoBox = small;
+    aoBox.ao.emplace();
+    aoBox.ao->compute(aoBox.grid.tree());
+    const Bytes aoFile = ProjectFile::encode(aoBox);
+    const RawSection boxFram{"FRAM", 1, sectionPayload(aoFile, 0)}, boxTree{"TREE", 1, sectionPayload(aoFile, 1)};
+    const Bytes aocc = sectionPayload(aoFile, 3);
+    AmbientOcclusion fewAo;
+    fewAo.compute(few.grid.tree()); // other levels and faces
+    writeBrokenProject(dir, "ao-other-tree.vxt", assemble({boxFram, boxTree, {"AOCC", 0, fewAo.encode()}}));
+    writeBrokenProject(dir, "ao-truncated.vxt",
+                       assemble({boxFram, boxTree, {"AOCC", 0, Bytes(aocc.begin(), aocc.end() - 4)}}));
+    Bytes aoBadValue = aocc;
+    aoBadValue.back() = 0xFF; // the last value NaN
+    writeBrokenProject(dir, "ao-bad-value.vxt", assemble({boxFram, boxTree, {"AOCC", 0, aoBadValue}}));
 }
 
 void makeTrees(const fs::path& dir)

@@ -118,10 +118,16 @@ public:
     std::optional<float> value(Index3 v, int face) const;
     /// Mean value over the faces (1 when there are none).
     double meanValue() const;
+    /// True when the values were computed for a tree of `tree`'s levels and
+    /// the faces are exactly `tree`'s exposed faces (so they still describe
+    /// it). Costs one pass over the tree's exposed surface.
+    bool matches(const Octree& tree) const;
 
     /// The project-file section ("AOCC", optional): see encode() in the .cpp
     /// for the layout.
     static constexpr char kSectionTag[5] = "AOCC";
+    /// AoSettings::threads is not stored (it says how to compute, not what):
+    /// decode() gives threads = 0.
     std::vector<std::uint8_t> encode() const;
     /// Inverse of encode() for the tree the values were computed for (the
     /// faces are the tree's exposed faces; only their values are stored).

@@ -22,17 +22,25 @@
 //   TREE (required): Octree::encode() of the voxels
 //   META (optional): u32 count, then per entry u32 key length, key bytes,
 //        u32 value length, value bytes; UTF-8, keys unique and non-empty
+//   AOCC (optional, present when Project::ao is set): AmbientOcclusion::
+//        encode(): settings, the tree's levels, the face count, then one f32
+//        value in [0, 1] per exposed face of TREE in canonical order (the
+//        faces themselves are not stored: they are derived from TREE). A
+//        reader refuses a section whose levels or face count do not match
+//        TREE; a reader that predates AOCC skips it (optional) and loses AO.
 //
 // Loading checks the size, the header, the table and each checksum before it
 // decodes anything, and decoding allocates at most a fixed multiple of the
 // file's size, so no file can make it crash, hang or exhaust memory.
 
+#include <voxtree/AmbientOcclusion.h>
 #include <voxtree/Progress.h>
 #include <voxtree/VoxelGrid.h>
 
 #include <cstdint>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -43,8 +51,15 @@ struct Project {
     VoxelGrid grid{8, GridFrame(0.01, {})};
     /// Free-form editor state (camera, source mesh path, settings).
     std::map<std::string, std::string> metadata;
+    /// Ambient occlusion of grid.tree()'s exposed faces, or empty.
+    /// @note Invariant when set: ao->matches(grid.tree()). Whoever edits the
+    /// tree must then call ao->update() (or compute(), or reset ao); encode()
+    /// and save() refuse a project that breaks it.
+    std::optional<AmbientOcclusion> ao{};
 
-    friend bool operator==(const Project&, const Project&) = default;
+    /// Equal voxels, frame, metadata and AO (settings, faces and values;
+    /// AoSettings::threads is ignored, as the file does not store it).
+    friend bool operator==(const Project& a, const Project& b);
 };
 
 class ProjectFile {
@@ -55,13 +70,17 @@ public:
     static constexpr std::size_t kSectionEntrySize = 32;
     static constexpr std::size_t kMaxKeyBytes = 1024;
 
+    /// @throw Error(InvalidArgument) when project.ao is set but does not
+    /// match project.grid.tree() (see Project::ao).
     static std::vector<std::uint8_t> encode(const Project& project);
-    /// @throw Error(Format) saying what is wrong with the bytes.
+    /// @throw Error(Format) saying what is wrong with the bytes (an AOCC
+    /// section that does not fit the tree included).
     static Project decode(std::span<const std::uint8_t> bytes);
 
     /// Saves atomically (see AtomicFile): on any failure the file previously
     /// at `path` is untouched.
-    /// @throw Error(Io) or Error(Cancelled).
+    /// @throw Error(InvalidArgument) as encode(), naming the file;
+    /// Error(Io) or Error(Cancelled).
     static void save(const std::filesystem::path& path, const Project& project, const ProgressFn& progress = {});
     /// @throw Error(Io) when the file cannot be read, Error(Format) naming the
     /// file and the problem when it is not a valid project, Error(Cancelled).
