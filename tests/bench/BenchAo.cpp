@@ -1,20 +1,30 @@
 // voxtree-bench-ao: the speed/accuracy trade of the three ambient occlusion
-// modes (voxtree/AmbientOcclusion.h). Not a CTest test; run it by hand:
-//   voxtree-bench-ao [--project FILE.vxt | --resolution N] [--reference K] [--distance D] [--threads T]
-// It prints one Markdown table: per mode and parameter, the wall seconds and
-// the CPU seconds (all threads) of a full computation with T threads, the
-// faces, the mean value and the mean absolute error against the rays mode
-// with K = --reference (default 1024) rays, which is computed first.
+// modes (voxtree/AmbientOcclusion.h). Not a CTest test; run it by hand, or
+// through tests/bench/run-ao-trade.sh (table and plot in tests/bench/results/):
+//   voxtree-bench-ao [--project FILE.vxt | --mesh FILE.obj | --resolution N] [--reference K]
+//                    [--distance D] [--threads T] [--repetitions N] [--rays LIST] [--cones LIST] [--csv]
+// It prints one Markdown table (or CSV with --csv): per mode and parameter,
+// the wall seconds and the CPU seconds (all threads) of a full computation
+// with T threads (median of N runs, default 1; points slower than 20 s run
+// once), the faces, the mean value
+// and the mean absolute error against the rays mode with K = --reference
+// (default 1024) rays, which is computed first (once). The rays rows use
+// another seed than the reference, so the row K = reference shows the
+// reference's own noise.
 //
 // Scene: a project file's voxels (e.g. the bunny:
 //   voxtree voxelize resources/meshes/bunny.obj -o bunny512.vxt --resolution 512 --mode solid
-// ), or without --project a bumpy blob, r(theta, phi) = 0.35 N (1 + 0.12
-// sin 5 theta sin 4 phi), resting on a floor slab of the grid's width,
-// voxelised at resolution N (voxel centres inside the surface are solid).
+// ), a mesh voxelized in solid mode at --resolution N, or without either a
+// bumpy blob, r(theta, phi) = 0.35 N (1 + 0.12 sin 5 theta sin 4 phi),
+// resting on a floor slab of the grid's width, voxelised at resolution N
+// (voxel centres inside the surface are solid).
 #include <voxtree/AmbientOcclusion.h>
+#include <voxtree/MeshImporter.h>
 #include <voxtree/Octree.h>
 #include <voxtree/ProjectFile.h>
+#include <voxtree/Voxelizer.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -22,6 +32,7 @@
 #include <cstring>
 #include <ctime>
 #include <numbers>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -73,18 +84,53 @@ Timing timed(const auto& f)
     return {std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count(), processCpuSeconds() - c};
 }
 
+/// Points slower than this are run once whatever --repetitions says.
+constexpr double kRepeatBelowSeconds = 20.0;
+
+std::vector<int> parseList(const std::string& s)
+{
+    std::vector<int> out;
+    std::stringstream in(s);
+    for (std::string item; std::getline(in, item, ',');)
+        out.push_back(std::atoi(item.c_str()));
+    return out;
+}
+
+double median(std::vector<double> v)
+{
+    std::sort(v.begin(), v.end());
+    const std::size_t n = v.size();
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
 } // namespace
 
 int main(int argc, char** argv)
 {
-    int resolution = 256, reference = 1024;
-    std::string project;
+    int resolution = 256, reference = 1024, repetitions = 1;
+    std::string project, mesh;
     double distance = 32;
     unsigned threads = 0;
-    for (int i = 1; i + 1 < argc; i += 2) {
+    bool csv = false;
+    std::vector<int> rayCounts = {1, 4, 16, 64, 256}, coneCounts = {1, 3, 6, 9, 16, 32};
+    for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
+        if (a == "--csv") {
+            csv = true;
+            continue;
+        }
+        if (i + 1 >= argc)
+            break;
         if (a == "--project")
             project = argv[i + 1];
+        else if (a == "--mesh")
+            mesh = argv[i + 1];
+        else if (a == "--repetitions")
+            repetitions = std::max(1, std::atoi(argv[i + 1]));
+        else if (a == "--rays")
+            rayCounts = parseList(argv[i + 1]);
+        else if (a == "--cones")
+            coneCounts = parseList(argv[i + 1]);
         else if (a == "--resolution")
             resolution = std::atoi(argv[i + 1]);
         else if (a == "--reference")
@@ -93,11 +139,26 @@ int main(int argc, char** argv)
             distance = std::atof(argv[i + 1]);
         else if (a == "--threads")
             threads = unsigned(std::atoi(argv[i + 1]));
+        ++i;
     }
-    const Octree tree = project.empty() ? blob(resolution) : ProjectFile::load(project).grid.tree();
-    std::printf("%s: %llu solid voxels, D = %g voxels, threads %u (0 = all)\n\n",
-                project.empty() ? ("blob at " + std::to_string(resolution) + "^3").c_str() : project.c_str(),
-                static_cast<unsigned long long>(tree.solidVoxelCount()), distance, threads);
+    std::string scene;
+    Octree tree(1);
+    if (!project.empty()) {
+        tree = ProjectFile::load(project).grid.tree();
+        scene = project;
+    } else if (!mesh.empty()) {
+        Voxelizer::Options o;
+        o.mode = Voxelizer::Mode::Solid;
+        o.resolution = resolution;
+        tree = Voxelizer::voxelize(MeshImporter::read(mesh), o).grid.tree();
+        scene = mesh + " (solid, resolution " + std::to_string(resolution) + ")";
+    } else {
+        tree = blob(resolution);
+        scene = "blob at " + std::to_string(resolution) + "^3";
+    }
+    std::printf("%s%s: %llu solid voxels, D = %g voxels, threads %u (0 = all), median of %d run(s)\n%s",
+                csv ? "# " : "", scene.c_str(), static_cast<unsigned long long>(tree.solidVoxelCount()), distance,
+                threads, repetitions, csv ? "" : "\n");
 
     AoSettings s;
     s.distance = distance;
@@ -107,33 +168,50 @@ int main(int argc, char** argv)
     AmbientOcclusion ref(s);
     const Timing refTime = timed([&] { ref.compute(tree); });
 
-    std::printf("| mode | parameter | wall s | CPU s | faces | mean | MAE vs rays K=%d |\n"
-                "|---|---|---|---|---|---|---|\n",
-                reference);
-    std::printf("| rays | K=%d (reference) | %.3f | %.3f | %zu | %.4f | 0 |\n", reference, refTime.wall, refTime.cpu,
-                ref.faceCount(), ref.meanValue());
+    if (csv)
+        std::printf("# reference: rays K=%d seed 1, %.3f s wall, %.3f s CPU\n"
+                    "mode,parameter,wall,wall_min,wall_max,cpu,faces,mean,mae\n",
+                    reference, refTime.wall, refTime.cpu);
+    else
+        std::printf("| mode | parameter | wall s | CPU s | faces | mean | MAE vs rays K=%d |\n"
+                    "|---|---|---|---|---|---|---|\n"
+                    "| rays | K=%d (reference) | %.3f | %.3f | %zu | %.4f | 0 |\n",
+                    reference, reference, refTime.wall, refTime.cpu, ref.faceCount(), ref.meanValue());
+    std::fflush(stdout);
     const auto row = [&](const AoSettings& settings, const std::string& param) {
         AmbientOcclusion ao(settings);
-        const Timing time = timed([&] { ao.compute(tree); });
+        std::vector<double> wall, cpu;
+        for (int k = 0; k < repetitions; ++k) {
+            if (k > 0 && wall[0] > kRepeatBelowSeconds)
+                break; // slow points are run once: their noise is small beside their time
+            const Timing time = timed([&] { ao.compute(tree); });
+            wall.push_back(time.wall);
+            cpu.push_back(time.cpu);
+        }
         double mae = 0;
         for (std::size_t i = 0; i < ao.faceCount(); ++i)
             mae += std::abs(double(ao.faces()[i].value) - double(ref.faces()[i].value));
         mae /= double(std::max<std::size_t>(1, ao.faceCount()));
-        std::printf("| %s | %s | %.3f | %.3f | %zu | %.4f | %.4f |\n", modeName(settings.mode), param.c_str(),
-                    time.wall, time.cpu, ao.faceCount(), ao.meanValue(), mae);
+        if (csv)
+            std::printf("%s,%s,%.6f,%.6f,%.6f,%.6f,%zu,%.6f,%.6f\n", modeName(settings.mode), param.c_str(),
+                        median(wall), *std::min_element(wall.begin(), wall.end()),
+                        *std::max_element(wall.begin(), wall.end()), median(cpu), ao.faceCount(), ao.meanValue(), mae);
+        else
+            std::printf("| %s | %s | %.3f | %.3f | %zu | %.4f | %.4f |\n", modeName(settings.mode), param.c_str(),
+                        median(wall), median(cpu), ao.faceCount(), ao.meanValue(), mae);
         std::fflush(stdout);
     };
     AoSettings sky = s;
     sky.mode = AoMode::Sky;
     row(sky, "up +Y");
-    for (int c : {1, 3, 6, 9, 16, 32}) {
+    for (int c : coneCounts) {
         AoSettings cones = s;
         cones.mode = AoMode::Cones;
         cones.cones = c;
         row(cones, "C=" + std::to_string(c));
     }
-    for (int k : {1, 4, 16, 64, 256}) {
-        if (k >= reference)
+    for (int k : rayCounts) {
+        if (k > reference)
             break;
         AoSettings rays = s;
         rays.rays = k;

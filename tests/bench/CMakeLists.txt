@@ -126,3 +126,12 @@ endif()
 add_executable(voxtree-bench-ao BenchAo.cpp)
 target_link_libraries(voxtree-bench-ao PRIVATE Voxtree::core)
 set_target_properties(voxtree-bench-raycast voxtree-bench-ao PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+
+# The voxelization and ambient occlusion trades (issues 3 and 4) as tables and
+# plots: tests/bench/run-voxelize-trade.sh and run-ao-trade.sh run these and
+# write tests/bench/results/. Plain programs (no Google Benchmark): each
+# point is one long run, measured as a median of a few.
+add_executable(voxtree-voxelize-trade VoxelizeTrade.cpp)
+target_link_libraries(voxtree-voxelize-trade PRIVATE Voxtree::core)
+target_compile_definitions(voxtree-voxelize-trade PRIVATE VOXTREE_BUNNY_OBJ="${PROJECT_SOURCE_DIR}/resources/meshes/bunny.obj")
+set_target_properties(voxtree-voxelize-trade PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
