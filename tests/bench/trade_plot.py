@@ -198,11 +198,12 @@ def ao(csv_in, md_out, svg_out):
     svg = Svg(1080, 420)
     series = []
     for m in ["rays", "cones", "sky"]:
-        p = [(float(r["wall"]), float(r["mae"]), r["parameter"]) for r in rows
+        p = [(float(r["cpu"]), float(r["mae"]), r["parameter"]) for r in rows
              if r["mode"] == m and float(r["mae"]) > 0]
         if p:
             series.append((m, COLOURS[m], sorted(p)))
-    panel(svg, 80, 40, 360, 300, "error against time", "wall seconds (median)", "mean absolute error", series,
+    panel(svg, 80, 40, 360, 300, "error against time", "CPU seconds, all threads (median)", "mean absolute error",
+          series,
           xticks=log_ticks(min(x for _, _, p in series for x, _, _ in p), max(x for _, _, p in series for x, _, _ in p)),
           labels=True)
     by_param = []
@@ -212,7 +213,8 @@ def ao(csv_in, md_out, svg_out):
         if p:
             by_param.append((f"{m} ({key[0]})", COLOURS[m], sorted(p)))
     panel(svg, 580, 40, 360, 300, "error against K (rays) and C (cones)", "K or C", "mean absolute error",
-          by_param, xticks=sorted({x for _, _, p in by_param for x, _, _ in p}))
+          by_param, xticks=[4.0 ** e for e in range(0, 1 + int(math.log(max(x for _, _, p in by_param
+                                                                              for x, _, _ in p), 4) + 0.5))])
     open(svg_out, "w").write(svg.render())
 
 
