@@ -429,6 +429,7 @@ bool AmbientOcclusion::matches(const Octree& tree) const
         return false;
     const OctreeSnapshot snapshot(tree);
     std::vector<Face> faces;
+    faces.reserve(mFaces.size() + 1);
     const Box all = tree.bounds();
     FaceCollector collector(snapshot, {&all, 1}, faces, mFaces.size());
     collector.run();
@@ -513,6 +514,7 @@ AmbientOcclusion AmbientOcclusion::decode(std::span<const std::uint8_t> b, const
     ao.mLevels = tree.levels();
     const OctreeSnapshot snapshot(tree);
     const Box all = tree.bounds();
+    ao.mFaces.reserve(std::size_t(n) + 1); // n is bounded by the section's size
     FaceCollector collector(snapshot, {&all, 1}, ao.mFaces, std::size_t(n));
     collector.run();
     if (collector.overflowed())
