@@ -9,7 +9,9 @@
 //
 // Columns (one CSV line per resolution x mode on stdout, after a header):
 // - seconds: median wall time of N runs of Voxelizer::voxelize (estimate,
-//   threads, merge; the import is not included), with T threads;
+//   threads, merge; the import is not included), with T threads, and
+//   cpu_seconds: the median CPU time of all threads over the same runs
+//   (steadier than wall time on a shared machine);
 // - solid_voxels, bytes (Octree::bytes());
 // - volume_rel_error: (solid voxels x voxel volume - mesh volume) / mesh
 //   volume, the mesh volume by the divergence theorem (sum over triangles
@@ -39,6 +41,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <limits>
 #include <sstream>
 #include <string>
@@ -173,6 +176,13 @@ std::vector<int> parseList(const std::string& s)
     return out;
 }
 
+double processCpuSeconds()
+{
+    timespec t{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
 double median(std::vector<double> v)
 {
     std::sort(v.begin(), v.end());
@@ -218,8 +228,8 @@ int main(int argc, char** argv)
         std::printf("# mesh %s: %zu triangles, %s, volume %.9g, bounds %g x %g x %g\n", meshFile.c_str(),
                     mesh.triangles().size(), topo.watertight() ? "watertight" : "NOT watertight (volume unreliable)",
                     volume, b.max.x - b.min.x, b.max.y - b.min.y, b.max.z - b.min.z);
-        std::printf("resolution,mode,voxel_size,threads,repetitions,seconds,seconds_min,seconds_max,solid_voxels,"
-                    "bytes,volume_rel_error,population,measured_voxels,dist_max,dist_mean\n");
+        std::printf("resolution,mode,voxel_size,threads,repetitions,seconds,seconds_min,seconds_max,cpu_seconds,"
+                    "solid_voxels,bytes,volume_rel_error,population,measured_voxels,dist_max,dist_mean\n");
         std::fflush(stdout);
         for (int res : resolutions)
             for (Voxelizer::Mode mode :
@@ -228,12 +238,14 @@ int main(int argc, char** argv)
                 o.mode = mode;
                 o.resolution = res;
                 o.threads = threads;
-                std::vector<double> times;
+                std::vector<double> times, cpu;
                 Voxelizer::Result r;
                 for (int k = 0; k < repetitions; ++k) {
                     const auto t0 = std::chrono::steady_clock::now();
+                    const double c0 = processCpuSeconds();
                     r = Voxelizer::voxelize(mesh, o);
                     times.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+                    cpu.push_back(processCpuSeconds() - c0);
                 }
                 const Octree& tree = r.grid.tree();
                 const GridFrame& frame = r.grid.frame();
@@ -279,10 +291,10 @@ int main(int argc, char** argv)
                     dsum += d;
                 }
                 const double voxVolume = double(tree.solidVoxelCount()) * vs * vs * vs;
-                std::printf("%d,%s,%.9g,%u,%d,%.6f,%.6f,%.6f,%llu,%zu,%.6f,%llu,%zu,%.4f,%.4f\n", res,
+                std::printf("%d,%s,%.9g,%u,%d,%.6f,%.6f,%.6f,%.6f,%llu,%zu,%.6f,%llu,%zu,%.4f,%.4f\n", res,
                             Voxelizer::name(mode), vs, r.threads, repetitions, median(times),
                             *std::min_element(times.begin(), times.end()),
-                            *std::max_element(times.begin(), times.end()),
+                            *std::max_element(times.begin(), times.end()), median(cpu),
                             static_cast<unsigned long long>(tree.solidVoxelCount()), tree.bytes(),
                             (voxVolume - volume) / volume, static_cast<unsigned long long>(populationSize),
                             population.size(), dmax, population.empty() ? 0.0 : dsum / double(population.size()));

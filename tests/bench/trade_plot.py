@@ -130,14 +130,15 @@ def panel(svg, x0, y0, w, h, title, xlabel, ylabel, series, xlog=True, ylog=True
         if not p:
             continue
         path = " ".join(f"{'M' if j == 0 else 'L'}{px(x):.1f},{py(y):.1f}" for j, (x, y, _) in enumerate(p))
-        svg.add(f'<path d="{path}" fill="none" stroke="{colour}" stroke-width="1.8"/>')
+        dash = ' stroke-dasharray="5 3"' if len(colour) == 9 else ""  # translucent colours: secondary series
+        svg.add(f'<path d="{path}" fill="none" stroke="{colour}" stroke-width="1.8"{dash}/>')
         for x, y, lab in p:
             svg.add(f'<circle cx="{px(x):.1f}" cy="{py(y):.1f}" r="3" fill="{colour}"/>')
             if labels and lab:
                 svg.text(px(x) + 5, py(y) - 5, lab, 9, anchor="start")
         # Legend to the right of the panel, clear of the data.
         svg.add(f'<line x1="{x0 + w + 6}" y1="{y0 + 10 + 14 * i}" x2="{x0 + w + 22}" y2="{y0 + 10 + 14 * i}" '
-                f'stroke="{colour}" stroke-width="2"/>')
+                f'stroke="{colour}" stroke-width="2"{dash}/>')
         svg.text(x0 + w + 25, y0 + 14 + 14 * i, name, 10, anchor="start")
 
 
@@ -146,16 +147,17 @@ def voxelize(csv_in, md_out, svg_out):
     modes = ["conservative", "thin", "solid"]
     out = [f"<!-- written by tests/bench/trade_plot.py from {csv_in.split('/')[-1]} -->", ""]
     out += [f"{c}" for c in comments] + [""]
-    out.append("| resolution | voxel size | mode | time (median) | min..max | solid voxels | octree bytes | "
-               "bytes/voxel | volume error | measured voxels | max distance (voxels) | mean distance (voxels) |")
-    out.append("|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    out.append("| resolution | voxel size | mode | wall time (median) | min..max (ms) | CPU time (median) | "
+               "solid voxels | octree bytes | bytes/voxel | volume error | measured voxels | "
+               "max distance (voxels) | mean distance (voxels) |")
+    out.append("|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     for r in rows:
         sampled = int(r["measured_voxels"]) < int(r["population"])
-        out.append("| {res} | {vs} | {mode} | {t} ms | {tmin}..{tmax} | {solid:,} | {bytes} | {bpv} | {verr} | "
+        out.append("| {res} | {vs} | {mode} | {t} ms | {tmin}..{tmax} | {cpu} ms | {solid:,} | {bytes} | {bpv} | {verr} | "
                    "{meas:,}{of} | {dmax:.3f} | {dmean:.3f} |".format(
                        res=r["resolution"], vs=fmt(r["voxel_size"], 3), mode=r["mode"],
                        t=ms(1000 * float(r["seconds"])), tmin=ms(1000 * float(r["seconds_min"])),
-                       tmax=ms(1000 * float(r["seconds_max"])), solid=int(r["solid_voxels"]),
+                       tmax=ms(1000 * float(r["seconds_max"])), cpu=ms(1000 * float(r["cpu_seconds"])), solid=int(r["solid_voxels"]),
                        bytes=human_bytes(r["bytes"]), bpv=fmt(float(r["bytes"]) / max(1, int(r["solid_voxels"])), 2),
                        verr=f"{100 * float(r['volume_rel_error']):+.2g}%", meas=int(r["measured_voxels"]),
                        of=f" of {int(r['population']):,}" if sampled else "",
@@ -170,7 +172,8 @@ def voxelize(csv_in, md_out, svg_out):
 
     svg = Svg(1080, 640)
     pw, ph = 360, 200
-    panel(svg, 80, 40, pw, ph, "time (median, ms)", "resolution (voxels across)", "ms", series("seconds", 1000),
+    panel(svg, 80, 40, pw, ph, "time (median, ms; dashed: CPU, all threads)", "resolution (voxels across)", "ms",
+          series("seconds", 1000) + [(m + " CPU", COLOURS[m] + "88", p) for m, _, p in series("cpu_seconds", 1000)],
           xticks=res)
     panel(svg, 580, 40, pw, ph, "solid voxels", "resolution", "voxels", series("solid_voxels"), xticks=res)
     panel(svg, 80, 360, pw, ph, "octree bytes", "resolution", "bytes", series("bytes"), xticks=res)
@@ -178,7 +181,7 @@ def voxelize(csv_in, md_out, svg_out):
                                       if r["mode"] == m]) for m in modes]
     dist += [(m + " mean", COLOURS[m] + "88", [(int(r["resolution"]), float(r["dist_mean"]), "") for r in rows
                                                if r["mode"] == m]) for m in modes]
-    panel(svg, 580, 360, pw, ph, "distance voxel centre -> mesh (voxels)", "resolution", "voxels", dist,
+    panel(svg, 580, 360, pw, ph, "distance voxel centre -> mesh (voxels; dashed: mean)", "resolution", "voxels", dist,
           ylog=False, xticks=res, yrange=(0.0, 1.2))
     open(svg_out, "w").write(svg.render())
 
