@@ -122,6 +122,8 @@ def panel(svg, x0, y0, w, h, title, xlabel, ylabel, series, xlog=True, ylog=True
         svg.add(f'<line x1="{x0}" y1="{y:.1f}" x2="{x0 + w}" y2="{y:.1f}" stroke="#ddd"/>')
         svg.text(x0 - 4, y + 4, tick(t), 10, anchor="end")
     for t in (xticks or sorted(set(xs))):
+        if not xlo <= t <= xhi:
+            continue
         x = px(t)
         svg.add(f'<line x1="{x:.1f}" y1="{y0}" x2="{x:.1f}" y2="{y0 + h}" stroke="#eee"/>')
         svg.text(x, y0 + h + 14, tick(t), 10)
