@@ -51,10 +51,16 @@ bool AoShading::upToDate() const
 
 void AoShading::toggled(bool on)
 {
-    if (on)
-        startCompute();
-    else
+    if (!on) {
         turnOff({});
+        return;
+    }
+    if (mDocument.ao()) { // kept up to date (or read from the project): shown as it is
+        mScene.rebuildAll(mDocument.grid(), shown());
+        emit shadingChanged();
+        return;
+    }
+    startCompute();
 }
 
 void AoShading::startCompute()
@@ -98,9 +104,12 @@ void AoShading::turnOff(const QString& why)
     if (mTask)
         mTask->cancel(); // it ends on its own; its result is dropped
     mTask = nullptr;
+    // The AO stays in the project (it is saved) while it matches the tree:
+    // it does unless edits are waiting for their update.
+    if (!mPending.empty())
+        mDocument.setAo(std::nullopt);
     mPending.clear();
     mFlushTimer.stop();
-    mDocument.setAo(std::nullopt);
     if (mAction->isChecked()) {
         const QSignalBlocker block(mAction);
         mAction->setChecked(false);
@@ -114,8 +123,12 @@ void AoShading::turnOff(const QString& why)
 
 void AoShading::voxelsChanged(const std::vector<Index3>& voxels)
 {
-    if (!mAction->isChecked() || voxels.empty())
+    if (voxels.empty())
         return;
+    if (!mAction->isChecked()) {
+        mDocument.setAo(std::nullopt); // stale now, and not shown: dropped, not saved
+        return;
+    }
     Box box{voxels.front(), voxels.front()};
     for (const Index3& v : voxels) {
         box.min = {std::min(box.min.x, v.x), std::min(box.min.y, v.y), std::min(box.min.z, v.z)};
@@ -146,8 +159,14 @@ void AoShading::flush()
 
 void AoShading::documentReplaced()
 {
-    if (mAction->isChecked())
-        startCompute(); // the new document has no AO yet
+    ++mJob;
+    if (mTask)
+        mTask->cancel(); // computed for the scene replaced
+    mTask = nullptr;
+    mPending.clear();
+    mFlushTimer.stop();
+    if (mAction->isChecked() && !mDocument.ao())
+        startCompute(); // a project that holds AO (read or swapped in) is shown as it is
 }
 
 } // namespace voxtree::editor

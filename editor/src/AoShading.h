@@ -54,8 +54,13 @@ public:
 
     /// After the scene drew an edit (MainWindow::voxelsChanged).
     void voxelsChanged(const std::vector<Index3>& voxels);
-    /// After the scene was rebuilt for a new document (its AO is dropped).
+    /// After the scene was rebuilt for a new document: a project holding AO
+    /// is shown with it; without, AO is computed when shading is on.
     void documentReplaced();
+
+    /// Applies the AO update of edits still waiting for the coalescing
+    /// timer now (before a save: the saved AO must match the voxels).
+    void flush();
 
 signals:
     /// A message for the status bar.
@@ -66,7 +71,6 @@ signals:
 private:
     void toggled(bool on);
     void startCompute();
-    void flush();
     void turnOff(const QString& why);
 
     Document& mDocument;

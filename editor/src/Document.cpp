@@ -22,7 +22,6 @@ void Document::replace(Project project, const QString& filePath, const QString& 
     mDisplayName = displayName;
     mCursor = {};
     mSourceMesh.reset();
-    mAo.reset();
     emit replaced();
     emit filePathChanged();
     emit sourceMeshChanged();
@@ -45,7 +44,6 @@ void Document::swapScene(Project& project, std::shared_ptr<const TriangleMesh>& 
     std::swap(mProject, project);
     std::swap(mSourceMesh, mesh);
     mCursor = {};
-    mAo.reset(); // computed for the scene swapped out
     emit replaced();
     emit sourceMeshChanged();
 }
@@ -78,13 +76,13 @@ std::size_t Document::apply(std::span<const VoxelChange> changes)
 
 void Document::setAo(std::optional<AmbientOcclusion> ao)
 {
-    mAo = std::move(ao);
+    mProject.ao = std::move(ao);
 }
 
 void Document::updateAo(std::span<const Box> edited)
 {
-    if (mAo)
-        mAo->update(mProject.grid.tree(), edited);
+    if (mProject.ao)
+        mProject.ao->update(mProject.grid.tree(), edited);
 }
 
 std::optional<RayHit> Document::pick(glm::dvec3 origin, glm::dvec3 direction) const

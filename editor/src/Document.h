@@ -77,11 +77,13 @@ public:
     /// Emits voxelsChanged with the voxels that did change.
     std::size_t apply(std::span<const VoxelChange> changes);
 
-    /// The ambient occlusion of the voxel faces, when computed (View > AO
-    /// Shading). Invariant: when set, it equals AmbientOcclusion::compute on
-    /// tree() except right after an edit, until updateAo() is given the
-    /// edited boxes (MainWindow does that, coalesced). replace() drops it.
-    const std::optional<AmbientOcclusion>& ao() const { return mAo; }
+    /// The ambient occlusion of the voxel faces (Project::ao: saved with the
+    /// project, and read from it). Invariant: when set, it equals
+    /// AmbientOcclusion::compute on tree() except right after an edit, until
+    /// AoShading either updates it (updateAo with the edited boxes, while
+    /// shading is on, coalesced) or drops it (shading off). A loaded or
+    /// swapped-in project keeps the AO it holds, which matches its tree.
+    const std::optional<AmbientOcclusion>& ao() const { return mProject.ao; }
     /// Sets (or, with nullopt, drops) the AO; the caller computed it for tree().
     void setAo(std::optional<AmbientOcclusion> ao);
     /// AmbientOcclusion::update on tree() for edits confined to `edited`
@@ -105,7 +107,6 @@ private:
     QString mFilePath;
     QString mDisplayName;
     std::shared_ptr<const TriangleMesh> mSourceMesh;
-    std::optional<AmbientOcclusion> mAo;
     Octree::Cursor mCursor;
 };
 

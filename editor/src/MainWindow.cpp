@@ -507,8 +507,10 @@ bool MainWindow::importFile(const QString& path)
     // The worker builds the complete new scene; the document is not touched
     // until it succeeded (a Cancel or failure changes nothing).
     Project scene;
-    if (merge)
+    if (merge) {
         scene = mDocument.project(); // a copy: the worker never sees the document
+        scene.ao.reset();            // it would not match the merged voxels
+    }
     Voxelizer::Result result;
     r = runTask(tr("Voxelizing %1...").arg(name), [&](const ProgressFn& progress) {
         if (merge) {
@@ -653,6 +655,7 @@ bool MainWindow::saveTo(const QString& path)
 {
     if (mTask)
         return false;
+    mAoShading->flush(); // an edit's AO update still pending goes in first
     // The worker writes a copy taken now (one extra octree while saving), so
     // an edit made before the progress dialog appears cannot tear the file.
     const auto snapshot = std::make_shared<const Project>(mDocument.project());

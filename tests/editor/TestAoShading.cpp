@@ -11,9 +11,12 @@
 #include <BackgroundTask.h>
 #include <VoxelScene.h>
 
+#include <voxtree/ProjectFile.h>
+
 #include <QAction>
 #include <QPushButton>
 #include <QStatusBar>
+#include <QTemporaryDir>
 
 #include <memory>
 
@@ -54,6 +57,7 @@ private slots:
     void paintAndUndoKeepTheAoExact();
     void cancelLeavesTheToggleOff();
     void newDocumentGetsItsOwnAo();
+    void aoIsSavedAndReopenedWithTheProject();
 
 private:
     QAction* toggle() const { return mWindow->findChild<QAction*>(QStringLiteral("actionAoShading")); }
@@ -117,7 +121,7 @@ void TestAoShading::shadingDarkensOccludedFacesAndOffRestores()
     toggle()->trigger();
     QVERIFY(!toggle()->isChecked());
     QVERIFY(!mWindow->scene().shaded());
-    QVERIFY(!mWindow->document().ao());
+    QVERIFY(mWindow->document().ao()); // kept: it still matches, and is saved with the project
     QCOMPARE(test::differingFraction(frame(), plain, 0), 0.0);
 }
 
@@ -190,6 +194,42 @@ void TestAoShading::newDocumentGetsItsOwnAo()
     QTRY_VERIFY_WITH_TIMEOUT(mWindow->aoShading().upToDate(), kAoTimeoutMs);
     QCOMPARE(mWindow->document().ao()->faceCount(), computed(mWindow->document().tree()).faceCount());
     checkSceneShowsComputedAo();
+}
+
+void TestAoShading::aoIsSavedAndReopenedWithTheProject()
+{
+    QTemporaryDir dir;
+    const QString path = dir.filePath(QStringLiteral("with-ao.vxt"));
+    QVERIFY(turnOnAndWait());
+    const AmbientOcclusion ao = *mWindow->document().ao();
+    QVERIFY(mWindow->saveTo(path));
+    const Project saved = ProjectFile::load(path.toStdString());
+    QVERIFY(saved.ao.has_value());
+    QVERIFY(*saved.ao == ao);
+
+    // Reopened with shading off: the AO comes with the file, and turning
+    // shading on shows it at once, with no computation.
+    toggle()->trigger();
+    QVERIFY(!toggle()->isChecked());
+    mWindow->findChild<QAction*>(QStringLiteral("actionNew"))->trigger();
+    QVERIFY(!mWindow->document().ao());
+    QVERIFY(mWindow->openFile(path));
+    QVERIFY(mWindow->document().ao().has_value());
+    QVERIFY(*mWindow->document().ao() == ao);
+    toggle()->trigger();
+    QVERIFY(toggle()->isChecked());
+    QVERIFY(!mWindow->aoShading().task());
+    QVERIFY(mWindow->aoShading().upToDate());
+    checkSceneShowsComputedAo();
+
+    // Shading off, then an edit: the AO no longer matches and is dropped,
+    // so the next save has none (rather than a stale one).
+    toggle()->trigger();
+    const std::vector<VoxelChange> edit{{{3, 60, 3}, true}};
+    QCOMPARE(mWindow->document().apply(edit), std::size_t(1));
+    QVERIFY(!mWindow->document().ao());
+    QVERIFY(mWindow->saveTo(path));
+    QVERIFY(!ProjectFile::load(path.toStdString()).ao);
 }
 
 QTEST_MAIN(TestAoShading)
