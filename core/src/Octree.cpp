@@ -10,7 +10,6 @@ namespace voxtree {
 namespace {
 
 constexpr std::uint64_t kAllBits = ~std::uint64_t{0};
-constexpr int kBrickLevel = 2;
 
 /// Brick bits of the 8 level-1 sub-blocks (2x2x2) of a brick, by child index.
 constexpr std::array<std::uint64_t, 8> makeSubBlockMasks()

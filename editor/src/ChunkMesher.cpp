@@ -31,19 +31,26 @@ bool readOccupancy(const Octree& tree, Octree::Cursor& cursor, Index3 origin, Oc
     const Index3 hi{std::min(origin.x + ChunkMesher::kChunkSize, last),
                     std::min(origin.y + ChunkMesher::kChunkSize, last),
                     std::min(origin.z + ChunkMesher::kChunkSize, last)};
-    // Brick by brick (the octree's 4x4x4 leaves, voxtree/Coord.h): after the
-    // first voxel of a brick, the cursor answers the other 63 inline.
+    // Brick by brick (the octree's 4x4x4 leaves, voxtree/Coord.h): one
+    // probe answers all 64 voxels, spread into the rows' bits.
     for (std::int64_t bz = lo.z & ~std::int64_t{3}; bz <= hi.z; bz += 4)
         for (std::int64_t by = lo.y & ~std::int64_t{3}; by <= hi.y; by += 4)
             for (std::int64_t bx = lo.x & ~std::int64_t{3}; bx <= hi.x; bx += 4) {
-                const std::int64_t x0 = std::max(bx, lo.x), x1 = std::min(bx + 3, hi.x);
+                const std::uint64_t brick =
+                    tree.brickBits(cursor, std::uint32_t(bx), std::uint32_t(by), std::uint32_t(bz));
+                if (brick == 0)
+                    continue;
+                // Bits of x in [lo.x, hi.x] of this brick, then placed at
+                // padded bit x - origin.x + 1 (bx - origin.x + 1 >= -3).
+                const int x0 = int(std::max(bx, lo.x) - bx), x1 = int(std::min(bx + 3, hi.x) - bx);
+                const std::uint64_t keep = ((std::uint64_t{1} << (x1 + 1)) - 1) & ~((std::uint64_t{1} << x0) - 1);
+                const std::int64_t shift = bx - origin.x + 1;
                 for (std::int64_t z = std::max(bz, lo.z); z <= std::min(bz + 3, hi.z); ++z)
                     for (std::int64_t y = std::max(by, lo.y); y <= std::min(by + 3, hi.y); ++y) {
-                        std::uint64_t bits = 0;
-                        for (std::int64_t x = x0; x <= x1; ++x)
-                            if (tree.isSolid(cursor, x, y, z))
-                                bits |= std::uint64_t{1} << (x - origin.x + 1);
-                        occ.row(int(y - origin.y + 1), int(z - origin.z + 1)) |= bits;
+                        const std::uint64_t four = (brick >> (((y & 3) << 2) | ((z & 3) << 4))) & keep;
+                        if (four != 0)
+                            occ.row(int(y - origin.y + 1), int(z - origin.z + 1)) |=
+                                shift >= 0 ? four << shift : four >> -shift;
                     }
             }
     for (int pz = 1; pz <= ChunkMesher::kChunkSize; ++pz)
@@ -127,6 +134,76 @@ std::vector<Index3> ChunkMesher::chunksNear(const Octree& tree, std::span<const 
     return out;
 }
 
+namespace {
+
+/// Appends one quad: face `f`'s unit template at voxel `v`, stretched to
+/// `extent` voxels per axis (1 along the normal).
+void emitQuad(ChunkMesh& mesh, std::size_t f, const std::array<int, 3>& v, const std::array<int, 3>& extent)
+{
+    const FaceShape& shape = kFaces[f];
+    for (const auto& c : shape.corners) {
+        mesh.points.insert(mesh.points.end(),
+                           {float(v[0]) + c[0] * float(extent[0]), float(v[1]) + c[1] * float(extent[1]),
+                            float(v[2]) + c[2] * float(extent[2])});
+        mesh.normals.insert(mesh.normals.end(), shape.normal.begin(), shape.normal.end());
+    }
+}
+
+/// Greedy rectangles of one slice: rows[v] holds bit u for each exposed
+/// face at (u, v); emits each rectangle through `out(u, v, width, height)`
+/// and clears the rows.
+template <class Out> void greedySlice(std::array<std::uint64_t, ChunkMesher::kChunkSize>& rows, Out&& out)
+{
+    constexpr int n = int(ChunkMesher::kChunkSize);
+    for (int v = 0; v < n; ++v)
+        while (rows[std::size_t(v)] != 0) {
+            const std::uint64_t row = rows[std::size_t(v)];
+            const int u = std::countr_zero(row);
+            const int w = std::countr_one(row >> u);
+            const std::uint64_t run = (w == 64 ? ~std::uint64_t{0} : ((std::uint64_t{1} << w) - 1)) << u;
+            int h = 1;
+            while (v + h < n && (rows[std::size_t(v + h)] & run) == run)
+                ++h;
+            for (int k = 0; k < h; ++k)
+                rows[std::size_t(v + k)] &= ~run;
+            out(u, v, w, h);
+        }
+}
+
+/// Every exposed face of the chunk as greedy rectangles, slice by slice.
+void buildGreedy(const Occupancy& occ, ChunkMesh& mesh)
+{
+    constexpr int n = int(ChunkMesher::kChunkSize);
+    using Slice = std::array<std::uint64_t, ChunkMesher::kChunkSize>;
+    // Slices per face direction: +-y faces in slice y (rows z, bits x), +-z
+    // in slice z (rows y, bits x), +-x in slice x (rows z, bits y: the
+    // exposed masks are rows along x, so those are transposed).
+    std::array<std::array<Slice, ChunkMesher::kChunkSize>, 6> slices{};
+    for (int z = 0; z < n; ++z)
+        for (int y = 0; y < n; ++y) {
+            const auto exposed = exposedFaces(occ, y, z);
+            for (std::size_t f : {2u, 3u})
+                slices[f][std::size_t(y)][std::size_t(z)] = exposed[f];
+            for (std::size_t f : {4u, 5u})
+                slices[f][std::size_t(z)][std::size_t(y)] = exposed[f];
+            for (std::size_t f : {0u, 1u})
+                for (std::uint64_t m = exposed[f]; m != 0; m &= m - 1)
+                    slices[f][std::size_t(std::countr_zero(m))][std::size_t(z)] |= std::uint64_t{1} << y;
+        }
+    for (std::size_t f = 0; f < 6; ++f)
+        for (int s = 0; s < n; ++s)
+            greedySlice(slices[f][std::size_t(s)], [&](int u, int v, int w, int h) {
+                if (f < 2) // x = s, y = u, z = v
+                    emitQuad(mesh, f, {s, u, v}, {1, w, h});
+                else if (f < 4) // y = s, x = u, z = v
+                    emitQuad(mesh, f, {u, s, v}, {w, 1, h});
+                else // z = s, x = u, y = v
+                    emitQuad(mesh, f, {u, v, s}, {w, h, 1});
+            });
+}
+
+} // namespace
+
 ChunkMesh ChunkMesher::build(const Octree& tree, Octree::Cursor& cursor, Index3 chunk, const AmbientOcclusion* ao)
 {
     ChunkMesh mesh;
@@ -138,6 +215,11 @@ ChunkMesh ChunkMesher::build(const Octree& tree, Octree::Cursor& cursor, Index3 
         for (int y = 0; y < kChunkSize; ++y)
             for (std::uint64_t m : exposedFaces(occ, y, z))
                 faces += std::size_t(std::popcount(m));
+    mesh.faces = faces;
+    if (!ao) {
+        buildGreedy(occ, mesh);
+        return mesh;
+    }
     mesh.points.reserve(faces * 12);
     mesh.normals.reserve(faces * 12);
     if (ao)

@@ -19,17 +19,27 @@
 
 namespace voxtree::editor {
 
-/// Quads, 4 corners each, counter-clockwise seen from outside the voxel.
+/// Quads, 4 corners each, counter-clockwise seen from outside the voxels.
 /// Positions are in voxel units relative to the chunk's minimum corner:
 /// small integers, exact in float whatever the grid's place in the world.
+///
+/// Plain (no AO): the exposed faces of each slice are merged greedily into
+/// rectangles (rows first, then rows of equal runs stacked), so a flat wall
+/// is a few quads, not one per voxel; the quads tile the exposed faces
+/// exactly, without overlap or T-junction gaps inside a rectangle. With AO,
+/// one unit quad per face (faces differ in shade).
 struct ChunkMesh {
     std::vector<float> points;  ///< xyz per corner
-    std::vector<float> normals; ///< xyz per corner, the face's outward normal
-    /// One per face when built with an AmbientOcclusion (else empty): the
+    std::vector<float> normals; ///< xyz per corner, the quad's outward normal
+    /// One per quad when built with an AmbientOcclusion (else empty): the
     /// face's AO value in [0, 1], exactly AmbientOcclusion::value(), or 1
     /// for a face the AO does not know (values computed before an edit).
     std::vector<float> shades;
-    std::size_t faceCount() const { return points.size() / 12; }
+    /// Exposed voxel faces the quads cover.
+    std::uint64_t faces = 0;
+
+    std::size_t quadCount() const { return points.size() / 12; }
+    std::uint64_t faceCount() const { return faces; }
     bool empty() const { return points.empty(); }
 };
 

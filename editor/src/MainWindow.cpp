@@ -843,9 +843,10 @@ void MainWindow::refreshStatistics()
     const Octree& tree = mDocument.tree();
     mOctreePanel->refresh(tree, mDocument.grid().frame().voxelSize());
     mCountLabel->setText(tr("%L1 solid voxels").arg(qulonglong(tree.solidVoxelCount())));
-    mMemoryLabel->setText(tr("octree %1 · %L2 faces in %L3 chunks")
+    mMemoryLabel->setText(tr("octree %1 · %L2 faces as %L3 triangles in %L4 chunks")
                               .arg(formatBytes(double(tree.bytes())))
                               .arg(qulonglong(mScene->faceCount()))
+                              .arg(qulonglong(2 * mScene->quadCount()))
                               .arg(qulonglong(mScene->chunkCount())));
     emit statisticsRefreshed();
 }

@@ -50,7 +50,7 @@ Index3 chunkFromKey(std::uint64_t k)
 vtkSmartPointer<vtkPolyData> toPolyData(const ChunkMesh& mesh)
 {
     const vtkIdType corners = vtkIdType(mesh.points.size() / 3);
-    const vtkIdType faces = vtkIdType(mesh.faceCount());
+    const vtkIdType faces = vtkIdType(mesh.quadCount());
 
     vtkNew<vtkFloatArray> positions;
     positions->SetNumberOfComponents(3);
@@ -97,6 +97,7 @@ struct VoxelScene::Impl {
     struct Chunk {
         vtkSmartPointer<vtkActor> actor;
         std::uint64_t faces = 0;
+        std::uint64_t quads = 0;
         bool shaded = false;
     };
 
@@ -108,6 +109,7 @@ struct VoxelScene::Impl {
     vtkNew<vtkProperty> voxelProperty; ///< shared by every chunk actor
     vtkNew<vtkLookupTable> shadeTable; ///< AO value -> colour, shared by every shaded chunk
     std::uint64_t faces = 0;
+    std::uint64_t quads = 0;
     std::size_t lastRebuilt = 0;
 
     explicit Impl(VtkView& v) : view(v), renderer(v.renderer()) {}
@@ -120,6 +122,7 @@ struct VoxelScene::Impl {
         if (mesh.empty()) {
             if (it != chunks.end()) {
                 faces -= it->second.faces;
+                quads -= it->second.quads;
                 renderer->RemoveActor(it->second.actor);
                 chunks.erase(it);
             }
@@ -152,6 +155,8 @@ struct VoxelScene::Impl {
         it->second.shaded = shaded;
         faces = faces - it->second.faces + mesh.faceCount();
         it->second.faces = mesh.faceCount();
+        quads = quads - it->second.quads + mesh.quadCount();
+        it->second.quads = mesh.quadCount();
     }
 
     void clear()
@@ -161,6 +166,7 @@ struct VoxelScene::Impl {
             renderer->RemoveActor(c.actor);
         chunks.clear();
         faces = 0;
+        quads = 0;
     }
 };
 
@@ -297,6 +303,11 @@ std::size_t VoxelScene::chunkCount() const
 std::uint64_t VoxelScene::faceCount() const
 {
     return d->faces;
+}
+
+std::uint64_t VoxelScene::quadCount() const
+{
+    return d->quads;
 }
 
 std::size_t VoxelScene::lastRebuiltChunks() const

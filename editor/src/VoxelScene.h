@@ -56,8 +56,11 @@ public:
 
     /// Actors holding voxel faces (non-empty chunks).
     std::size_t chunkCount() const;
-    /// Exposed faces drawn (two triangles each).
+    /// Exposed voxel faces drawn.
     std::uint64_t faceCount() const;
+    /// Quads drawn for them (two triangles each): fewer than faces when
+    /// plain (greedy rectangles), as many when AO-shaded.
+    std::uint64_t quadCount() const;
     /// Chunks rebuilt by the last rebuildAll or update.
     std::size_t lastRebuiltChunks() const;
 

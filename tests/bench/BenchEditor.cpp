@@ -50,11 +50,11 @@ std::vector<Index3> chunksOf(const Octree& tree)
     return chunks;
 }
 
-void setCounters(benchmark::State& state, const Octree& tree, std::uint64_t faces)
+void setCounters(benchmark::State& state, const Octree& tree, std::uint64_t faces, std::uint64_t quads)
 {
     state.counters["solid_voxels"] = double(tree.solidVoxelCount());
     state.counters["faces"] = double(faces);
-    state.counters["triangles_per_voxel"] = 2.0 * double(faces) / double(tree.solidVoxelCount());
+    state.counters["triangles_per_voxel"] = 2.0 * double(quads) / double(tree.solidVoxelCount());
 }
 
 /// A solid voxel with an empty voxel above it, near the middle of the model:
@@ -72,15 +72,18 @@ void BM_ChunkMesherFullBuild(benchmark::State& state)
 {
     const VoxelGrid& grid = bunnyGrid(int(state.range(0)));
     const std::vector<Index3> chunks = chunksOf(grid.tree());
-    std::uint64_t faces = 0;
+    std::uint64_t faces = 0, quads = 0;
     for (auto _ : state) {
-        faces = 0;
+        faces = quads = 0;
         Octree::Cursor cursor;
-        for (const Index3& c : chunks)
-            faces += ChunkMesher::build(grid.tree(), cursor, c).faceCount();
+        for (const Index3& c : chunks) {
+            const ChunkMesh mesh = ChunkMesher::build(grid.tree(), cursor, c);
+            faces += mesh.faceCount();
+            quads += mesh.quadCount();
+        }
         benchmark::DoNotOptimize(faces);
     }
-    setCounters(state, grid.tree(), faces);
+    setCounters(state, grid.tree(), faces, quads);
     state.counters["chunks"] = double(chunks.size());
 }
 
@@ -91,7 +94,7 @@ void BM_SceneRebuildAll(benchmark::State& state)
     VoxelScene scene(view);
     for (auto _ : state)
         scene.rebuildAll(grid);
-    setCounters(state, grid.tree(), scene.faceCount());
+    setCounters(state, grid.tree(), scene.faceCount(), scene.quadCount());
     state.counters["chunks"] = double(scene.chunkCount());
 }
 
@@ -119,7 +122,7 @@ void BM_PaintClickUpdate(benchmark::State& state)
         rebuilt += scene.lastRebuiltChunks();
         solid = !solid;
     }
-    setCounters(state, document.tree(), scene.faceCount());
+    setCounters(state, document.tree(), scene.faceCount(), scene.quadCount());
     state.counters["chunks_per_click"] = double(rebuilt) / double(state.iterations());
 }
 

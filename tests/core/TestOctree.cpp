@@ -457,6 +457,44 @@ private slots:
         QVERIFY(skipping > 0);
     }
 
+    void brickBitsAreTheBricksVoxels()
+    {
+        for (int levels : {1, 2, 3, 6}) {
+            std::mt19937_64 rng(std::uint64_t(levels) * 5 + 1);
+            Octree tree(levels);
+            const std::int64_t n = tree.size();
+            if (levels >= 3)
+                tree.fillBox({{0, 0, 0}, {n / 2 - 1, n / 2 - 1, n / 2 - 1}}); // full nodes
+            for (int i = 0; i < 3 * int(n); ++i)
+                tree.setSolid(std::int64_t(rng() % std::uint64_t(n)), std::int64_t(rng() % std::uint64_t(n)),
+                              std::int64_t(rng() % std::uint64_t(n)), rng() % 3 != 0);
+            Octree::Cursor cursor;
+            int full = 0, partial = 0;
+            for (std::int64_t z = 0; z < n; z += 4)
+                for (std::int64_t y = 0; y < n; y += 4)
+                    for (std::int64_t x = 0; x < n; x += 4) {
+                        std::uint64_t expected = 0;
+                        for (unsigned bit = 0; bit < 64; ++bit) {
+                            const Index3 o = brickBitOffset(bit);
+                            if (tree.isSolid(x + o.x, y + o.y, z + o.z))
+                                expected |= std::uint64_t{1} << bit;
+                        }
+                        // Asked at any voxel of the brick, in any order.
+                        const Index3 at{x + std::int64_t(rng() % 4), y + std::int64_t(rng() % 4),
+                                        z + std::int64_t(rng() % 4)};
+                        const std::uint64_t got = tree.brickBits(
+                            cursor, std::uint32_t(std::min(at.x, n - 1)), std::uint32_t(std::min(at.y, n - 1)),
+                            std::uint32_t(std::min(at.z, n - 1)));
+                        QCOMPARE(got, expected);
+                        full += expected == ~std::uint64_t{0};
+                        partial += expected != 0 && expected != ~std::uint64_t{0};
+                    }
+            QVERIFY(partial > 0);
+            if (levels >= 3)
+                QVERIFY(full > 0);
+        }
+    }
+
     void forEachNodeAgreesWithCounts()
     {
         std::mt19937_64 rng(3);

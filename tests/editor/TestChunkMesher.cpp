@@ -73,7 +73,9 @@ void TestChunkMesher::facesMatchBruteForce_data()
 {
     QTest::addColumn<int>("levels");
     QTest::addColumn<double>("density");
+    QTest::newRow("1 level (inside one brick)") << 1 << 0.5;
     QTest::newRow("2 levels (one clipped chunk)") << 2 << 0.5;
+    QTest::newRow("3 levels, dense") << 3 << 0.9;
     QTest::newRow("5 levels, one chunk") << 5 << 0.3;
     QTest::newRow("6 levels, 8 chunks, sparse") << 6 << 0.05;
     QTest::newRow("6 levels, 8 chunks, dense") << 6 << 0.7;
@@ -97,40 +99,56 @@ void TestChunkMesher::facesMatchBruteForce()
 
 void TestChunkMesher::quadsAreOutwardUnitSquaresOnExposedFaces()
 {
+    // Plain meshes are greedy rectangles: expanded back into unit faces,
+    // they must tile the exposed faces exactly (each once, none missing).
     const Octree tree = randomTree(6, 0.3, 99u);
     Octree::Cursor cursor;
     std::set<std::pair<Index3, Index3>> seen; // (solid voxel, normal)
+    std::uint64_t quads = 0;
     for (const Index3& chunk : allChunks(tree)) {
         const ChunkMesh mesh = ChunkMesher::build(tree, cursor, chunk);
         QCOMPARE(mesh.points.size(), mesh.normals.size());
+        quads += mesh.quadCount();
         const Index3 origin = ChunkMesher::chunkOrigin(chunk);
-        for (std::size_t f = 0; f < mesh.faceCount(); ++f) {
+        for (std::size_t f = 0; f < mesh.quadCount(); ++f) {
             glm::dvec3 p[4];
             for (int k = 0; k < 4; ++k)
                 p[k] = {mesh.points[12 * f + 3 * k], mesh.points[12 * f + 3 * k + 1], mesh.points[12 * f + 3 * k + 2]};
             const glm::dvec3 n(mesh.normals[12 * f], mesh.normals[12 * f + 1], mesh.normals[12 * f + 2]);
-            for (int k = 0; k < 4; ++k) {
-                QCOMPARE(glm::length(p[(k + 1) % 4] - p[k]), 1.0);
+            for (int k = 0; k < 4; ++k)
                 QCOMPARE(glm::dvec3(mesh.normals[12 * f + 3 * k], mesh.normals[12 * f + 3 * k + 1],
                                     mesh.normals[12 * f + 3 * k + 2]),
                          n);
-            }
-            QVERIFY(glm::cross(p[1] - p[0], p[2] - p[0]) == n); // counter-clockwise seen from outside
-            // The face's centre, half a voxel inside, is a solid voxel; half
-            // a voxel outside, an empty one.
-            const glm::dvec3 centre = (p[0] + p[2]) * 0.5;
-            const glm::dvec3 inside = centre - 0.5 * n, outside = centre + 0.5 * n;
-            const Index3 in{origin.x + std::int64_t(std::floor(inside.x)),
-                            origin.y + std::int64_t(std::floor(inside.y)),
-                            origin.z + std::int64_t(std::floor(inside.z))};
-            const Index3 out{origin.x + std::int64_t(std::floor(outside.x)),
-                             origin.y + std::int64_t(std::floor(outside.y)),
-                             origin.z + std::int64_t(std::floor(outside.z))};
-            QVERIFY(tree.isSolid(in.x, in.y, in.z));
-            QVERIFY(!tree.isSolid(out.x, out.y, out.z));
-            QVERIFY(seen.insert({in, Index3{std::int64_t(n.x), std::int64_t(n.y), std::int64_t(n.z)}}).second);
+            // An axis-aligned rectangle of whole voxels, counter-clockwise
+            // seen from outside, in the plane normal to n.
+            const glm::dvec3 lo = glm::min(glm::min(p[0], p[1]), glm::min(p[2], p[3]));
+            const glm::dvec3 hi = glm::max(glm::max(p[0], p[1]), glm::max(p[2], p[3]));
+            QCOMPARE(glm::dot(hi - lo, glm::abs(n)), 0.0);
+            QCOMPARE(glm::length(p[2] - p[0]), glm::length(hi - lo)); // opposite corners
+            QVERIFY(glm::dot(glm::cross(p[1] - p[0], p[2] - p[0]), n) > 0.0);
+            QVERIFY(p[3] - p[0] == p[2] - p[1]); // a parallelogram
+            const glm::dvec3 size = hi - lo + glm::abs(n);
+            for (int k = 0; k < int(size.z); ++k)
+                for (int j = 0; j < int(size.y); ++j)
+                    for (int i = 0; i < int(size.x); ++i) {
+                        // The unit face's centre, half a voxel inside, is a
+                        // solid voxel; half a voxel outside, an empty one.
+                        glm::dvec3 centre = lo + glm::dvec3(i, j, k) + 0.5 * (glm::dvec3(1.0) - glm::abs(n));
+                        const glm::dvec3 inside = centre - 0.5 * n, outside = centre + 0.5 * n;
+                        const Index3 in{origin.x + std::int64_t(std::floor(inside.x)),
+                                        origin.y + std::int64_t(std::floor(inside.y)),
+                                        origin.z + std::int64_t(std::floor(inside.z))};
+                        const Index3 out{origin.x + std::int64_t(std::floor(outside.x)),
+                                         origin.y + std::int64_t(std::floor(outside.y)),
+                                         origin.z + std::int64_t(std::floor(outside.z))};
+                        QVERIFY(tree.isSolid(in.x, in.y, in.z));
+                        QVERIFY(!tree.isSolid(out.x, out.y, out.z));
+                        QVERIFY(
+                            seen.insert({in, Index3{std::int64_t(n.x), std::int64_t(n.y), std::int64_t(n.z)}}).second);
+                    }
         }
     }
+    QVERIFY(quads < seen.size()); // merging happened
     QCOMPARE(std::uint64_t(seen.size()), bruteForceFaces(tree));
 }
 
@@ -141,6 +159,9 @@ void TestChunkMesher::fullChunkShowsOnlyItsSurface()
     Octree::Cursor cursor;
     QCOMPARE(ChunkMesher::countFaces(tree, cursor, {1, 1, 1}), std::uint64_t(6 * 32 * 32));
     QCOMPARE(ChunkMesher::countFaces(tree, cursor, {0, 1, 1}), std::uint64_t(0));
+    const ChunkMesh cube = ChunkMesher::build(tree, cursor, {1, 1, 1});
+    QCOMPARE(cube.quadCount(), std::size_t(6)); // one rectangle per side
+    QCOMPARE(cube.faceCount(), std::uint64_t(6 * 32 * 32));
     tree.fillBox({{64, 32, 32}, {95, 63, 63}}); // its +x neighbour: the shared wall disappears
     QCOMPARE(ChunkMesher::countFaces(tree, cursor, {1, 1, 1}), std::uint64_t(5 * 32 * 32));
     // The grid's own boundary is a wall too.
@@ -203,8 +224,9 @@ void TestChunkMesher::shadesAreTheAoValuesOfTheFaces()
     for (const Index3& chunk : allChunks(tree)) {
         QVERIFY(ChunkMesher::build(tree, cursor, chunk).shades.empty()); // no AO, no shades
         const ChunkMesh mesh = ChunkMesher::build(tree, cursor, chunk, &ao);
-        QCOMPARE(mesh.shades.size(), mesh.faceCount());
-        for (std::size_t f = 0; f < mesh.faceCount(); ++f) {
+        QCOMPARE(mesh.shades.size(), mesh.quadCount());
+        QCOMPARE(std::uint64_t(mesh.quadCount()), mesh.faceCount()); // with AO: one quad per face
+        for (std::size_t f = 0; f < mesh.quadCount(); ++f) {
             const auto [voxel, face] = faceOf(mesh, f, ChunkMesher::chunkOrigin(chunk));
             const std::optional<float> expected = ao.value(voxel, face);
             QVERIFY(expected.has_value()); // every drawn face is an exposed face of the AO
@@ -230,7 +252,7 @@ void TestChunkMesher::facesTheAoDoesNotKnowAreUnshaded()
     Octree::Cursor cursor;
     const ChunkMesh mesh = ChunkMesher::build(tree, cursor, {0, 0, 0}, &ao);
     std::size_t unknown = 0;
-    for (std::size_t f = 0; f < mesh.faceCount(); ++f) {
+    for (std::size_t f = 0; f < mesh.quadCount(); ++f) {
         const auto [voxel, face] = faceOf(mesh, f, {0, 0, 0});
         if (voxel == Index3{10, 2, 10}) {
             QCOMPARE(mesh.shades[f], 1.0f);

@@ -45,6 +45,9 @@ public:
     Octree(Octree&&) noexcept = default;
     Octree& operator=(Octree&&) noexcept = default;
 
+    /// Storage level of the 64-bit bricks (4x4x4 voxels, brickBit order).
+    static constexpr int kBrickLevel = 2;
+
     int levels() const { return mLevels; }
     /// Voxels per axis: 2^levels.
     std::int64_t size() const { return nodeSize(mLevels); }
@@ -131,6 +134,22 @@ public:
         if (cursor.mUniformLevel >= 0 && (diff >> cursor.mUniformLevel) == 0)
             return {solid, cursor.mUniformLevel};
         return {solid, 0};
+    }
+
+    /// The 64 voxels of the 4x4x4 brick containing (x, y, z) (inside the
+    /// grid) as a mask in brickBit order (voxtree/Coord.h): one probe instead
+    /// of 64 point queries, for readers that scan whole blocks (meshing).
+    /// Bits outside a grid smaller than a brick are 0.
+    std::uint64_t brickBits(Cursor& cursor, std::uint32_t x, std::uint32_t y, std::uint32_t z) const
+    {
+        const Probe p = probe(cursor, x, y, z);
+        // A uniform node of level >= 2 holds the whole brick. (A full brick
+        // needs all 64 voxels inside the grid: a 1-level grid's brick is
+        // always partial.)
+        if (p.level >= kBrickLevel)
+            return p.solid ? ~std::uint64_t{0} : 0;
+        // A voxel of a partial brick: the cursor stands on that brick.
+        return pool(kBrickLevel)[cursor.mIdx[kBrickLevel]];
     }
 
     /// Removes every voxel and releases the node storage.
