@@ -1,5 +1,7 @@
 #include "SurfaceRasterizer.h"
 
+#include <glm/geometric.hpp>
+
 #include <algorithm>
 #include <cmath>
 
@@ -19,6 +21,57 @@ std::int64_t clampIndex(double v)
     // Local coordinates are within a few 2^21; clamp anything wild.
     return std::int64_t(std::clamp(v, -4e15, 4e15));
 }
+
+/// What the linear form of one separating axis says about a voxel centre.
+/// Ordered so that std::min combines the axes of one test.
+enum class Verdict { Fail, Unsure, Pass };
+
+/// One separating axis of TriangleVoxelTest as a linear form: with
+/// p_j = vertex_j - o and g = a . (centre - o), the exact test computes
+/// d_j = a . (vertex_j - centre) = a . p_j - g and passes when
+/// min d_j <= rad and max d_j >= -rad, i.e. when g lies in [lo, hi] =
+/// [min a . p_j - rad, max a . p_j + rad] in real arithmetic. `slack`
+/// bounds the rounding of both computations (a few ulps of |a|_1 times the
+/// extent of the numbers involved, taken 2^11 times over): outside
+/// [lo - slack, hi + slack] the exact test surely fails, inside
+/// (lo + slack, hi - slack) it surely passes, and in between only the
+/// exact expression decides. An axis that is exactly zero always passes
+/// (the exact test computes d_j = 0 against rad = 0).
+struct LinearAxis {
+    glm::dvec3 a{0.0};
+    double lo = -INFINITY, hi = INFINITY, slack = 0.0;
+
+    static LinearAxis make(const glm::dvec3& a, double rad, const glm::dvec3 p[3], double extent)
+    {
+        LinearAxis x;
+        x.a = a;
+        const double norm = std::abs(a.x) + std::abs(a.y) + std::abs(a.z);
+        if (norm == 0.0)
+            return x;
+        const double d0 = glm::dot(a, p[0]), d1 = glm::dot(a, p[1]), d2 = glm::dot(a, p[2]);
+        x.lo = std::min({d0, d1, d2}) - rad;
+        x.hi = std::max({d0, d1, d2}) + rad;
+        x.slack = norm * extent * 0x1p-40 + 0x1p-960;
+        return x;
+    }
+    /// The axis edge x unit(axis) of TriangleVoxelTest::passesEdgeAxes<Axis>.
+    template <int Axis> static LinearAxis edge(const glm::dvec3& e, const glm::dvec3 p[3], double extent)
+    {
+        constexpr int u = (Axis + 1) % 3, v = (Axis + 2) % 3;
+        glm::dvec3 a{0.0};
+        a[u] = e[v];
+        a[v] = -e[u];
+        return make(a, 0.5 * (std::abs(e[v]) + std::abs(e[u])), p, extent);
+    }
+    Verdict classify(double g) const
+    {
+        if (g > lo + slack && g < hi - slack)
+            return Verdict::Pass;
+        if (g < lo - slack || g > hi + slack)
+            return Verdict::Fail;
+        return Verdict::Unsure;
+    }
+};
 
 } // namespace
 
@@ -66,9 +119,27 @@ void SurfaceRasterizer::sweep(const TriangleVoxelTest& t, const std::int64_t lo[
     constexpr int u = (W + 1) % 3, v = (W + 2) % 3;
     const glm::dvec3& n = t.normal();
     const double radius = 0.5 * (std::abs(n.x) + std::abs(n.y) + std::abs(n.z));
+    // Centres relative to the box corner `o` (exact: small half-integers).
+    const glm::dvec3 o{double(lo[0]), double(lo[1]), double(lo[2])};
+    const glm::dvec3 p[3] = {t.vertex(0) - o, t.vertex(1) - o, t.vertex(2) - o};
+    double extent = 0.0;
+    for (int k = 0; k < 3; ++k)
+        extent = std::max(extent, std::max({p[0][k], p[1][k], p[2][k]}) - std::min({p[0][k], p[1][k], p[2][k]}));
+    extent += 2.0; // every centre tested is within one voxel of the bounds
+    // The plane and the three edge axes of W, u and v as linear forms.
+    const LinearAxis plane = LinearAxis::make(n, radius, p, extent);
+    LinearAxis col[3], inU[3], inV[3];
+    for (int i = 0; i < 3; ++i) {
+        const glm::dvec3& e = t.edge(i);
+        col[i] = LinearAxis::edge<W>(e, p, extent);
+        inU[i] = LinearAxis::edge<u>(e, p, extent);
+        inV[i] = LinearAxis::edge<v>(e, p, extent);
+    }
+    const double invNW = n[W] != 0.0 ? 1.0 / n[W] : 0.0;
     glm::dvec3 c;
     for (std::int64_t a = lo[u]; a <= hi[u]; ++a) {
         c[u] = double(a) + 0.5;
+        const double cu = c[u] - o[u];
         // The columns of this row that can pass the three edge axes of W
         // form an interval of b: each axis is linear in c[v] for fixed c[u].
         // Computed with a margin; passesEdgeAxes<W> still decides.
@@ -91,36 +162,62 @@ void SurfaceRasterizer::sweep(const TriangleVoxelTest& t, const std::int64_t lo[
         }
         const std::int64_t b0 = std::max(lo[v], clampIndex(std::ceil(vLo - kRowMargin - 0.5)));
         const std::int64_t b1 = std::min(hi[v], clampIndex(std::floor(vHi + kRowMargin - 0.5)));
+        double gCol[3], gU[3], gV[3];
+        for (int i = 0; i < 3; ++i)
+            gV[i] = inV[i].a[u] * cu; // the v axes do not depend on c[v]
+        const double planeU = plane.a[u] * cu;
         for (std::int64_t b = b0; b <= b1; ++b) {
             c[v] = double(b) + 0.5;
-            c[W] = double(lo[W]) + 0.5;
-            if (!t.passesEdgeAxes<W>(t.relative(c)))
+            const double cv = c[v] - o[v];
+            // The column's own test: certain from the linear forms except
+            // within rounding distance of a boundary, where the exact
+            // expression of TriangleVoxelTest decides.
+            Verdict column = Verdict::Pass;
+            for (int i = 0; i < 3 && column != Verdict::Fail; ++i) {
+                gCol[i] = col[i].a[u] * cu + col[i].a[v] * cv;
+                column = std::min(column, col[i].classify(gCol[i]));
+            }
+            if (column == Verdict::Fail)
                 continue;
+            if (column == Verdict::Unsure) {
+                c[W] = double(lo[W]) + 0.5;
+                if (!t.passesEdgeAxes<W>(t.relative(c)))
+                    continue;
+            }
+            for (int i = 0; i < 3; ++i)
+                gU[i] = inU[i].a[v] * cv;
+            const double planeUV = planeU + plane.a[v] * cv;
             std::int64_t k0 = lo[W], k1 = hi[W];
             if (n[W] != 0.0) {
-                // Centres along W where |n . (v_i - c)| <= radius for some
-                // vertex i (a superset of what passesPlane accepts), widened.
-                double cMin = INFINITY, cMax = -INFINITY;
-                for (int i = 0; i < 3; ++i) {
-                    const glm::dvec3& vi = t.vertex(i);
-                    const double s = n[u] * (vi[u] - c[u]) + n[v] * (vi[v] - c[v]);
-                    const double t1 = vi[W] + (s - radius) / n[W], t2 = vi[W] + (s + radius) / n[W];
-                    cMin = std::min(cMin, std::min(t1, t2));
-                    cMax = std::max(cMax, std::max(t1, t2));
-                }
-                k0 = std::max(k0, clampIndex(std::ceil(cMin - kColumnMargin - 0.5)));
-                k1 = std::min(k1, clampIndex(std::floor(cMax + kColumnMargin - 0.5)));
+                // Centres along W that can pass the plane axis, widened.
+                const double t1 = (plane.lo - plane.slack - planeUV) * invNW;
+                const double t2 = (plane.hi + plane.slack - planeUV) * invNW;
+                k0 = std::max(k0, clampIndex(std::ceil(o[W] + std::min(t1, t2) - kColumnMargin - 0.5)));
+                k1 = std::min(k1, clampIndex(std::floor(o[W] + std::max(t1, t2) + kColumnMargin - 0.5)));
             }
             for (std::int64_t k = k0; k <= k1; ++k) {
-                c[W] = double(k) + 0.5;
-                const TriangleVoxelTest::Relative r = t.relative(c);
-                if (t.passesPlane(r) && t.passesEdgeAxes<u>(r) && t.passesEdgeAxes<v>(r) && accept(t, r)) {
-                    std::int64_t idx[3];
-                    idx[u] = a;
-                    idx[v] = b;
-                    idx[W] = k;
-                    out.set(std::uint32_t(idx[0]), std::uint32_t(idx[1]), std::uint32_t(idx[2]));
+                const double cw = double(k - lo[W]) + 0.5;
+                Verdict verdict = plane.classify(planeUV + plane.a[W] * cw);
+                for (int i = 0; i < 3; ++i) {
+                    verdict = std::min(verdict, inU[i].classify(gU[i] + inU[i].a[W] * cw));
+                    verdict = std::min(verdict, inV[i].classify(gV[i] + inV[i].a[W] * cw));
                 }
+                if (verdict == Verdict::Fail)
+                    continue;
+                if (verdict == Verdict::Unsure || mThin) {
+                    c[W] = double(k) + 0.5;
+                    const TriangleVoxelTest::Relative r = t.relative(c);
+                    if (verdict == Verdict::Unsure &&
+                        !(t.passesPlane(r) && t.passesEdgeAxes<u>(r) && t.passesEdgeAxes<v>(r)))
+                        continue;
+                    if (!accept(t, r))
+                        continue;
+                }
+                std::int64_t idx[3];
+                idx[u] = a;
+                idx[v] = b;
+                idx[W] = k;
+                out.set(std::uint32_t(idx[0]), std::uint32_t(idx[1]), std::uint32_t(idx[2]));
             }
         }
     }
