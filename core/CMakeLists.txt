@@ -6,6 +6,7 @@ add_library(voxtree
   src/GridFrame.cpp
   src/NodePool.cpp
   src/Octree.cpp
+  src/OctreeBulk.cpp
   src/OctreeCodec.cpp
   src/ProjectFile.cpp
   src/VoxelGrid.cpp

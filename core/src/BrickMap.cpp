@@ -5,109 +5,82 @@
 
 namespace voxtree {
 
-namespace {
+BrickMap::BrickMap() = default;
 
-/// Smallest aligned block of full bricks worth one fillBox: Octree::fillBox
-/// recounts the whole tree, so it only pays for big blocks (8^3 bricks =
-/// 32^3 voxels); smaller ones go in voxel by voxel through the cursor.
-constexpr int kMinFillBlockLog8 = 3;
-
-} // namespace
-
-BrickMap::BrickMap() : mSlots(std::size_t{1} << 10, Entry{kEmpty, 0}) {}
-
-void BrickMap::orInto(std::uint64_t key, std::uint64_t mask)
+void BrickMap::sortByKey(std::vector<Entry>& entries)
 {
-    if ((mCount + 1) * 2 > mSlots.size())
-        grow();
-    const std::size_t m = mSlots.size() - 1;
-    std::size_t s = slotOf(key);
-    while (true) {
-        Entry& e = mSlots[s];
-        if (e.key == key) {
-            e.mask |= mask;
-            break;
-        }
-        if (e.key == kEmpty) {
-            e = {key, mask};
-            ++mCount;
-            break;
-        }
-        s = (s + 1) & m;
+    const std::size_t n = entries.size();
+    if (n < 256) {
+        std::sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) { return a.key < b.key; });
+        return;
     }
-    mLastKey = key;
-    mLastSlot = s;
-}
-
-void BrickMap::grow()
-{
-    std::vector<Entry> old(mSlots.size() * 2, Entry{kEmpty, 0});
-    old.swap(mSlots);
-    --mShift;
-    const std::size_t m = mSlots.size() - 1;
-    for (const Entry& e : old) {
-        if (e.key == kEmpty)
-            continue;
-        std::size_t s = slotOf(e.key);
-        while (mSlots[s].key != kEmpty)
-            s = (s + 1) & m;
-        mSlots[s] = e;
+    std::uint64_t all = 0;
+    for (const Entry& e : entries)
+        all |= e.key;
+    const int passes = (std::bit_width(all) + 7) / 8;
+    std::vector<Entry> buffer(n);
+    Entry* from = entries.data();
+    Entry* to = buffer.data();
+    for (int pass = 0; pass < passes; ++pass) {
+        const int shift = 8 * pass;
+        std::size_t count[257] = {};
+        for (std::size_t i = 0; i < n; ++i)
+            ++count[((from[i].key >> shift) & 0xFFu) + 1];
+        for (int d = 0; d < 256; ++d)
+            count[d + 1] += count[d];
+        for (std::size_t i = 0; i < n; ++i)
+            to[count[(from[i].key >> shift) & 0xFFu]++] = from[i];
+        std::swap(from, to);
     }
-    mLastKey = kEmpty;
+    if (from != entries.data())
+        entries.swap(buffer);
 }
 
 std::vector<BrickMap::Entry> BrickMap::takeSorted()
 {
     std::vector<Entry> out;
-    out.reserve(mCount);
-    for (const Entry& e : mSlots)
-        if (e.key != kEmpty && e.mask != 0)
-            out.push_back(e);
-    std::vector<Entry>(std::size_t{1} << 10, Entry{kEmpty, 0}).swap(mSlots);
-    mShift = 64 - 10;
-    mCount = 0;
-    mLastKey = kEmpty;
-    std::sort(out.begin(), out.end(), [](const Entry& a, const Entry& b) { return a.key < b.key; });
+    out.swap(mEntries);
+    mCache.fill(CacheLine{});
+    mLastRaw = kEmpty;
+    sortByKey(out);
+    // Or duplicates together and drop empty masks, in place.
+    std::size_t w = 0;
+    for (std::size_t i = 0; i < out.size();) {
+        Entry e = out[i++];
+        while (i < out.size() && out[i].key == e.key)
+            e.mask |= out[i++].mask;
+        if (e.mask != 0)
+            out[w++] = e;
+    }
+    out.resize(w);
     return out;
 }
 
-void BrickMap::insert(Octree& tree, const std::vector<Entry>& sorted)
+std::vector<BrickMap::Entry> BrickMap::unite(std::vector<std::vector<Entry>>& lists)
 {
-    Octree::Cursor cursor;
-    const std::size_t n = sorted.size();
-    for (std::size_t i = 0; i < n;) {
-        const Entry& e = sorted[i];
-        std::uint32_t bx, by, bz;
-        brickOf(e.key, bx, by, bz);
-        if (e.mask == ~std::uint64_t{0}) {
-            // Largest aligned block of 8^k consecutive full bricks from here.
-            int k = 0;
-            while (true) {
-                const std::uint64_t span = std::uint64_t{1} << (3 * (k + 1));
-                if (e.key % span != 0 || i + span > n || sorted[i + span - 1].key != e.key + span - 1)
-                    break;
-                bool full = true;
-                for (std::size_t j = i + (std::size_t{1} << (3 * k)); j < i + span && full; ++j)
-                    full = sorted[j].mask == ~std::uint64_t{0};
-                if (!full)
-                    break;
-                ++k;
-            }
-            if (k >= kMinFillBlockLog8) {
-                const std::int64_t side = std::int64_t{4} << k;
-                const Index3 lo{std::int64_t(bx) * 4, std::int64_t(by) * 4, std::int64_t(bz) * 4};
-                tree.fillBox({lo, {lo.x + side - 1, lo.y + side - 1, lo.z + side - 1}});
-                i += std::size_t{1} << (3 * k);
-                continue;
-            }
+    std::vector<Entry> all;
+    for (std::vector<Entry>& l : lists) {
+        if (all.empty()) {
+            all.swap(l);
+            continue;
         }
-        const std::int64_t x0 = std::int64_t(bx) * 4, y0 = std::int64_t(by) * 4, z0 = std::int64_t(bz) * 4;
-        for (std::uint64_t m = e.mask; m != 0; m &= m - 1) {
-            const unsigned bit = unsigned(std::countr_zero(m));
-            tree.setSolid(cursor, x0 + (bit & 3u), y0 + ((bit >> 2) & 3u), z0 + ((bit >> 4) & 3u), true);
+        std::vector<Entry> merged;
+        merged.reserve(all.size() + l.size());
+        std::size_t i = 0, j = 0;
+        while (i < all.size() && j < l.size()) {
+            if (all[i].key < l[j].key)
+                merged.push_back(all[i++]);
+            else if (l[j].key < all[i].key)
+                merged.push_back(l[j++]);
+            else
+                merged.push_back({all[i].key, all[i++].mask | l[j++].mask});
         }
-        ++i;
+        merged.insert(merged.end(), all.begin() + std::ptrdiff_t(i), all.end());
+        merged.insert(merged.end(), l.begin() + std::ptrdiff_t(j), l.end());
+        all.swap(merged);
+        std::vector<Entry>().swap(l);
     }
+    return all;
 }
 
 } // namespace voxtree

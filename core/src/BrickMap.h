@@ -1,9 +1,12 @@
 #pragma once
 // Private to the voxelizer: a set of voxels kept as 4x4x4 bricks (one
-// 64-bit mask each, bit layout of voxtree/Coord.h's brickBit) in an
-// open-addressing hash table, then written into an Octree in Morton order
-// so that the octree's cursor stays on one path and full aligned blocks of
-// bricks go in as one fillBox.
+// 64-bit mask each, bit layout of voxtree/Coord.h's brickBit), gathered as
+// an append-only list of (Morton key, mask) pairs. A small direct-mapped
+// cache of recently touched bricks folds most repeated writes into the
+// entry already in the list, so writes stay sequential in memory; the list
+// may still name a brick more than once, and takeSorted() radix-sorts it
+// and ors the duplicates together. The sorted bricks then go into an
+// Octree in one bottom-up pass (Octree::fromSortedBricks).
 //
 // Limits: local voxel indices in [0, 2^21) per axis (an octree's range).
 // Not thread-safe; one per thread.
@@ -11,6 +14,7 @@
 #include <voxtree/Coord.h>
 #include <voxtree/Octree.h>
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -18,37 +22,43 @@ namespace voxtree {
 
 class BrickMap {
 public:
-    struct Entry {
-        std::uint64_t key;  ///< Morton code of the brick coordinates
-        std::uint64_t mask; ///< brickBit layout
-    };
+    /// key: Morton code of the brick coordinates; mask: brickBit layout.
+    using Entry = Octree::Brick;
 
     BrickMap();
 
     void set(std::uint32_t x, std::uint32_t y, std::uint32_t z)
     {
-        const std::uint64_t key = mortonBrick(x >> 2, y >> 2, z >> 2);
+        const std::uint64_t raw = std::uint64_t(x >> 2) | (std::uint64_t(y >> 2) << 21) | (std::uint64_t(z >> 2) << 42);
         const std::uint64_t bit = std::uint64_t{1} << brickBit(x, y, z);
-        if (key == mLastKey) {
-            mSlots[mLastSlot].mask |= bit;
+        if (raw == mLastRaw) {
+            mEntries[mLastEntry].mask |= bit;
             return;
         }
-        orInto(key, bit);
+        add(mortonBrick(x >> 2, y >> 2, z >> 2), bit);
+        mLastRaw = raw;
     }
     /// Ors `mask` into the brick whose Morton key is `key`.
-    void orInto(std::uint64_t key, std::uint64_t mask);
+    void orInto(std::uint64_t key, std::uint64_t mask)
+    {
+        mLastRaw = kEmpty;
+        add(key, mask);
+    }
 
-    std::size_t size() const { return mCount; }
-    bool empty() const { return mCount == 0; }
-    /// Bytes of the table.
-    std::size_t bytes() const { return mSlots.size() * sizeof(Entry); }
+    /// Entries in the list (a brick may be counted more than once).
+    std::size_t size() const { return mEntries.size(); }
+    bool empty() const { return mEntries.empty(); }
+    /// Bytes of the list.
+    std::size_t bytes() const { return mEntries.capacity() * sizeof(Entry); }
 
-    /// The bricks sorted by key (Morton order); empties the map.
+    /// The distinct non-empty bricks sorted by key (Morton order); empties the map.
     std::vector<Entry> takeSorted();
 
-    /// Writes sorted bricks into `tree` (union).
-    /// @throw Error(OutOfRange) for a brick outside the tree's grid.
-    static void insert(Octree& tree, const std::vector<Entry>& sorted);
+    /// Sorts `entries` by key (a stable LSD radix sort over the key bits in use).
+    static void sortByKey(std::vector<Entry>& entries);
+    /// The union of lists each sorted by distinct keys (as takeSorted()
+    /// makes), sorted by distinct keys; empties the inputs.
+    static std::vector<Entry> unite(std::vector<std::vector<Entry>>& lists);
 
     static std::uint64_t mortonBrick(std::uint32_t bx, std::uint32_t by, std::uint32_t bz)
     {
@@ -84,14 +94,28 @@ private:
         x = (x | (x >> 32)) & 0x1FFFFFull;
         return std::uint32_t(x);
     }
-    std::size_t slotOf(std::uint64_t key) const { return std::size_t((key * 0x9E3779B97F4A7C15ull) >> mShift); }
-    void grow();
+    void add(std::uint64_t key, std::uint64_t mask)
+    {
+        CacheLine& c = mCache[std::size_t((key * 0x9E3779B97F4A7C15ull) >> (64 - kCacheLog2))];
+        if (c.key != key) {
+            c.key = key;
+            c.entry = mEntries.size();
+            mEntries.push_back({key, 0});
+        }
+        mEntries[c.entry].mask |= mask;
+        mLastEntry = c.entry;
+    }
 
-    std::vector<Entry> mSlots;
-    std::size_t mCount = 0;
-    int mShift = 64 - 10;
-    std::uint64_t mLastKey = kEmpty;
-    std::size_t mLastSlot = 0;
+    static constexpr int kCacheLog2 = 12;
+    struct CacheLine {
+        std::uint64_t key = kEmpty; ///< Morton key, or kEmpty
+        std::size_t entry = 0;      ///< its entry in mEntries
+    };
+
+    std::vector<Entry> mEntries;
+    std::array<CacheLine, std::size_t{1} << kCacheLog2> mCache{};
+    std::uint64_t mLastRaw = kEmpty; ///< packed brick coordinates of mEntries[mLastEntry]
+    std::size_t mLastEntry = 0;
 };
 
 } // namespace voxtree

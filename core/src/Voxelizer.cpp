@@ -184,14 +184,14 @@ struct Work {
 };
 
 /// Conservative / thin: triangles in chunks over the threads, each into its
-/// own BrickMap and Octree, merged.
+/// own BrickMap; the sorted brick lists are united and built into one tree.
 Octree surface(const Work& w, bool thin, const ProgressFn& progress)
 {
     const auto& tris = w.mesh.triangles();
     std::atomic<std::size_t> next{0};
     std::atomic<std::uint64_t> done{0};
     std::atomic<bool> cancel{false};
-    std::vector<Octree> trees(w.threads, Octree(w.levels));
+    std::vector<std::vector<BrickMap::Entry>> lists(w.threads);
     const SurfaceRasterizer raster(thin, w.clip);
     runWorkers(
         w.threads,
@@ -209,13 +209,10 @@ Octree surface(const Work& w, bool thin, const ProgressFn& progress)
                 done += end - begin;
             }
             if (!cancel)
-                BrickMap::insert(trees[t], bricks.takeSorted());
+                lists[t] = bricks.takeSorted();
         },
         done, tris.size(), progress, cancel, 0.0, 0.95);
-    Octree result = std::move(trees[0]);
-    for (unsigned t = 1; t < w.threads; ++t)
-        result.merge(trees[t]);
-    return result;
+    return Octree::fromSortedBricks(w.levels, BrickMap::unite(lists));
 }
 
 /// All crossings of the mesh along one axis, sorted, computed on threads.
@@ -278,7 +275,7 @@ Octree solid(const Work& w, Voxelizer::InsideMethod method, const ProgressFn& pr
         std::atomic<std::uint64_t> done{0};
         std::atomic<bool> cancel{false};
         const unsigned parts = unsigned(cuts.size() - 1);
-        std::vector<Octree> trees(parts, Octree(w.levels));
+        std::vector<std::vector<BrickMap::Entry>> lists(parts);
         runWorkers(
             parts,
             [&](unsigned t) {
@@ -286,13 +283,10 @@ Octree solid(const Work& w, Voxelizer::InsideMethod method, const ProgressFn& pr
                 filler.fill(all.data() + cuts[t], all.data() + cuts[t + 1], rule, bricks);
                 done += cuts[t + 1] - cuts[t];
                 if (!cancel)
-                    BrickMap::insert(trees[t], bricks.takeSorted());
+                    lists[t] = bricks.takeSorted();
             },
             done, all.size(), progress, cancel, 0.4, 0.95);
-        Octree result = std::move(trees[0]);
-        for (unsigned t = 1; t < parts; ++t)
-            result.merge(trees[t]);
-        return result;
+        return Octree::fromSortedBricks(w.levels, BrickMap::unite(lists));
     }
     // Majority of parity along x, y and z.
     std::vector<BrickMap::Entry> votes[3];
@@ -321,9 +315,7 @@ Octree solid(const Work& w, Voxelizer::InsideMethod method, const ProgressFn& pr
         if (maj)
             merged.push_back({key, maj});
     }
-    Octree result(w.levels);
-    BrickMap::insert(result, merged);
-    return result;
+    return Octree::fromSortedBricks(w.levels, merged);
 }
 
 Voxelizer::InsideMethod insideMethodFor(const TriangleMesh& mesh)

@@ -1,5 +1,5 @@
 # One QtTest class per core header, each its own CTest test (label core).
-foreach(t TestCoord TestCrc32 TestGridFrame TestNodePool TestOctree TestOctreeCodec TestVoxelGrid TestAtomicFile TestProjectFile)
+foreach(t TestCoord TestCrc32 TestGridFrame TestNodePool TestOctree TestOctreeBulk TestOctreeCodec TestVoxelGrid TestAtomicFile TestProjectFile)
   voxtree_add_qtest(${t} core SOURCES ${t}.cpp LIBS Voxtree::core)
 endforeach()
 # Mesh import and voxelization (issue 3); the meshes live in tests/data/meshes.

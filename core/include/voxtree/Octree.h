@@ -144,6 +144,24 @@ public:
     void fillBox(const Box& box, bool solid = true);
     void clearBox(const Box& box) { fillBox(box, false); }
 
+    /// One brick of a bulk build: the 4x4x4 voxels whose brick coordinates
+    /// (local voxel index / 4 on each axis) have the Morton key
+    /// mortonKey(bx, by, bz) == `key`; `mask` in brickBit layout.
+    struct Brick {
+        std::uint64_t key;
+        std::uint64_t mask;
+    };
+    /// The tree whose solid voxels are the union of `bricks`, built in one
+    /// bottom-up pass that writes records and bricks in order, with no
+    /// point edits: full nodes collapse and nothing empty is stored, so the
+    /// result is == to the tree made by setSolid on the same voxels.
+    /// @note `bricks` must be sorted by key, non-decreasing; equal keys are
+    /// ored together and zero masks are skipped.
+    /// @throw Error(InvalidArgument) for bad levels or keys out of order;
+    /// Error(OutOfRange) for a voxel outside the grid; Error(Budget) when
+    /// the nodes may exceed the default memory budget.
+    static Octree fromSortedBricks(int levels, std::span<const Brick> bricks);
+
     /// Union with `other`, voxel for voxel.
     /// @throw Error(InvalidArgument) when the levels differ.
     void merge(const Octree& other);

@@ -27,8 +27,9 @@
 // Vertices within 4 ulps of a voxel plane are put on it, as
 // worldToIndex() does.
 //
-// Work is split over threads, each filling its own Octree of the same
-// levels, merged at the end. Progress is reported from the calling thread;
+// Work is split over threads, each gathering its own list of 4x4x4 bricks;
+// the Morton-sorted lists are united and built into the octree in one
+// bottom-up pass (Octree::fromSortedBricks). Progress is reported from the calling thread;
 // cancelling (progress returns false) throws Error(Cancelled) and leaves
 // every input, and voxelizeInto()'s target, unchanged.
 
