@@ -60,7 +60,8 @@ static_assert(boxMaskInBrick({{1, 2, 3}, {1, 2, 3}}, {0, 0, 0}) == std::uint64_t
 
 } // namespace
 
-Octree::Octree(int levels) : mLevels(levels), mTop(std::max(levels, 3))
+Octree::Octree(int levels)
+    : mLevels(levels), mTop(std::max(levels, 3)), mTableLevel(mTop >= 5 ? std::max(3, mTop - kTableDepth) : 0)
 {
     if (levels < kMinLevels || levels > kMaxLevels)
         throw Error(Error::Kind::InvalidArgument, "an octree has " + std::to_string(kMinLevels) + " to " +
@@ -122,6 +123,7 @@ void Octree::ensureHeadroom()
                 p.reserve(std::max(want, p.capacityWords() * 2));
         }
         mEditsBeforeHeadroomCheck = batch - 1;
+        refreshTable();
         return;
     }
 }
@@ -148,7 +150,8 @@ double Octree::estimateFillBytes(const Box& box) const
 // Copies get pools without spare capacity, so their headroom is rechecked.
 Octree::Octree(const Octree& o)
     : mLevels(o.mLevels), mTop(o.mTop), mPools(o.mPools), mSolid(o.mSolid), mBudget(o.mBudget),
-      mEditsBeforeHeadroomCheck(0), mGeneration(o.mGeneration)
+      mEditsBeforeHeadroomCheck(0), mGeneration(o.mGeneration), mTableLevel(o.mTableLevel), mTable(o.mTable),
+      mTableGeneration(o.mTableGeneration)
 {
 }
 
@@ -157,7 +160,10 @@ Octree& Octree::operator=(const Octree& o)
     if (this != &o) {
         Octree copy(o);
         *this = std::move(copy);
+        const bool fresh = tableFresh();
         ++mGeneration; // cursors into the old contents must not trust their paths
+        if (fresh)
+            mTableGeneration = mGeneration;
     }
     return *this;
 }
@@ -170,7 +176,9 @@ void Octree::prepare(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t 
         c.mTree = this;
         c.mGeneration = mGeneration;
         c.mValid = mTop;
+        c.mKnown = mTop;
         c.mIdx[std::size_t(mTop)] = 0;
+        c.mBrickKey = Cursor::noBricks();
     } else {
         const std::uint32_t diff = (x ^ c.mX) | (y ^ c.mY) | (z ^ c.mZ);
         c.mValid = std::max(c.mValid, int(std::bit_width(diff)));
@@ -179,6 +187,64 @@ void Octree::prepare(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t 
     c.mY = y;
     c.mZ = z;
     c.mUniformLevel = -1;
+}
+
+void Octree::rememberBrick(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z, std::uint32_t idx)
+{
+    const std::uint64_t key = brickKey(x, y, z);
+    for (int i = 0; i < Cursor::kBricks; ++i) {
+        if (c.mBrickKey[std::size_t(i)] == key) {
+            c.mBrickIdx[std::size_t(i)] = idx;
+            return;
+        }
+    }
+    const std::size_t slot = c.mBrickNext++ % unsigned(Cursor::kBricks);
+    c.mBrickKey[slot] = key;
+    c.mBrickIdx[slot] = idx;
+}
+
+void Octree::forgetBricksNear(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z)
+{
+    // Bricks move or vanish only when the children block of their level-3
+    // parent is reallocated: drop the bricks of the level-3 node around (x, y, z).
+    constexpr std::uint64_t kLevel3 = ~(std::uint64_t{1} | std::uint64_t{1} << 20 | std::uint64_t{1} << 40);
+    const std::uint64_t key = brickKey(x, y, z) & kLevel3;
+    for (std::uint64_t& k : c.mBrickKey)
+        if (k != Cursor::kNoBrick && (k & kLevel3) == key)
+            k = Cursor::kNoBrick;
+}
+
+int Octree::startDescent(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z) const
+{
+    // Resume below the deepest shared node; when that is above the table's
+    // level, the table gives the node at its level in one step.
+    prepare(c, x, y, z);
+    if (c.mValid > mTableLevel && tableFresh()) {
+        if (const std::uint32_t e = mTable[tableIndex(x, y, z)]; e != NodePool::kNull) {
+            c.mIdx[std::size_t(mTableLevel)] = e;
+            c.mValid = c.mKnown = mTableLevel;
+            return mTableLevel;
+        }
+    }
+    if (c.mValid > c.mKnown) {
+        c.mValid = c.mKnown = mTop;
+        c.mIdx[std::size_t(mTop)] = 0;
+    }
+    return c.mValid;
+}
+
+void Octree::extendPath(Cursor& c) const
+{
+    // Fills mIdx above mKnown by a descent from the root: those ancestors
+    // are stored, as the node at mKnown is.
+    const std::uint64_t key = mortonKey(c.mX, c.mY, c.mZ);
+    std::uint32_t idx = 0;
+    c.mIdx[std::size_t(mTop)] = 0;
+    for (int level = mTop; level > c.mKnown + 1; --level) {
+        idx = childSlot(pool(level)[idx], childOfKey(key, level - 1));
+        c.mIdx[std::size_t(level - 1)] = idx;
+    }
+    c.mKnown = mTop;
 }
 
 bool Octree::isSolid(std::int64_t x, std::int64_t y, std::int64_t z) const
@@ -198,8 +264,7 @@ bool Octree::isSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_t
     if (!inBounds(x, y, z))
         return false;
     const auto ux = std::uint32_t(x), uy = std::uint32_t(y), uz = std::uint32_t(z);
-    prepare(c, ux, uy, uz);
-    int level = c.mValid;
+    int level = startDescent(c, ux, uy, uz);
     std::uint32_t idx = c.mIdx[std::size_t(level)];
     const std::uint64_t key = mortonKey(ux, uy, uz);
     while (level > kBrickLevel) {
@@ -217,10 +282,11 @@ bool Octree::isSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_t
     }
     c.mValid = kBrickLevel;
     c.mUniformLevel = -1;
+    rememberBrick(c, ux, uy, uz, idx);
     return (pool(kBrickLevel)[idx] >> brickBit(ux, uy, uz)) & 1u;
 }
 
-std::uint32_t Octree::insertChild(int level, std::uint32_t parent, unsigned child, std::uint64_t word)
+std::uint32_t Octree::insertChild(const Cursor& c, int level, std::uint32_t parent, unsigned child, std::uint64_t word)
 {
     NodePool& below = pool(level - 1);
     const std::uint64_t r = pool(level)[parent];
@@ -237,12 +303,19 @@ std::uint32_t Octree::insertChild(int level, std::uint32_t parent, unsigned chil
         w[first + i + 1] = w[oldFirst + i];
     if (n > 0)
         below.release(oldFirst, n);
-    pool(level)[parent] = makeRecord(mask | (1u << child), fullMaskOf(r) & ~(1u << child), first);
+    const std::uint64_t updated = makeRecord(mask | (1u << child), fullMaskOf(r) & ~(1u << child), first);
+    pool(level)[parent] = updated;
+    const bool fresh = tableFresh();
     ++mGeneration;
+    if (fresh) {
+        if (level == mTableLevel + 1)
+            updateTable(c, updated, 8);
+        mTableGeneration = mGeneration;
+    }
     return first + rank;
 }
 
-void Octree::removeChild(int level, std::uint32_t parent, unsigned child, bool becomesFull)
+void Octree::removeChild(const Cursor& c, int level, std::uint32_t parent, unsigned child, bool becomesFull)
 {
     NodePool& below = pool(level - 1);
     const std::uint64_t r = pool(level)[parent];
@@ -261,8 +334,70 @@ void Octree::removeChild(int level, std::uint32_t parent, unsigned child, bool b
     }
     below.release(oldFirst, n);
     const unsigned full = becomesFull ? fullMaskOf(r) | (1u << child) : fullMaskOf(r);
-    pool(level)[parent] = makeRecord(mask & ~(1u << child), full, first);
+    const std::uint64_t updated = makeRecord(mask & ~(1u << child), full, first);
+    pool(level)[parent] = updated;
+    const bool fresh = tableFresh();
     ++mGeneration;
+    if (fresh) {
+        if (level == mTableLevel + 1)
+            updateTable(c, updated, child);
+        mTableGeneration = mGeneration;
+    }
+}
+
+void Octree::updateTable(const Cursor& c, std::uint64_t parentRecord, unsigned removedChild)
+{
+    // The children block of the table-level node's parent around the cursor
+    // was reallocated: re-point every stored child, clear a removed one.
+    const int t = mTableLevel;
+    const std::uint32_t bx = (c.mX >> (t + 1)) << (t + 1), by = (c.mY >> (t + 1)) << (t + 1),
+                        bz = (c.mZ >> (t + 1)) << (t + 1);
+    const auto at = [&](unsigned i) {
+        return tableIndex(bx | ((i & 1u) << t), by | (((i >> 1) & 1u) << t), bz | (((i >> 2) & 1u) << t));
+    };
+    if (removedChild < 8)
+        mTable[at(removedChild)] = NodePool::kNull;
+    const unsigned cm = childMaskOf(parentRecord);
+    std::uint32_t next = firstChildOf(parentRecord);
+    for (unsigned i = 0; i < 8; ++i)
+        if (cm & (1u << i))
+            mTable[at(i)] = next++;
+}
+
+void Octree::tableRec(std::uint64_t r, int level, std::uint32_t x, std::uint32_t y, std::uint32_t z)
+{
+    const unsigned cm = childMaskOf(r);
+    std::uint32_t next = firstChildOf(r);
+    for (unsigned i = 0; i < 8; ++i) {
+        if (!(cm & (1u << i)))
+            continue;
+        const int cl = level - 1;
+        const std::uint32_t cx = x | ((i & 1u) << cl), cy = y | (((i >> 1) & 1u) << cl), cz = z | ((i >> 2) << cl);
+        const std::uint32_t idx = next++;
+        if (cl == mTableLevel)
+            mTable[tableIndex(cx, cy, cz)] = idx;
+        else
+            tableRec(pool(cl)[idx], cl, cx, cy, cz);
+    }
+}
+
+void Octree::refreshTable()
+{
+    // Builds the table once the pools are large enough for it to pay (and
+    // the budget allows), rebuilds it when an edit left it stale.
+    if (mTableLevel == 0 || tableFresh())
+        return;
+    const std::size_t entries = std::size_t{1} << (3 * (mTop - mTableLevel));
+    if (mTable.empty()) {
+        const std::size_t tableBytes = entries * sizeof(std::uint32_t);
+        const std::size_t pools = reservedBytes();
+        if (pools < kTableMinRatio * tableBytes || pools + tableBytes > mBudget)
+            return;
+        mTable.resize(entries);
+    }
+    std::fill(mTable.begin(), mTable.end(), NodePool::kNull);
+    tableRec(pool(mTop)[0], mTop, 0, 0, 0);
+    mTableGeneration = mGeneration;
 }
 
 void Octree::collapseOrPrune(Cursor& c, int level, bool full)
@@ -270,8 +405,10 @@ void Octree::collapseOrPrune(Cursor& c, int level, bool full)
     // The node at `level` on the cursor's path became full (or empty): turn it
     // into a bit of its parent, and repeat while the parent follows suit.
     while (level < mTop) {
+        if (level + 1 > c.mKnown)
+            extendPath(c);
         const std::uint32_t parent = c.mIdx[std::size_t(level + 1)];
-        removeChild(level + 1, parent, childIndex(c.mX, c.mY, c.mZ, level), full);
+        removeChild(c, level + 1, parent, childIndex(c.mX, c.mY, c.mZ, level), full);
         c.mValid = ++level;
         const std::uint64_t r = pool(level)[parent];
         const bool goOn = childMaskOf(r) == 0 && fullMaskOf(r) == (full ? 0xFFu : 0u);
@@ -285,9 +422,11 @@ void Octree::setSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_
     if (!inBounds(x, y, z))
         throwOutOfRange(x, y, z, size());
     const auto ux = std::uint32_t(x), uy = std::uint32_t(y), uz = std::uint32_t(z);
-    prepare(c, ux, uy, uz);
-    int level = c.mValid;
+    if (!mTable.empty() && !tableFresh())
+        refreshTable(); // a whole-tree edit or a copy left it stale
+    int level = startDescent(c, ux, uy, uz);
     std::uint32_t idx = c.mIdx[std::size_t(level)];
+    const std::uint64_t generationBefore = mGeneration;
     bool headroom = false;
     const auto ensureHeadroomOnce = [this, &c](bool& done) {
         if (!done) {
@@ -309,7 +448,7 @@ void Octree::setSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_
             }
             // Expand the full child: 7 full grandchildren and the one we descend into.
             ensureHeadroomOnce(headroom);
-            idx = insertChild(level, idx, child, level - 1 == kBrickLevel ? kAllBits : makeRecord(0, 0xFFu, 0));
+            idx = insertChild(c, level, idx, child, level - 1 == kBrickLevel ? kAllBits : makeRecord(0, 0xFFu, 0));
         } else if (!(childMaskOf(r) & bit)) {
             if (!solid) {
                 c.mValid = level;
@@ -317,7 +456,7 @@ void Octree::setSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_
                 return;
             }
             ensureHeadroomOnce(headroom);
-            idx = insertChild(level, idx, child, 0); // an empty record or brick, filled below
+            idx = insertChild(c, level, idx, child, 0); // an empty record or brick, filled below
         } else {
             idx = childSlot(r, child);
         }
@@ -336,6 +475,10 @@ void Octree::setSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_
         if (restructure)
             collapseOrPrune(c, kBrickLevel, after == kAllBits);
     }
+    if (mGeneration != generationBefore)
+        forgetBricksNear(c, ux, uy, uz);
+    if (c.mValid == kBrickLevel)
+        rememberBrick(c, ux, uy, uz, c.mIdx[std::size_t(kBrickLevel)]);
     c.mGeneration = mGeneration;
 }
 
@@ -347,6 +490,7 @@ void Octree::clear()
     pool(mTop)[0] = 0;
     mSolid = 0;
     mEditsBeforeHeadroomCheck = 0;
+    std::vector<std::uint32_t>().swap(mTable);
     ++mGeneration;
 }
 
@@ -367,6 +511,7 @@ void Octree::setRoot(Slot s)
     mEditsBeforeHeadroomCheck = 0;
     pool(mTop)[0] = s.state == State::Partial ? s.word : s.state == State::Full ? makeRecord(0, 0xFFu, 0) : 0;
     ++mGeneration;
+    refreshTable();
 }
 
 void Octree::unpackFrom(const Octree& tree, Slot s, int level, std::array<Slot, 8>& kids)
@@ -539,7 +684,10 @@ void Octree::compact()
     Octree fresh(mLevels);
     fresh.setRoot(fresh.copySubtree(*this, rootSlot(), mTop));
     fresh.mSolid = mSolid;
+    const bool tableFresh = fresh.tableFresh();
     fresh.mGeneration = mGeneration + 1;
+    if (tableFresh)
+        fresh.mTableGeneration = fresh.mGeneration;
     *this = std::move(fresh);
 }
 
@@ -645,7 +793,7 @@ std::size_t Octree::reservedBytes() const
     std::size_t words = 0;
     for (const NodePool& p : mPools)
         words += p.capacityWords();
-    return words * sizeof(std::uint64_t);
+    return words * sizeof(std::uint64_t) + mTable.capacity() * sizeof(std::uint32_t);
 }
 
 bool Octree::operator==(const Octree& other) const

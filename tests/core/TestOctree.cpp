@@ -193,6 +193,9 @@ private slots:
         QTest::newRow("levels 5 dense") << 5 << 8 << 100000;
         QTest::newRow("levels 10") << 10 << 1024 << 100000;
         QTest::newRow("levels 10 clustered") << 10 << 16 << 100000;
+        // Big enough for the node table (pools of 8x its size): levels 7 and 10.
+        QTest::newRow("levels 7 node table") << 7 << 128 << 400000;
+        QTest::newRow("levels 10 node table") << 10 << 1024 << 400000;
         QTest::newRow("levels 21 (max)") << 21 << (1 << 21) << 100000;
         QTest::newRow("levels 21 clustered") << 21 << 12 << 100000;
     }
@@ -514,6 +517,117 @@ private slots:
         copy.setSolid(c, 10, 10, 10, false);
         QVERIFY(t.isSolid(c, 10, 10, 10));
         QVERIFY(!copy.isSolid(c, 10, 10, 10));
+    }
+
+    void nodeTableFollowsWholeTreeEdits()
+    {
+        // Enough voxels that the tree keeps its node table; every whole-tree
+        // edit must leave point queries and point edits right afterwards.
+        std::mt19937_64 rng(7);
+        std::uniform_int_distribution<std::int64_t> coord(0, 1023);
+        Octree t(10);
+        Octree::Cursor c;
+        Model m;
+        const auto addRandom = [&](int n) {
+            for (int i = 0; i < n; ++i) {
+                const Key k{coord(rng), coord(rng), coord(rng)};
+                t.setSolid(c, std::get<0>(k), std::get<1>(k), std::get<2>(k), true);
+                m.insert(k);
+            }
+        };
+        const auto check = [&](const char* step) {
+            for (int i = 0; i < 20000; ++i) {
+                const Key q{coord(rng), coord(rng), coord(rng)};
+                const auto [x, y, z] = q;
+                QVERIFY2(t.isSolid(c, x, y, z) == (m.count(q) == 1), step);
+            }
+            int n = 0;
+            for (const auto& [x, y, z] : m)
+                if (n++ % 13 == 0)
+                    QVERIFY2(t.isSolid(c, x, y, z), step);
+            QVERIFY2(t.validate(), step);
+        };
+        const auto boxIntoModel = [&](const Box& b, bool solid) {
+            for (std::int64_t z = b.min.z; z <= b.max.z; ++z)
+                for (std::int64_t y = b.min.y; y <= b.max.y; ++y)
+                    for (std::int64_t x = b.min.x; x <= b.max.x; ++x)
+                        if (solid)
+                            m.insert({x, y, z});
+                        else
+                            m.erase({x, y, z});
+        };
+        addRandom(200000);
+        check("point inserts");
+        const Box b1{{100, 200, 300}, {163, 263, 363}};
+        t.fillBox(b1);
+        boxIntoModel(b1, true);
+        check("fillBox");
+        addRandom(20000);
+        check("point inserts after fillBox");
+        const Box b2{{120, 220, 320}, {140, 240, 340}};
+        t.clearBox(b2);
+        boxIntoModel(b2, false);
+        addRandom(20000);
+        check("clearBox");
+        Octree other(10);
+        for (int i = 0; i < 50000; ++i) {
+            const Key k{coord(rng), coord(rng), coord(rng)};
+            other.setSolid(std::get<0>(k), std::get<1>(k), std::get<2>(k), true);
+            m.insert(k);
+        }
+        t.merge(other);
+        check("merge");
+        addRandom(20000);
+        t.compact();
+        check("compact");
+        addRandom(20000);
+        Octree copy(10);
+        copy = t;
+        t = copy;
+        check("copy assignment");
+        addRandom(20000);
+        check("point inserts after copy");
+        for (auto it = m.begin(); it != m.end();) {
+            if (rng() % 2) {
+                const auto [x, y, z] = *it;
+                t.setSolid(c, x, y, z, false);
+                it = m.erase(it);
+            } else {
+                ++it;
+            }
+        }
+        check("point removals");
+        QVERIFY(t == fromModel(10, m));
+    }
+
+    void cursorAlternatingBetweenBricks()
+    {
+        // A scan that alternates between places, editing so that bricks are
+        // created, moved by their siblings, filled (collapsed) and emptied.
+        Octree t(6);
+        Octree::Cursor c;
+        Model m;
+        for (int pass = 0; pass < 2; ++pass) {
+            const bool solid = pass == 0;
+            for (std::int64_t z = 0; z < 8; ++z)
+                for (std::int64_t y = 0; y < 8; ++y)
+                    for (std::int64_t x = 0; x < 8; ++x)
+                        for (const std::int64_t base : {0, 40, 20}) {
+                            t.setSolid(c, base + x, y, z, solid);
+                            if (solid)
+                                m.insert({base + x, y, z});
+                            else
+                                m.erase({base + x, y, z});
+                            QCOMPARE(t.isSolid(c, base + x, y, z), solid);
+                            QCOMPARE(t.isSolid(c, base + ((x + 5) & 7), y, z),
+                                     m.count({base + ((x + 5) & 7), y, z}) == 1);
+                        }
+            QVERIFY(toModel(t) == m);
+            QVERIFY(t.validate());
+            QVERIFY(t == fromModel(6, m));
+        }
+        QVERIFY(t.empty());
+        QCOMPARE(t.bytes(), std::size_t(8)); // the root alone
     }
 
     void compactReleasesFreedBlocks()

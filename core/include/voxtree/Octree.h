@@ -20,6 +20,14 @@
 // - a record's child and full masks are disjoint;
 // - nothing is stored outside [0, 2^levels) on any axis.
 //
+// Node table: once the node storage reaches kTableMinRatio times its size,
+// the tree keeps a dense array of the pool indices of the records at level
+// tableLevel() = max(3, top - kTableDepth) (one entry per node of that level,
+// NodePool::kNull where none is stored), so a descent that cannot resume
+// from its cursor starts there instead of at the root. It is kept current by
+// every point edit and rebuilt after every whole-tree edit; it is an index,
+// so it counts in reservedBytes() but not in bytes().
+//
 // Thread safety: const functions may run concurrently; edits may not run
 // concurrently with anything. A Cursor belongs to one thread.
 
@@ -60,41 +68,67 @@ public:
     void setSolid(std::int64_t x, std::int64_t y, std::int64_t z, bool solid);
 
     /// Remembers the path of the last access so that nearby accesses resume
-    /// from the deepest shared node (like OpenVDB's ValueAccessor). Any
-    /// structural edit made without this cursor invalidates it, which it
-    /// notices and recovers from by itself. Use one cursor per thread.
+    /// from the deepest shared node (like OpenVDB's ValueAccessor), and the
+    /// last few bricks it reached, so that a scan alternating between a few
+    /// places (the two sides of a shell, row after row) finds them again in
+    /// one step. Any structural edit made without this cursor invalidates
+    /// it, which it notices and recovers from by itself. Use one cursor per
+    /// thread.
     class Cursor {
     private:
         friend class Octree;
         const Octree* mTree = nullptr;
         std::uint64_t mGeneration = ~std::uint64_t{0};
         std::uint32_t mX = 0, mY = 0, mZ = 0;
-        int mValid = 0; ///< lowest level whose mIdx entry is an ancestor of (mX, mY, mZ)
+        /// mIdx[mValid..mKnown] are the stored ancestors of (mX, mY, mZ): mValid
+        /// is the lowest, mKnown the highest (below mTop when the descent
+        /// started from the tree's node table instead of the root).
+        int mValid = 0;
+        int mKnown = 0;
         /// The node at this level around (mX, mY, mZ) is uniformly mUniformSolid (-1: none known).
         int mUniformLevel = -1;
         bool mUniformSolid = false;
         std::array<std::uint32_t, kMaxLevels + 3> mIdx{};
+        /// Recently reached bricks: brickKey() and pool(2) index, replaced
+        /// first in, first out; kNoBrick marks a free slot. Valid under
+        /// mGeneration, like the path: the cursor's own structural edits
+        /// drop the entries under the level-3 node they changed.
+        static constexpr int kBricks = 4;
+        std::array<std::uint64_t, kBricks> mBrickKey = noBricks();
+        std::array<std::uint32_t, kBricks> mBrickIdx{};
+        unsigned mBrickNext = 0;
+        static constexpr std::uint64_t kNoBrick = ~std::uint64_t{0};
+        static constexpr std::array<std::uint64_t, kBricks> noBricks()
+        {
+            std::array<std::uint64_t, kBricks> a{};
+            a.fill(kNoBrick);
+            return a;
+        }
     };
     bool isSolid(Cursor& cursor, std::int64_t x, std::int64_t y, std::int64_t z) const
     {
         // Fast paths, inline: the voxel lies in the full or empty node the
-        // last query ended in, or in the brick the cursor stands on.
+        // last query ended in, in the brick the cursor stands on, or in one
+        // of the bricks it reached last.
         if (cursor.mTree == this && cursor.mGeneration == mGeneration && inBounds(x, y, z)) {
-            const std::uint32_t diff =
-                (std::uint32_t(x) ^ cursor.mX) | (std::uint32_t(y) ^ cursor.mY) | (std::uint32_t(z) ^ cursor.mZ);
+            const auto ux = std::uint32_t(x), uy = std::uint32_t(y), uz = std::uint32_t(z);
+            const std::uint32_t diff = (ux ^ cursor.mX) | (uy ^ cursor.mY) | (uz ^ cursor.mZ);
             if (cursor.mUniformLevel >= 0 && (diff >> cursor.mUniformLevel) == 0)
                 return cursor.mUniformSolid;
-            if (cursor.mValid == 2 && diff < 4u)
-                return (pool(2)[cursor.mIdx[2]] >> brickBit(std::uint32_t(x), std::uint32_t(y), std::uint32_t(z))) & 1u;
+            if (const std::uint32_t b = cachedBrick(cursor, ux, uy, uz, diff); b != NodePool::kNull)
+                return (pool(2)[b] >> brickBit(ux, uy, uz)) & 1u;
         }
         return isSolidSlow(cursor, x, y, z);
     }
     void setSolid(Cursor& cursor, std::int64_t x, std::int64_t y, std::int64_t z, bool solid)
     {
-        if (cursor.mTree == this && cursor.mGeneration == mGeneration && cursor.mValid == 2 && inBounds(x, y, z) &&
-            ((std::uint32_t(x) ^ cursor.mX) | (std::uint32_t(y) ^ cursor.mY) | (std::uint32_t(z) ^ cursor.mZ)) < 4u) {
-            std::uint64_t& w = pool(2)[cursor.mIdx[2]];
-            const std::uint64_t m = std::uint64_t{1} << brickBit(std::uint32_t(x), std::uint32_t(y), std::uint32_t(z));
+        const auto ux = std::uint32_t(x), uy = std::uint32_t(y), uz = std::uint32_t(z);
+        std::uint32_t b = NodePool::kNull;
+        if (cursor.mTree == this && cursor.mGeneration == mGeneration && inBounds(x, y, z))
+            b = cachedBrick(cursor, ux, uy, uz, (ux ^ cursor.mX) | (uy ^ cursor.mY) | (uz ^ cursor.mZ));
+        if (b != NodePool::kNull) {
+            std::uint64_t& w = pool(2)[b];
+            const std::uint64_t m = std::uint64_t{1} << brickBit(ux, uy, uz);
             const std::uint64_t after = solid ? (w | m) : (w & ~m);
             if (after == w)
                 return;
@@ -181,7 +215,8 @@ public:
 
     /// Bytes of node storage in use (records and bricks, root included).
     std::size_t bytes() const;
-    /// Bytes the node pools hold, including freed blocks and growth slack.
+    /// Bytes the node pools hold, including freed blocks and growth slack, and
+    /// the node table (see the class comment).
     std::size_t reservedBytes() const;
     /// Rebuilds the storage without free blocks or slack; voxels unchanged.
     void compact();
@@ -230,13 +265,46 @@ private:
         return firstChildOf(r) + pop8(childMaskOf(r) & ((1u << child) - 1u));
     }
 
+    /// Key of the brick holding (x, y, z) in Cursor::mBrickKey.
+    static constexpr std::uint64_t brickKey(std::uint32_t x, std::uint32_t y, std::uint32_t z)
+    {
+        return std::uint64_t(x >> 2) | (std::uint64_t(y >> 2) << 20) | (std::uint64_t(z >> 2) << 40);
+    }
+    /// The pool(2) index of the brick holding (x, y, z) when the cursor
+    /// knows it (diff: the coordinates xor the cursor's), else kNull.
+    static std::uint32_t cachedBrick(const Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z,
+                                     std::uint32_t diff)
+    {
+        if (c.mValid == 2 && diff < 4u)
+            return c.mIdx[2];
+        const std::uint64_t key = brickKey(x, y, z);
+        for (int i = 0; i < Cursor::kBricks; ++i)
+            if (c.mBrickKey[std::size_t(i)] == key)
+                return c.mBrickIdx[std::size_t(i)];
+        return NodePool::kNull;
+    }
+    static void rememberBrick(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z, std::uint32_t idx);
+    static void forgetBricksNear(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z);
+
     NodePool& pool(int level) { return mPools[std::size_t(level)]; }
     const NodePool& pool(int level) const { return mPools[std::size_t(level)]; }
     void prepare(Cursor& cursor, std::uint32_t x, std::uint32_t y, std::uint32_t z) const;
     bool isSolidSlow(Cursor& cursor, std::int64_t x, std::int64_t y, std::int64_t z) const;
     void setSolidSlow(Cursor& cursor, std::int64_t x, std::int64_t y, std::int64_t z, bool solid);
-    std::uint32_t insertChild(int level, std::uint32_t parent, unsigned child, std::uint64_t word);
-    void removeChild(int level, std::uint32_t parent, unsigned child, bool becomesFull);
+    int startDescent(Cursor& cursor, std::uint32_t x, std::uint32_t y, std::uint32_t z) const;
+    void extendPath(Cursor& cursor) const;
+    std::uint32_t insertChild(const Cursor& cursor, int level, std::uint32_t parent, unsigned child,
+                              std::uint64_t word);
+    void removeChild(const Cursor& cursor, int level, std::uint32_t parent, unsigned child, bool becomesFull);
+    bool tableFresh() const { return !mTable.empty() && mTableGeneration == mGeneration; }
+    std::size_t tableIndex(std::uint32_t x, std::uint32_t y, std::uint32_t z) const
+    {
+        const int t = mTableLevel, d = mTop - mTableLevel;
+        return std::size_t(x >> t) | (std::size_t(y >> t) << d) | (std::size_t(z >> t) << (2 * d));
+    }
+    void updateTable(const Cursor& cursor, std::uint64_t parentRecord, unsigned removedChild);
+    void refreshTable();
+    void tableRec(std::uint64_t record, int level, std::uint32_t x, std::uint32_t y, std::uint32_t z);
     void collapseOrPrune(Cursor& cursor, int level, bool full);
     void ensureHeadroom();
     [[noreturn]] void overBudget(double neededBytes, const char* what) const;
@@ -262,6 +330,14 @@ private:
     std::size_t mBudget = defaultMemoryBudget();
     int mEditsBeforeHeadroomCheck = 0; ///< structural point edits the pools can still take without growing
     std::uint64_t mGeneration = 0;     ///< bumped by every structural change; cursors compare it
+
+    /// The node table: empty, or 8^(mTop - mTableLevel) pool(mTableLevel)
+    /// indices, x fastest; trusted only while mTableGeneration == mGeneration.
+    static constexpr int kTableDepth = 5;    ///< at most 2^15 entries (128 KiB)
+    static constexpr int kTableMinRatio = 8; ///< built once the pools hold 8x the table's bytes
+    int mTableLevel = 0;                     ///< 0: this tree never has a table (top < 5)
+    std::vector<std::uint32_t> mTable;
+    std::uint64_t mTableGeneration = 0;
 };
 
 template <class F> void Octree::forEachVoxel(F&& fn) const
