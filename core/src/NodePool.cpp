@@ -1,7 +1,40 @@
 #include <voxtree/Error.h>
 #include <voxtree/NodePool.h>
 
+#include <cstdlib>
+#include <new>
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
 namespace voxtree {
+
+template <> void* PoolAllocator<std::uint64_t>::allocateBytes(std::size_t bytes)
+{
+    if (bytes < kHugePage)
+        return ::operator new(bytes);
+    const std::size_t rounded = (bytes + kHugePage - 1) / kHugePage * kHugePage;
+    void* p = std::aligned_alloc(kHugePage, rounded);
+    if (!p)
+        throw std::bad_alloc();
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    ::madvise(p, rounded, MADV_HUGEPAGE); // a hint: failure only costs speed
+#endif
+    return p;
+}
+
+template <> void PoolAllocator<std::uint64_t>::deallocateBytes(void* p, std::size_t bytes) noexcept
+{
+    if (bytes < kHugePage)
+        ::operator delete(p);
+    else
+        std::free(p);
+}
+
+void NodePool::reserve(std::size_t words)
+{
+    mWords.reserve(reservedWords(words));
+}
 
 std::uint32_t NodePool::allocate(unsigned n)
 {
@@ -29,7 +62,7 @@ void NodePool::release(std::uint32_t index, unsigned n)
 
 void NodePool::reset()
 {
-    std::vector<std::uint64_t>().swap(mWords);
+    decltype(mWords)().swap(mWords);
     mFree = filledFree();
     mLive = 0;
 }

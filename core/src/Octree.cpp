@@ -109,7 +109,8 @@ void Octree::ensureHeadroom()
             const NodePool& p = pool(level);
             const std::size_t want = p.sizeWords() + std::size_t(batch) * NodePool::kMaxBlock;
             if (want > p.capacityWords())
-                extra += (std::max(want, p.capacityWords() * 2) - p.capacityWords()) * sizeof(std::uint64_t);
+                extra += (NodePool::reservedWords(std::max(want, p.capacityWords() * 2)) - p.capacityWords()) *
+                         sizeof(std::uint64_t);
         }
         if (reservedBytes() + extra > mBudget) {
             if (batch == 1)
@@ -266,10 +267,9 @@ bool Octree::isSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_t
     const auto ux = std::uint32_t(x), uy = std::uint32_t(y), uz = std::uint32_t(z);
     int level = startDescent(c, ux, uy, uz);
     std::uint32_t idx = c.mIdx[std::size_t(level)];
-    const std::uint64_t key = mortonKey(ux, uy, uz);
     while (level > kBrickLevel) {
         const std::uint64_t r = pool(level)[idx];
-        const unsigned child = childOfKey(key, level - 1);
+        const unsigned child = childIndex(ux, uy, uz, level - 1);
         const bool full = (fullMaskOf(r) >> child) & 1u;
         if (full || !((childMaskOf(r) >> child) & 1u)) {
             c.mValid = level;
@@ -435,10 +435,9 @@ void Octree::setSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_
             done = true;
         }
     };
-    const std::uint64_t key = mortonKey(ux, uy, uz);
     while (level > kBrickLevel) {
         const std::uint64_t r = pool(level)[idx];
-        const unsigned child = childOfKey(key, level - 1);
+        const unsigned child = childIndex(ux, uy, uz, level - 1);
         const unsigned bit = 1u << child;
         if (fullMaskOf(r) & bit) {
             if (solid) {

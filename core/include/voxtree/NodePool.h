@@ -12,6 +12,22 @@
 
 namespace voxtree {
 
+/// The allocator of NodePool's words: blocks of 2 MiB and more are 2 MiB
+/// aligned and, on Linux, marked for transparent huge pages (madvise), so
+/// that random access to a large tree does not pay a TLB miss per level.
+template <class T> struct PoolAllocator {
+    using value_type = T;
+    PoolAllocator() = default;
+    template <class U> PoolAllocator(const PoolAllocator<U>&) noexcept {}
+    T* allocate(std::size_t n) { return static_cast<T*>(allocateBytes(n * sizeof(T))); }
+    void deallocate(T* p, std::size_t n) noexcept { deallocateBytes(p, n * sizeof(T)); }
+    template <class U> bool operator==(const PoolAllocator<U>&) const noexcept { return true; }
+
+    static constexpr std::size_t kHugePage = std::size_t{2} << 20;
+    static void* allocateBytes(std::size_t bytes);
+    static void deallocateBytes(void* p, std::size_t bytes) noexcept;
+};
+
 class NodePool {
 public:
     static constexpr unsigned kMaxBlock = 8;
@@ -35,14 +51,21 @@ public:
 
     /// Words in use or on free lists (the high-water mark).
     std::size_t sizeWords() const { return mWords.size(); }
-    /// Grows the storage to hold `words` without reallocating in allocate().
-    void reserve(std::size_t words) { mWords.reserve(words); }
+    /// Grows the storage to hold `words` without reallocating in allocate():
+    /// to reservedWords(words).
+    void reserve(std::size_t words);
+    /// What reserve(words) makes the capacity: from 2 MiB on, whole huge pages.
+    static std::size_t reservedWords(std::size_t words)
+    {
+        constexpr std::size_t kHugeWords = PoolAllocator<std::uint64_t>::kHugePage / sizeof(std::uint64_t);
+        return words >= kHugeWords ? (words + kHugeWords - 1) / kHugeWords * kHugeWords : words;
+    }
 
     /// Releases every block and the memory behind them.
     void reset();
 
 private:
-    std::vector<std::uint64_t> mWords;
+    std::vector<std::uint64_t, PoolAllocator<std::uint64_t>> mWords;
     std::array<std::uint32_t, kMaxBlock + 1> mFree = filledFree();
     std::size_t mLive = 0;
 
