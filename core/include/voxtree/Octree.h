@@ -20,13 +20,16 @@
 // - a record's child and full masks are disjoint;
 // - nothing is stored outside [0, 2^levels) on any axis.
 //
-// Node table: once the node storage reaches kTableMinRatio times its size,
-// the tree keeps a dense array of the pool indices of the records at level
-// tableLevel() = max(3, top - kTableDepth) (one entry per node of that level,
-// NodePool::kNull where none is stored), so a descent that cannot resume
-// from its cursor starts there instead of at the root. It is kept current by
-// every point edit and rebuilt after every whole-tree edit; it is an index,
-// so it counts in reservedBytes() but not in bytes().
+// Node table: a tree whose storage top (max(levels, 3)) is at least 5 keeps,
+// once its pools reserve 8 times the table's size (kTableMinRatio) and the
+// budget allows, a dense array of the pool indices of the records at level
+// max(3, top - 5) (kTableDepth; so at most 2^15 entries, 128 KiB), with
+// NodePool::kNull where none is stored. A descent the cursor cannot shorten
+// starts there instead of at the root. Point edits keep it current (it moves
+// with the children blocks insertChild / removeChild reallocate); any other
+// structural change leaves it stale (its generation differs), so queries
+// ignore it until the next point edit or whole-tree edit rebuilds it. It is
+// an index, not node storage: it counts in reservedBytes() but not bytes().
 //
 // Thread safety: const functions may run concurrently; edits may not run
 // concurrently with anything. A Cursor belongs to one thread.
