@@ -26,15 +26,21 @@ Arguments::Arguments(const std::string& command, const std::vector<std::string>&
                      const std::map<std::string, int>& arity)
     : mCommand(command)
 {
+    bool optionsEnded = false; // after "--", everything is positional
     for (std::size_t i = 0; i < args.size(); ++i) {
         const std::string& a = args[i];
-        if (!looksLikeOption(a)) {
+        if (!optionsEnded && a == "--") {
+            optionsEnded = true;
+            continue;
+        }
+        if (optionsEnded || !looksLikeOption(a)) {
             mPositional.push_back(a);
             continue;
         }
         const auto it = arity.find(a);
         if (it == arity.end())
-            usage(command, "unknown option '" + a + "'");
+            usage(command, "unknown option '" + a + "'" +
+                               (a.size() > 2 && a[1] != '-' ? " (a file name starting with '-' goes after '--')" : ""));
         if (mOptions.count(a))
             usage(command, "option '" + a + "' is given twice");
         std::vector<std::string>& values = mOptions[a];

@@ -1,7 +1,9 @@
 #pragma once
 // Command-line arguments of one subcommand: options (with a fixed number
 // of values each, declared up front) and positional values, with strict
-// number parsing and messages that name the offending argument.
+// number parsing and messages that name the offending argument. As in
+// POSIX tools, "--" ends the options: what follows is positional, so file
+// names starting with '-' can be given (`voxtree info -- -scene.vxt`).
 
 #include <cstdint>
 #include <map>

@@ -15,7 +15,8 @@ void printUsage(std::ostream& out)
     out << "usage: voxtree COMMAND [ARGS] [--json]\n\ncommands:\n";
     for (const auto& c : voxtree::cli::commands())
         out << "  " << c.synopsis << "\n";
-    out << "\nWith --json a command prints one JSON object on stdout.\n";
+    out << "\nWith --json a command prints one JSON object on stdout.\n"
+           "After --, every argument is positional (file names that start with '-').\n";
 }
 
 } // namespace

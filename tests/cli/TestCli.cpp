@@ -385,6 +385,7 @@ private slots:
     void newWithUnstatableOutputPath();
     void editThroughSymlinkUpdatesTheTarget();
     void fileNameWithNewlineStillGivesOneLine();
+    void fileNameStartingWithADashAfterDoubleDash();
     void failedWriteToStdoutIsAnError_data();
     void failedWriteToStdoutIsAnError();
 
@@ -1210,6 +1211,27 @@ void TestCli::editThroughSymlinkUpdatesTheTarget()
     // Regression: the atomic save once renamed over the link itself.
     QCOMPARE(tryLoad(target)->grid.tree().solidVoxelCount(), quint64(4096));
     QVERIFY(QFileInfo(nativePath(dir.path(), "link.vxt")).isSymLink());
+}
+
+void TestCli::fileNameStartingWithADashAfterDoubleDash()
+{
+    QTemporaryDir dir;
+    QVERIFY(dir.isValid());
+    QVERIFY(saveSample(nativePath(dir.path(), "-scene.vxt")));
+    const quint64 solid = sampleProject().grid.tree().solidVoxelCount();
+    // Without "--" it reads as an option, and the message says what to do.
+    const Run plain = runCli(dir.path(), {"info", "-scene.vxt"});
+    VERIFY_USER_ERROR(plain, "goes after '--'");
+    const Run r = runCli(dir.path(), {"info", "--json", "--", "-scene.vxt"});
+    VERIFY_SUCCESS(r);
+    QCOMPARE(rawUInt(r.out, "solid_voxels"), std::optional<quint64>(solid));
+    // An edit and its output through "--" as well; "--" may come only once
+    // as the marker: a second one is a file name.
+    const Run edit = runCli(dir.path(), {"fill-box", "--json", "--", "0", "0", "0", "3", "3", "3", "-scene.vxt"});
+    VERIFY_SUCCESS(edit);
+    QVERIFY(tryLoad(nativePath(dir.path(), "-scene.vxt"))->grid.tree().isSolid(1, 1, 1));
+    const Run twice = runCli(dir.path(), {"info", "--", "--"});
+    VERIFY_USER_ERROR(twice, "--");
 }
 
 void TestCli::fileNameWithNewlineStillGivesOneLine()
