@@ -73,6 +73,22 @@ inline bool showAndWaitForFrame(MainWindow& window)
     return QTest::qWaitFor([&] { return view.framesRendered() > before; });
 }
 
+/// Puts the camera 1.5 m straight above the centre of the top face of
+/// `voxel` and returns where that centre is on screen ((-1, -1) if nowhere).
+inline QPoint lookDownOnTopFace(MainWindow& window, Index3 voxel)
+{
+    const GridFrame& frame = window.document().grid().frame();
+    const double s = frame.voxelSize();
+    const glm::dvec3 centre = frame.voxelMin(voxel + Index3{0, 1, 0}) + glm::dvec3(0.5 * s, 0.0, 0.5 * s);
+    CameraState camera;
+    camera.focalPoint = centre;
+    camera.position = centre + glm::dvec3(0.0, 1.5, 0.0);
+    camera.viewUp = {0.0, 0.0, 1.0};
+    window.view().setCamera(camera);
+    const std::optional<QPointF> p = window.view().project(centre);
+    return p ? p->toPoint() : QPoint(-1, -1);
+}
+
 /// Waits until the status bar and Octree panel show the current document.
 inline bool waitForStatistics(MainWindow& window)
 {

@@ -140,18 +140,10 @@ void TestAoShading::paintAndUndoKeepTheAoExact()
     const AmbientOcclusion before = *mWindow->document().ao();
 
     // A paint click on the chimney's top face, from straight above.
-    const GridFrame& f = mWindow->document().grid().frame();
-    const double s = f.voxelSize();
-    const glm::dvec3 centre = f.voxelMin(kChimneyTop + Index3{0, 1, 0}) + glm::dvec3(0.5 * s, 0.0, 0.5 * s);
-    CameraState camera;
-    camera.focalPoint = centre;
-    camera.position = centre + glm::dvec3(0.0, 1.5, 0.0);
-    camera.viewUp = {0.0, 0.0, 1.0};
-    mWindow->view().setCamera(camera);
-    const std::optional<QPointF> p = mWindow->view().project(centre);
-    QVERIFY(p);
+    const QPoint p = test::lookDownOnTopFace(*mWindow, kChimneyTop);
+    QVERIFY(mWindow->view().rect().contains(p));
     mWindow->findChild<QAction*>(QStringLiteral("toolPaint"))->trigger();
-    QTest::mouseClick(&mWindow->view(), Qt::LeftButton, {}, p->toPoint());
+    QTest::mouseClick(&mWindow->view(), Qt::LeftButton, {}, p);
     QCOMPARE(mWindow->undoStack().count(), 1);
     QVERIFY(mWindow->document().tree().isSolid(kChimneyTop.x, kChimneyTop.y + 1, kChimneyTop.z));
 

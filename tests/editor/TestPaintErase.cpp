@@ -41,9 +41,7 @@ private slots:
     void brushPaintsAndErasesItsFootprint();
 
 private:
-    /// Puts the camera 1.5 m straight above the centre of the top face of
-    /// `voxel` and returns where that centre is on screen.
-    QPoint lookDownOnTopFace(Index3 voxel);
+    QPoint lookDownOnTopFace(Index3 voxel) { return test::lookDownOnTopFace(*mWindow, voxel); }
     void useTool(const char* name);
     void click(QPoint p) { QTest::mouseClick(&mWindow->view(), Qt::LeftButton, {}, p); }
     const Octree& tree() const { return mWindow->document().tree(); }
@@ -62,20 +60,6 @@ void TestPaintErase::cleanup()
 {
     mWindow->undoStack().setClean(); // no "save changes?" on the way out
     mWindow.reset();
-}
-
-QPoint TestPaintErase::lookDownOnTopFace(Index3 voxel)
-{
-    const GridFrame& frame = mWindow->document().grid().frame();
-    const double s = frame.voxelSize();
-    const glm::dvec3 centre = frame.voxelMin(voxel + Index3{0, 1, 0}) + glm::dvec3(0.5 * s, 0.0, 0.5 * s);
-    CameraState camera;
-    camera.focalPoint = centre;
-    camera.position = centre + glm::dvec3(0.0, 1.5, 0.0);
-    camera.viewUp = {0.0, 0.0, 1.0};
-    mWindow->view().setCamera(camera);
-    const std::optional<QPointF> p = mWindow->view().project(centre);
-    return p ? p->toPoint() : QPoint(-1, -1);
 }
 
 void TestPaintErase::useTool(const char* name)
