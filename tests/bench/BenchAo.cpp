@@ -18,6 +18,8 @@
 // bumpy blob, r(theta, phi) = 0.35 N (1 + 0.12 sin 5 theta sin 4 phi),
 // resting on a floor slab of the grid's width, voxelised at resolution N
 // (voxel centres inside the surface are solid).
+#include "TradeSupport.h"
+
 #include <voxtree/AmbientOcclusion.h>
 #include <voxtree/MeshImporter.h>
 #include <voxtree/Octree.h>
@@ -39,6 +41,10 @@
 using namespace voxtree;
 
 namespace {
+
+using voxtree::bench::median;
+using voxtree::bench::parseList;
+using voxtree::bench::processCpuSeconds;
 
 Octree blob(int resolution)
 {
@@ -64,13 +70,6 @@ Octree blob(int resolution)
     return t;
 }
 
-double processCpuSeconds()
-{
-    timespec t{};
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-    return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
-}
-
 struct Timing {
     double wall, cpu;
 };
@@ -86,22 +85,6 @@ Timing timed(const auto& f)
 
 /// Points slower than this are run once whatever --repetitions says.
 constexpr double kRepeatBelowSeconds = 20.0;
-
-std::vector<int> parseList(const std::string& s)
-{
-    std::vector<int> out;
-    std::stringstream in(s);
-    for (std::string item; std::getline(in, item, ',');)
-        out.push_back(std::atoi(item.c_str()));
-    return out;
-}
-
-double median(std::vector<double> v)
-{
-    std::sort(v.begin(), v.end());
-    const std::size_t n = v.size();
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 } // namespace
 

@@ -28,6 +28,8 @@
 //   than S of them (default 200000), every k-th in Morton order is measured
 //   (k = ceil(count / S)), so dist_max is then the maximum over the sample;
 //   measured_voxels and population say how many.
+#include "TradeSupport.h"
+
 #include <voxtree/AmbientOcclusion.h>
 #include <voxtree/MeshImporter.h>
 #include <voxtree/Octree.h>
@@ -50,6 +52,10 @@
 using namespace voxtree;
 
 namespace {
+
+using voxtree::bench::median;
+using voxtree::bench::parseList;
+using voxtree::bench::processCpuSeconds;
 
 /// Closest point of triangle abc to p (Ericson, Real-Time Collision Detection 5.1.5).
 glm::dvec3 closestOnTriangle(const glm::dvec3& p, const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c)
@@ -165,29 +171,6 @@ double meshVolume(const TriangleMesh& mesh)
     for (const auto& t : mesh.triangles())
         six += glm::dot(v[t[0]] - o, glm::cross(v[t[1]] - o, v[t[2]] - o));
     return six / 6.0;
-}
-
-std::vector<int> parseList(const std::string& s)
-{
-    std::vector<int> out;
-    std::stringstream in(s);
-    for (std::string item; std::getline(in, item, ',');)
-        out.push_back(std::atoi(item.c_str()));
-    return out;
-}
-
-double processCpuSeconds()
-{
-    timespec t{};
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-    return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
-}
-
-double median(std::vector<double> v)
-{
-    std::sort(v.begin(), v.end());
-    const std::size_t n = v.size();
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 } // namespace
