@@ -28,6 +28,7 @@ target_sources(voxtree PRIVATE
   src/BrickMap.cpp
   src/MeshFileCheck.cpp
   src/MeshImporter.cpp
+  src/PolygonTriangulator.cpp
   src/SolidFiller.cpp
   src/SurfaceRasterizer.cpp
   src/TriangleCollector.cpp

@@ -133,6 +133,9 @@ int runVoxelize(const std::vector<std::string>& args)
             j.key("vertices").value(rep.vertices);
             j.key("triangles").value(rep.triangles);
             j.key("degenerate_triangles").value(rep.degenerateTriangles);
+            j.key("polygons_triangulated").value(rep.polygonsTriangulated);
+            j.key("concave_polygons").value(rep.concavePolygons);
+            j.key("irregular_polygons").value(rep.irregularPolygons);
             j.key("watertight").value(rep.watertight());
             j.key("positions_exact").value(rep.positionsExact);
             j.endObject();

@@ -233,6 +233,7 @@ void checkStl(const std::filesystem::path& path, const std::string& head, MeshFi
     std::ifstream in(path, std::ios::binary);
     std::string line;
     std::uint64_t lineNo = 0, loops = 0, vertices = 0;
+    bool cornersParse = true;
     while (std::getline(in, line)) {
         ++lineNo;
         if (line.find('\0') != std::string::npos)
@@ -244,11 +245,18 @@ void checkStl(const std::filesystem::path& path, const std::string& head, MeshFi
         if (key == "vertex" || key == "VERTEX") {
             ++vertices;
             glm::dvec3 p;
-            if (parse3(rest, p) == Num::NonFinite)
+            const Num n = parse3(rest, p);
+            if (n == Num::NonFinite)
                 fail(path, "vertex " + std::to_string(vertices) + " (line " + std::to_string(lineNo) +
                                ") is not finite: '" + excerpt(line) + "'");
+            if (n == Num::Ok && cornersParse)
+                f.stlCorners.push_back(p);
+            else
+                cornersParse = false;
         }
     }
+    if (!cornersParse)
+        f.stlCorners.clear();
     f.declaredFaces = std::int64_t(loops);
     f.maxVertices = 3 * loops + 3;
     f.maxFaceIndices = 3 * loops + 3;

@@ -36,6 +36,10 @@ public:
         /// Coordinates re-read in double, when the format allows it.
         std::vector<glm::dvec3> doubles;
         bool haveDoubles = false;
+        /// ASCII STL: every facet corner in file order, re-read in double
+        /// (OpenMesh merges corners by their float value, so they are matched
+        /// to its vertices by that value); empty when a corner did not parse.
+        std::vector<glm::dvec3> stlCorners;
     };
 
     /// @throw Error(Io) or Error(Format) with a message that starts with the

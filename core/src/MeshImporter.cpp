@@ -9,6 +9,7 @@
 
 #include <voxtree/Error.h>
 #include <voxtree/MeshImporter.h>
+#include <voxtree/PolygonTriangulator.h>
 
 #include <OpenMesh/Core/IO/IOManager.hh>
 #include <OpenMesh/Core/IO/MeshIO.hh>
@@ -17,11 +18,13 @@
 
 #include <glm/geometric.hpp>
 
+#include <bit>
 #include <cmath>
 #include <mutex>
 #include <new>
 #include <sstream>
 #include <string>
+#include <unordered_map>
 
 namespace voxtree {
 
@@ -141,6 +144,49 @@ TriangleCollector readWithOpenMesh(const std::filesystem::path& path, const Mesh
     return c;
 }
 
+/// ASCII STL: OpenMesh hands over each distinct corner once, as floats.
+/// Replaces every position by the double the file holds for it, when all
+/// the file's corners that round to that float agree (they do unless the
+/// file has points closer than float precision, which OpenMesh welded).
+/// Returns true when every position was replaced.
+bool exactStlPositions(const std::vector<glm::dvec3>& corners, std::vector<glm::dvec3>& positions)
+{
+    struct Key {
+        float x, y, z;
+        bool operator==(const Key&) const = default; // -0 == +0, as OpenMesh's comparison
+    };
+    struct Hash {
+        std::size_t operator()(const Key& k) const
+        {
+            // +0.0f for -0.0f, so that equal keys hash alike.
+            const auto bits = [](float v) { return std::bit_cast<std::uint32_t>(v == 0.0f ? 0.0f : v); };
+            return std::hash<std::uint64_t>()((std::uint64_t(bits(k.x)) << 32 | bits(k.y)) * 0x9E3779B97F4A7C15ull ^
+                                              bits(k.z));
+        }
+    };
+    struct Exact {
+        glm::dvec3 p;
+        bool agree = true;
+    };
+    std::unordered_map<Key, Exact, Hash> byFloat;
+    byFloat.reserve(positions.size());
+    for (const glm::dvec3& p : corners) {
+        const auto [it, fresh] = byFloat.try_emplace(Key{float(p.x), float(p.y), float(p.z)}, Exact{p});
+        if (!fresh && it->second.p != p)
+            it->second.agree = false;
+    }
+    std::vector<glm::dvec3> exact(positions.size());
+    for (std::size_t i = 0; i < positions.size(); ++i) {
+        const glm::dvec3& q = positions[i];
+        const auto it = byFloat.find(Key{float(q.x), float(q.y), float(q.z)});
+        if (it == byFloat.end() || !it->second.agree)
+            return false;
+        exact[i] = it->second.p;
+    }
+    positions = std::move(exact);
+    return true;
+}
+
 std::string vec(const glm::dvec3& p)
 {
     std::ostringstream s;
@@ -196,6 +242,8 @@ TriangleMesh MeshImporter::read(const std::filesystem::path& path, ImportReport*
             r.positionsExact = true;
         }
     }
+    if (!facts.stlCorners.empty() && exactStlPositions(facts.stlCorners, c.positions))
+        r.positionsExact = true;
     for (std::size_t i = 0; i < c.positions.size(); ++i) {
         const glm::dvec3& p = c.positions[i];
         if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
@@ -207,6 +255,8 @@ TriangleMesh MeshImporter::read(const std::filesystem::path& path, ImportReport*
     std::vector<TriangleMesh::Triangle> triangles;
     triangles.reserve(c.indices.size());
     const auto nv = std::int64_t(c.positions.size());
+    std::vector<glm::dvec3> corners;
+    std::vector<PolygonTriangulator::Corners> split;
     for (std::size_t f = 0; f + 1 < c.faceOffsets.size(); ++f) {
         const std::int64_t* idx = c.indices.data() + c.faceOffsets[f];
         const std::size_t n = std::size_t(c.faceOffsets[f + 1] - c.faceOffsets[f]);
@@ -220,8 +270,17 @@ TriangleMesh MeshImporter::read(const std::filesystem::path& path, ImportReport*
         }
         if (n > 3)
             ++r.polygonsTriangulated;
-        for (std::size_t k = 1; k + 1 < n; ++k) {
-            const auto a = std::uint32_t(idx[0]), b = std::uint32_t(idx[k]), d = std::uint32_t(idx[k + 1]);
+        corners.clear();
+        for (std::size_t k = 0; k < n; ++k)
+            corners.push_back(c.positions[std::size_t(idx[k])]);
+        split.clear();
+        const PolygonTriangulator::Method how = PolygonTriangulator::triangulate(corners, split);
+        if (how == PolygonTriangulator::Method::EarClip)
+            ++r.concavePolygons;
+        else if (how == PolygonTriangulator::Method::Fallback)
+            ++r.irregularPolygons;
+        for (const PolygonTriangulator::Corners& t : split) {
+            const auto a = std::uint32_t(idx[t[0]]), b = std::uint32_t(idx[t[1]]), d = std::uint32_t(idx[t[2]]);
             const glm::dvec3 e = glm::cross(c.positions[b] - c.positions[a], c.positions[d] - c.positions[a]);
             if (a == b || b == d || a == d || (e.x == 0.0 && e.y == 0.0 && e.z == 0.0)) {
                 ++r.degenerateTriangles;
@@ -229,6 +288,8 @@ TriangleMesh MeshImporter::read(const std::filesystem::path& path, ImportReport*
             }
             triangles.push_back({a, b, d});
         }
+        if ((f & 0xFFFF) == 0xFFFF)
+            step(kReadFraction + (1.0 - kReadFraction) * 0.5 * double(f) / double(c.faceOffsets.size()));
     }
     // Faces OpenMesh dropped itself (repeated vertices) are degenerate too.
     if (facts.declaredFaces > std::int64_t(r.faces))

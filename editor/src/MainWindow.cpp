@@ -538,6 +538,9 @@ bool MainWindow::importFile(const QString& path)
     QStringList notes;
     if (report.degenerateTriangles > 0)
         notes << tr("%L1 degenerate triangles skipped").arg(qulonglong(report.degenerateTriangles));
+    if (report.irregularPolygons > 0)
+        notes << tr("%L1 self-intersecting or non-planar polygons split as well as possible")
+                     .arg(qulonglong(report.irregularPolygons));
     if (!report.watertight())
         notes << tr("the mesh is not closed");
     if (options.mode == Voxelizer::Mode::Solid && result.insideMethod == Voxelizer::InsideMethod::ParityVoteXYZ)

@@ -3,7 +3,7 @@ foreach(t TestCoord TestCrc32 TestGridFrame TestNodePool TestOctree TestOctreeBu
   voxtree_add_qtest(${t} core SOURCES ${t}.cpp LIBS Voxtree::core)
 endforeach()
 # Mesh import and voxelization (issue 3); the meshes live in tests/data/meshes.
-foreach(t TestTriangleMesh TestTriangleVoxelTest TestMeshImporter TestVoxelizer)
+foreach(t TestTriangleMesh TestTriangleVoxelTest TestMeshImporter TestPolygonTriangulator TestVoxelizer)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${t}.cpp)
     voxtree_add_qtest(${t} core SOURCES ${t}.cpp LIBS Voxtree::core TIMEOUT 300)
     target_compile_definitions(${t} PRIVATE VOXTREE_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data")

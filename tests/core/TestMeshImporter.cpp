@@ -50,7 +50,7 @@ private slots:
         QTest::newRow("off") << "cube.off"
                              << "off-ascii" << 0 << true;
         QTest::newRow("stl ascii") << "cube_ascii.stl"
-                                   << "stl-ascii" << 0 << false;
+                                   << "stl-ascii" << 0 << true;
         QTest::newRow("stl binary") << "cube_binary.stl"
                                     << "stl-binary" << 0 << true;
         QTest::newRow("ply ascii quads") << "cube_ascii.ply"
@@ -92,6 +92,7 @@ private slots:
         QTest::newRow("ply ascii") << "far_ascii.ply" << 1e6 + 0.001;
         QTest::newRow("ply binary") << "far_binary.ply" << 1e6 + 0.001;
         QTest::newRow("om") << "far_cube.om" << 1e6 + 0.001;
+        QTest::newRow("stl ascii") << "far_ascii.stl" << 1e6 + 0.001;
     }
     void keepsDoublePrecision()
     {
@@ -109,6 +110,46 @@ private slots:
             QCOMPARE(r.bounds.min.z, -1e6 - 0.003);
         }
         QVERIFY(std::abs(m.signedVolume() - 1.0) < 1e-6);
+    }
+
+    void asciiStlWeldedBelowFloatPrecisionIsNotExact()
+    {
+        // 1e6 + 0.001 and 1e6 + 0.002 are one float: OpenMesh welds the two
+        // corners, so no single double is right for the vertex it keeps.
+        QTemporaryDir dir;
+        const auto path = std::filesystem::path(dir.path().toStdString()) / "welded.stl";
+        std::ofstream(path) << "solid w\n facet normal 0 0 1\n  outer loop\n"
+                               "   vertex 1000000.001 0 0\n   vertex 1000001 0 0\n   vertex 1000000 1 0\n"
+                               "  endloop\n endfacet\n facet normal 0 0 1\n  outer loop\n"
+                               "   vertex 1000000.002 0 0\n   vertex 1000000 1 0\n   vertex 1000000 0 1\n"
+                               "  endloop\n endfacet\nendsolid w\n";
+        ImportReport r;
+        const TriangleMesh m = MeshImporter::read(path, &r);
+        QCOMPARE(r.vertices, std::uint64_t(4));
+        QVERIFY(!r.positionsExact);
+        QCOMPARE(m.bounds().min.x, double(float(1e6 + 0.001)));
+    }
+
+    void splitsConcavePolygons()
+    {
+        // Its two L faces start at a corner from which a fan leaves the L:
+        // only ear clipping keeps the surface (14) and the winding right.
+        ImportReport r;
+        const TriangleMesh m = MeshImporter::read(data("concave_prism.obj"), &r);
+        QCOMPARE(r.polygonsTriangulated, std::uint64_t(8));
+        QCOMPARE(r.concavePolygons, std::uint64_t(2));
+        QCOMPARE(r.irregularPolygons, std::uint64_t(0));
+        QCOMPARE(r.triangles, std::uint64_t(2 * 4 + 6 * 2));
+        QCOMPARE(r.degenerateTriangles, std::uint64_t(0));
+        QVERIFY(std::abs(m.area() - 14.0) < 1e-12);
+        QVERIFY(std::abs(m.signedVolume() - 3.0) < 1e-12);
+        QVERIFY(r.watertight());
+        QVERIFY(r.topology.consistentlyOriented());
+        // Every triangle of the L faces lies inside the L: none covers the notch.
+        for (const TriangleMesh::Triangle& t : m.triangles()) {
+            const glm::dvec3 c = (m.vertices()[t[0]] + m.vertices()[t[1]] + m.vertices()[t[2]]) / 3.0;
+            QVERIFY2(!(c.x > 1.0 && c.y > 1.0), "a triangle covers the L's notch");
+        }
     }
 
     void reportsTopology()

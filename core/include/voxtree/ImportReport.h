@@ -19,6 +19,11 @@ struct ImportReport {
     std::uint64_t degenerateTriangles = 0;
     /// Polygons with more than three vertices, split into triangles.
     std::uint64_t polygonsTriangulated = 0;
+    /// Of those, concave ones split by ear clipping (a fan would have covered
+    /// area outside them), and self-intersecting, non-planar or huge ones
+    /// that have no single right split (see PolygonTriangulator).
+    std::uint64_t concavePolygons = 0;
+    std::uint64_t irregularPolygons = 0;
     /// Bounds in world space (after the transform).
     TriangleMesh::Bounds bounds;
     TriangleMesh::Topology topology;

@@ -82,8 +82,16 @@ write('far_ascii.ply', 'ply\nformat ascii 1.0\nelement vertex %d\nproperty doubl
       'property double z\nelement face %d\nproperty list uchar int vertex_indices\nend_header\n' % (len(V), len(T)) +
       ''.join('%r %r %r\n' % v for v in FAR) + ''.join('3 %d %d %d\n' % t for t in T))
 write('far_binary.ply', ply_binary(FAR, T, '<', 'd', 'double'), 'wb')
+write('far_ascii.stl', stl_ascii(FAR, T))
 write('far.off', 'OFF\n%d %d 0\n' % (len(V), len(T)) + ''.join('%r %r %r\n' % v for v in FAR) +
       ''.join('3 %d %d %d\n' % t for t in T))
+
+# An L-shaped prism (area 3, height 1, volume 3, surface 14) whose L faces
+# start at a corner a fan from corner 0 gets wrong: they must be ear-clipped.
+L = [(2, 1), (1, 1), (1, 2), (0, 2), (0, 0), (2, 0)]
+LV = [(x, y, 0) for x, y in L] + [(x, y, 1) for x, y in L]
+LF = [tuple(range(5, -1, -1)), tuple(range(6, 12))] + [(i, (i + 1) % 6, (i + 1) % 6 + 6, i + 6) for i in range(6)]
+write('concave_prism.obj', obj(LV, LF))
 
 # ---- bad files
 write('bad_empty.obj', '')
