@@ -65,6 +65,7 @@ std::uint32_t TriangleMesh::addVertex(const glm::dvec3& p)
     if (mVertices.size() >= kMaxElements)
         throw Error(Error::Kind::InvalidArgument, "a mesh holds at most " + std::to_string(kMaxElements) + " vertices");
     mVertices.push_back(p);
+    mTopology.clear();
     return std::uint32_t(mVertices.size() - 1);
 }
 
@@ -79,6 +80,7 @@ void TriangleMesh::addTriangle(std::uint32_t a, std::uint32_t b, std::uint32_t c
         throw Error(Error::Kind::InvalidArgument,
                     "a mesh holds at most " + std::to_string(kMaxElements) + " triangles");
     mTriangles.push_back({a, b, c});
+    mTopology.clear();
 }
 
 TriangleMesh::Bounds TriangleMesh::bounds() const
@@ -108,6 +110,7 @@ void TriangleMesh::transform(const glm::dmat4& m)
                         "the mesh transform maps vertex " + std::to_string(i) + " to a non-finite position");
     }
     mVertices = std::move(moved);
+    mTopology.clear(); // exact welding may differ after rounding
     if (glm::determinant(glm::dmat3(m)) < 0.0)
         for (Triangle& t : mTriangles)
             std::swap(t[1], t[2]);
@@ -126,6 +129,7 @@ void TriangleMesh::append(const TriangleMesh& other, const glm::dmat4& m)
     mTriangles.reserve(mTriangles.size() + moved.mTriangles.size());
     for (const Triangle& t : moved.mTriangles)
         mTriangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+    mTopology.clear();
 }
 
 bool TriangleMesh::isDegenerate(std::size_t triangle) const
@@ -146,6 +150,8 @@ std::size_t TriangleMesh::removeDegenerate()
             mTriangles[kept++] = mTriangles[t];
     const std::size_t removed = mTriangles.size() - kept;
     mTriangles.resize(kept);
+    if (removed)
+        mTopology.clear();
     return removed;
 }
 
@@ -169,7 +175,62 @@ double TriangleMesh::area() const
     return a / 2.0;
 }
 
+TriangleMesh::TopologyCache& TriangleMesh::TopologyCache::operator=(const TopologyCache& o)
+{
+    if (this != &o) {
+        const std::optional<Topology> v = o.get();
+        std::lock_guard lock(mMutex);
+        mValue = v;
+    }
+    return *this;
+}
+
+TriangleMesh::TopologyCache& TriangleMesh::TopologyCache::operator=(TopologyCache&& o) noexcept
+{
+    if (this != &o) {
+        const std::optional<Topology> v = o.take();
+        std::lock_guard lock(mMutex);
+        mValue = v;
+    }
+    return *this;
+}
+
+std::optional<TriangleMesh::Topology> TriangleMesh::TopologyCache::get() const
+{
+    std::lock_guard lock(mMutex);
+    return mValue;
+}
+
+void TriangleMesh::TopologyCache::set(const Topology& t) const
+{
+    std::lock_guard lock(mMutex);
+    mValue = t;
+}
+
+void TriangleMesh::TopologyCache::clear()
+{
+    std::lock_guard lock(mMutex);
+    mValue.reset();
+}
+
+std::optional<TriangleMesh::Topology> TriangleMesh::TopologyCache::take() noexcept
+{
+    std::lock_guard lock(mMutex);
+    std::optional<Topology> v = mValue;
+    mValue.reset();
+    return v;
+}
+
 TriangleMesh::Topology TriangleMesh::topology() const
+{
+    if (const std::optional<Topology> known = mTopology.get())
+        return *known;
+    const Topology t = computeTopology();
+    mTopology.set(t);
+    return t;
+}
+
+TriangleMesh::Topology TriangleMesh::computeTopology() const
 {
     // Weld exactly equal positions: STL has no shared vertices at all, and
     // OBJ files often split vertices by texture coordinate.

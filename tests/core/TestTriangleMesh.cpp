@@ -135,6 +135,53 @@ private slots:
         QCOMPARE(fin.topology().nonManifoldEdges, std::uint64_t(1));
         QVERIFY(!fin.topology().watertight());
     }
+
+    void topologyIsRecomputedAfterEveryChange()
+    {
+        // topology() is cached: each edit must drop what was known.
+        TriangleMesh m = tetra();
+        QVERIFY(m.topology().watertight());
+        m.addTriangle(m.addVertex({0.5, -1, 0}), 0, 1); // a fin
+        QCOMPARE(m.topology().nonManifoldEdges, std::uint64_t(1));
+        QCOMPARE(m.removeDegenerate(), std::size_t(0));
+        QCOMPARE(m.topology().nonManifoldEdges, std::uint64_t(1));
+
+        TriangleMesh sliver = tetra();
+        QVERIFY(sliver.topology().watertight());
+        sliver.addTriangle(0, 0, 1); // degenerate: two edges, one of them non-manifold
+        QVERIFY(!sliver.topology().watertight());
+        QCOMPARE(sliver.removeDegenerate(), std::size_t(1));
+        QVERIFY(sliver.topology().watertight());
+
+        // A transform that welds two vertices (scaling x to 0 flattens the
+        // tetrahedron onto x = 0, where (0,0,0) and (1,0,0) become one).
+        TriangleMesh flat = tetra();
+        QCOMPARE(flat.topology().edges, std::uint64_t(6));
+        flat.transform(glm::scale(glm::dmat4(1.0), glm::dvec3(0.0, 1.0, 1.0)));
+        QVERIFY(flat.topology().edges != 6);
+
+        TriangleMesh joined = tetra();
+        QVERIFY(joined.topology().watertight());
+        TriangleMesh open({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {{0, 1, 2}});
+        joined.append(open, glm::translate(glm::dmat4(1.0), glm::dvec3(5, 0, 0)));
+        QCOMPARE(joined.topology().boundaryEdges, std::uint64_t(3));
+
+        // Copies carry the topology and stay independent; a moved-from mesh
+        // is empty and has none.
+        TriangleMesh a = tetra();
+        QVERIFY(a.topology().watertight());
+        TriangleMesh b = a;
+        b.addTriangle(b.addVertex({0.5, -1, 0}), 0, 1);
+        QVERIFY(a.topology().watertight());
+        QVERIFY(!b.topology().watertight());
+        TriangleMesh c = std::move(a);
+        QVERIFY(c.topology().watertight());
+        QCOMPARE(a.topology().edges, std::uint64_t(0)); // NOLINT(bugprone-use-after-move): moved-from is empty
+        a = c;
+        QCOMPARE(a.topology().edges, std::uint64_t(6));
+        a = std::move(b);
+        QCOMPARE(a.topology().nonManifoldEdges, std::uint64_t(1));
+    }
 };
 
 QTEST_APPLESS_MAIN(TestTriangleMesh)

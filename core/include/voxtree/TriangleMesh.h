@@ -15,6 +15,8 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <mutex>
+#include <optional>
 #include <vector>
 
 namespace voxtree {
@@ -86,11 +88,37 @@ public:
     /// Total triangle area, square metres.
     double area() const;
 
+    /// Computed once (sorting every edge: about a second for a million
+    /// triangles) and kept until the mesh changes; safe to call from
+    /// several threads at once.
     Topology topology() const;
 
 private:
+    Topology computeTopology() const;
+
+    /// The last topology() result. Every function that changes vertices or
+    /// triangles clears it; copies carry it, a moved-from mesh (empty) has
+    /// none.
+    class TopologyCache {
+    public:
+        TopologyCache() = default;
+        TopologyCache(const TopologyCache& o) : mValue(o.get()) {}
+        TopologyCache(TopologyCache&& o) noexcept : mValue(o.take()) {}
+        TopologyCache& operator=(const TopologyCache& o);
+        TopologyCache& operator=(TopologyCache&& o) noexcept;
+        std::optional<Topology> get() const;
+        void set(const Topology& t) const;
+        void clear();
+
+    private:
+        std::optional<Topology> take() noexcept;
+        mutable std::mutex mMutex;
+        mutable std::optional<Topology> mValue;
+    };
+
     std::vector<glm::dvec3> mVertices;
     std::vector<Triangle> mTriangles;
+    TopologyCache mTopology;
 };
 
 } // namespace voxtree
