@@ -2,6 +2,7 @@
 
 #include <voxtree/Error.h>
 
+#include <QApplication>
 #include <QComboBox>
 #include <QDialogButtonBox>
 #include <QDoubleSpinBox>
@@ -9,10 +10,13 @@
 #include <QHBoxLayout>
 #include <QLabel>
 #include <QLocale>
+#include <QMetaObject>
+#include <QPointer>
 #include <QPushButton>
 #include <QRadioButton>
 #include <QSignalBlocker>
 #include <QSpinBox>
+#include <QThreadPool>
 #include <QVBoxLayout>
 
 #include <algorithm>
@@ -43,8 +47,8 @@ VoxelizeDialog::VoxelizeDialog(std::shared_ptr<const TriangleMesh> mesh, const Q
 {
     setObjectName(QStringLiteral("voxelizeDialog"));
     setWindowTitle(tr("Voxelize %1").arg(meshName));
-    const TriangleMesh::Bounds bounds = mMesh ? mMesh->bounds() : TriangleMesh::Bounds{};
-    const glm::dvec3 size = bounds.size();
+    mBounds = mMesh ? mMesh->bounds() : TriangleMesh::Bounds{};
+    const glm::dvec3 size = mBounds.size();
     mLongestSide = std::max({size.x, size.y, size.z});
     const std::int64_t n = scene.tree().size();
     mSceneMin = scene.frame().voxelMin({0, 0, 0});
@@ -182,49 +186,94 @@ void VoxelizeDialog::targetChanged()
     updateEstimate();
 }
 
+VoxelizeDialog::Outcome VoxelizeDialog::computeEstimate(const TriangleMesh* mesh, const Voxelizer::Options& options)
+{
+    Outcome out;
+    if (!mesh || mesh->empty()) {
+        out.error = tr("The mesh has no triangles to voxelize.");
+        return out;
+    }
+    try {
+        out.estimate = Voxelizer::estimate(*mesh, options);
+        out.ok = true;
+    } catch (const Error& e) {
+        out.outOfRange = e.kind() == Error::Kind::OutOfRange;
+        out.error = QString::fromUtf8(e.what());
+    } catch (const std::exception& e) {
+        out.error = tr("The estimate failed: %1").arg(QString::fromUtf8(e.what()));
+    }
+    return out;
+}
+
 void VoxelizeDialog::updateEstimate()
+{
+    const Voxelizer::Options o = options();
+    const std::uint64_t generation = ++mEstimateGeneration;
+    if (!mMesh || mMesh->triangles().size() < kAsyncEstimateTriangles) {
+        mEstimating = false;
+        showEstimate(computeEstimate(mMesh.get(), o));
+        return;
+    }
+    mEstimating = true;
+    mAcceptable = false;
+    mEstimate->setText(tr("estimating..."));
+    mWarning->clear();
+    mWarning->setVisible(false);
+    mButtons->button(QDialogButtonBox::Ok)->setEnabled(false);
+    // The worker shares the (immutable) mesh; the answer goes back through
+    // the application object, which outlives the dialog, and is used only
+    // when the dialog still exists and its settings have not changed since.
+    QThreadPool::globalInstance()->start([self = QPointer<VoxelizeDialog>(this), mesh = mMesh, o, generation] {
+        Outcome out = computeEstimate(mesh.get(), o);
+        QMetaObject::invokeMethod(
+            qApp,
+            [self, generation, out = std::move(out)] {
+                if (self && self->mEstimateGeneration == generation) {
+                    self->mEstimating = false;
+                    self->showEstimate(out);
+                }
+            },
+            Qt::QueuedConnection);
+    });
+}
+
+void VoxelizeDialog::showEstimate(const Outcome& outcome)
 {
     QString warning;
     mEstimate->clear();
-    if (!mMesh || mMesh->empty()) {
-        warning = tr("The mesh has no triangles to voxelize.");
-    } else {
-        try {
-            const Voxelizer::Options o = options();
-            const Voxelizer::Estimate e = Voxelizer::estimate(*mMesh, o);
-            // A merge works on a copy of the scene, which the undo step keeps.
-            const double bytes = double(e.bytes) + (merge() ? double(mSceneBytes) : 0.0);
-            const std::int64_t n = std::int64_t(1) << e.levels;
-            mEstimate->setText(tr("about %L1 voxels, %2 peak memory; grid of %L3 voxels per side, %4 m each")
-                                   .arg(qulonglong(e.voxels))
-                                   .arg(formatBytes(bytes))
-                                   .arg(qlonglong(merge() ? mSceneVoxels : n))
-                                   .arg(merge() ? mSceneVoxelSize : e.frame.voxelSize(), 0, 'g', 6));
-            if (mBudget > 0 && bytes > double(mBudget)) {
-                warning = tr("This needs about %1, more than the octree's memory budget of %2: choose a larger "
-                             "voxel size or a lower resolution.")
-                              .arg(formatBytes(bytes), formatBytes(double(mBudget)));
-            } else if (merge()) {
-                const TriangleMesh::Bounds b = mMesh->bounds();
-                const bool misses = b.max.x < mSceneMin.x || b.max.y < mSceneMin.y || b.max.z < mSceneMin.z ||
-                                    b.min.x > mSceneMax.x || b.min.y > mSceneMax.y || b.min.z > mSceneMax.z;
-                const bool clipped = b.min.x < mSceneMin.x || b.min.y < mSceneMin.y || b.min.z < mSceneMin.z ||
-                                     b.max.x > mSceneMax.x || b.max.y > mSceneMax.y || b.max.z > mSceneMax.z;
-                if (misses) {
-                    warning = tr("The mesh lies entirely outside the scene's grid: nothing would be merged.");
-                } else if (clipped) {
-                    // Not a reason to refuse: say it, keep OK.
-                    mEstimate->setText(mEstimate->text() +
-                                       tr("\nParts of the mesh outside the scene's grid will be clipped."));
-                }
+    if (outcome.ok) {
+        const Voxelizer::Estimate& e = outcome.estimate;
+        // A merge works on a copy of the scene, which the undo step keeps.
+        const double bytes = double(e.bytes) + (merge() ? double(mSceneBytes) : 0.0);
+        const std::int64_t n = std::int64_t(1) << e.levels;
+        mEstimate->setText(tr("about %L1 voxels, %2 peak memory; grid of %L3 voxels per side, %4 m each")
+                               .arg(qulonglong(e.voxels))
+                               .arg(formatBytes(bytes))
+                               .arg(qlonglong(merge() ? mSceneVoxels : n))
+                               .arg(merge() ? mSceneVoxelSize : e.frame.voxelSize(), 0, 'g', 6));
+        if (mBudget > 0 && bytes > double(mBudget)) {
+            warning = tr("This needs about %1, more than the octree's memory budget of %2: choose a larger "
+                         "voxel size or a lower resolution.")
+                          .arg(formatBytes(bytes), formatBytes(double(mBudget)));
+        } else if (merge()) {
+            const TriangleMesh::Bounds& b = mBounds;
+            const bool misses = b.max.x < mSceneMin.x || b.max.y < mSceneMin.y || b.max.z < mSceneMin.z ||
+                                b.min.x > mSceneMax.x || b.min.y > mSceneMax.y || b.min.z > mSceneMax.z;
+            const bool clipped = b.min.x < mSceneMin.x || b.min.y < mSceneMin.y || b.min.z < mSceneMin.z ||
+                                 b.max.x > mSceneMax.x || b.max.y > mSceneMax.y || b.max.z > mSceneMax.z;
+            if (misses) {
+                warning = tr("The mesh lies entirely outside the scene's grid: nothing would be merged.");
+            } else if (clipped) {
+                // Not a reason to refuse: say it, keep OK.
+                mEstimate->setText(mEstimate->text() +
+                                   tr("\nParts of the mesh outside the scene's grid will be clipped."));
             }
-        } catch (const Error& e) {
-            if (merge() && e.kind() == Error::Kind::OutOfRange) // the mesh alone would not fit; clipping does
-                mEstimate->setText(tr("the mesh is larger than an octree at the scene's voxel size; only the part "
-                                      "inside the scene's grid will be merged"));
-            else
-                warning = QString::fromUtf8(e.what());
         }
+    } else if (merge() && outcome.outOfRange) { // the mesh alone would not fit; clipping does
+        mEstimate->setText(tr("the mesh is larger than an octree at the scene's voxel size; only the part "
+                              "inside the scene's grid will be merged"));
+    } else {
+        warning = outcome.error;
     }
     mAcceptable = warning.isEmpty();
     mWarning->setText(warning);

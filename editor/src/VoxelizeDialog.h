@@ -9,6 +9,11 @@
 // reason shown, when the estimate fails (the mesh spans more than the
 // grid's 2^21 voxels, or lies beyond its reach), exceeds the octree's
 // memory budget, or (merge) the mesh misses the scene's grid entirely.
+// The estimate reads every triangle (a tenth of a second per million), so
+// for meshes of kAsyncEstimateTriangles and more it runs on a worker
+// thread: the dialog keeps answering, says "estimating...", and OK stays
+// disabled until the estimate for the current settings has arrived (older
+// ones are dropped).
 //
 // objectNames, for tests: "voxelizeDialog", "voxelSizeSpin",
 // "resolutionSpin", "modeCombo", "replaceRadio", "mergeRadio",
@@ -47,14 +52,29 @@ public:
     std::uint64_t budget() const { return mBudget; }
     /// For tests and callers with their own limit.
     void setBudget(std::uint64_t bytes);
+    /// True while an estimate for the current settings runs off the GUI thread.
+    bool estimating() const { return mEstimating; }
+
+    static constexpr std::size_t kAsyncEstimateTriangles = 100000;
 
 private:
+    /// Voxelizer::estimate's answer, or why it has none.
+    struct Outcome {
+        bool ok = false;
+        Voxelizer::Estimate estimate;
+        bool outOfRange = false; ///< Error(OutOfRange): the mesh alone does not fit a grid
+        QString error;
+    };
+    static Outcome computeEstimate(const TriangleMesh* mesh, const Voxelizer::Options& options);
+    void showEstimate(const Outcome& outcome);
+
     void resolutionEdited();
     void voxelSizeEdited();
     void targetChanged();
     void updateEstimate();
 
     std::shared_ptr<const TriangleMesh> mMesh;
+    TriangleMesh::Bounds mBounds; ///< the mesh's, computed once
     double mLongestSide = 0.0;
     double mSceneVoxelSize = 1.0;
     glm::dvec3 mSceneMin{0.0}, mSceneMax{0.0};
@@ -63,6 +83,8 @@ private:
     std::uint64_t mBudget = 0;
     bool mUseResolution = true; ///< the resolution was edited last
     bool mAcceptable = false;
+    bool mEstimating = false;
+    std::uint64_t mEstimateGeneration = 0; ///< bumped by every change of the settings
 
     QDoubleSpinBox* mVoxelSize;
     QSpinBox* mResolution;

@@ -17,3 +17,4 @@ voxtree_add_qtest(TestChunkMesher editor SOURCES TestChunkMesher.cpp LIBS voxtre
 voxtree_add_qtest(TestBrush editor SOURCES TestBrush.cpp LIBS voxtree-editor-lib)
 # Widgets but no GL: runs under xvfb-run like the rest.
 voxtree_add_qtest(TestBackgroundTask editor SOURCES TestBackgroundTask.cpp LIBS voxtree-editor-lib TIMEOUT 60)
+voxtree_add_qtest(TestVoxelizeDialog editor SOURCES TestVoxelizeDialog.cpp LIBS voxtree-editor-lib TIMEOUT 120)
