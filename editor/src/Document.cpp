@@ -27,10 +27,26 @@ void Document::replace(Project project, const QString& filePath, const QString& 
     emit sourceMeshChanged();
 }
 
+std::string Document::sourceMeshKey(int index)
+{
+    return index == 0 ? std::string(kSourceMeshKey) : std::string(kSourceMeshKey) + "." + std::to_string(index + 1);
+}
+
+QStringList Document::sourceMeshPaths() const
+{
+    QStringList paths;
+    for (int i = 0;; ++i) {
+        const auto it = mProject.metadata.find(sourceMeshKey(i));
+        if (it == mProject.metadata.end())
+            return paths;
+        paths << QString::fromStdString(it->second);
+    }
+}
+
 QString Document::sourceMeshPath() const
 {
-    const auto it = mProject.metadata.find(kSourceMeshKey);
-    return it == mProject.metadata.end() ? QString() : QString::fromStdString(it->second);
+    const QStringList paths = sourceMeshPaths();
+    return paths.isEmpty() ? QString() : paths.back();
 }
 
 void Document::setSourceMesh(std::shared_ptr<const TriangleMesh> mesh)

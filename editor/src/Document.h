@@ -17,6 +17,7 @@
 
 #include <QObject>
 #include <QString>
+#include <QStringList>
 
 #include <memory>
 #include <optional>
@@ -55,13 +56,19 @@ public:
     /// emits replaced() and sourceMeshChanged().
     void replace(Project project, const QString& filePath, const QString& displayName);
 
-    /// Metadata key of the absolute path (UTF-8) of the mesh file the scene
-    /// was last voxelized from.
+    /// Metadata keys of the absolute paths (UTF-8) of the mesh files the
+    /// scene was voxelized from, in import order: kSourceMeshKey for the one
+    /// it was made from (Replace), then sourceMeshKey(1) = "source.mesh.2",
+    /// "source.mesh.3", ... for each mesh merged into it since.
     static constexpr const char* kSourceMeshKey = "source.mesh";
-    /// The metadata's kSourceMeshKey; empty when there is none.
+    static std::string sourceMeshKey(int index);
+    /// Every source mesh path, in import order (stops at the first gap).
+    QStringList sourceMeshPaths() const;
+    /// The last of sourceMeshPaths(); empty when there is none.
     QString sourceMeshPath() const;
-    /// The source mesh in memory; null when there is none or it was not read
-    /// yet (a reopened project: see sourceMeshPath()).
+    /// The source meshes in memory, as one mesh (merged meshes appended in
+    /// import order); null when there is none or it was not read yet (a
+    /// reopened project: see sourceMeshPaths()).
     const std::shared_ptr<const TriangleMesh>& sourceMesh() const { return mSourceMesh; }
     /// Sets the source mesh in memory (display state, not an edit: the
     /// voxels and metadata do not change); emits sourceMeshChanged().

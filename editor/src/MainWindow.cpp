@@ -442,9 +442,11 @@ bool MainWindow::load(const QString& path, bool asSample)
     if (!asSample)
         mRecentFiles.add(path);
     QString message = tr("Opened %1").arg(nativePath(path));
-    const QString source = mDocument.sourceMeshPath();
-    if (!source.isEmpty() && QFileInfo::exists(source))
-        message += tr(" · voxelized from %1: View > Show Source Mesh shows it").arg(nativePath(source));
+    const QStringList sources = mDocument.sourceMeshPaths();
+    if (sources.size() == 1 && QFileInfo::exists(sources.front()))
+        message += tr(" · voxelized from %1: View > Show Source Mesh shows it").arg(nativePath(sources.front()));
+    else if (sources.size() > 1)
+        message += tr(" · voxelized from %n meshes: View > Show Source Mesh shows them", nullptr, int(sources.size()));
     statusBar()->showMessage(message, 6000);
     return true;
 }
@@ -528,11 +530,25 @@ bool MainWindow::importFile(const QString& path)
         reportError(tr("Import Failed"), tr("Could not voxelize %1:\n%2").arg(nativePath(path), r.reason));
         return false;
     }
-    scene.metadata[Document::kSourceMeshKey] = QFileInfo(path).absoluteFilePath().toStdString();
+    // The scene's source meshes: this one alone (Replace), or appended to
+    // those the scene came from (Merge). When those are named but not read
+    // yet, the combined mesh is left for Show Source Mesh to read.
+    std::shared_ptr<const TriangleMesh> source = mesh;
+    const int earlier = merge ? int(mDocument.sourceMeshPaths().size()) : 0;
+    scene.metadata[Document::sourceMeshKey(earlier)] = QFileInfo(path).absoluteFilePath().toStdString();
+    if (earlier > 0) {
+        if (mDocument.sourceMesh()) {
+            auto all = std::make_shared<TriangleMesh>(*mDocument.sourceMesh());
+            all->append(*mesh);
+            source = std::move(all);
+        } else {
+            source.reset();
+        }
+    }
     scene.metadata["source.mode"] = Voxelizer::name(options.mode);
     scene.metadata["source.voxelSize"] = QString::number(scene.grid.frame().voxelSize(), 'g', 17).toStdString();
     const QString text = merge ? tr("Merge %1").arg(name) : tr("Import %1").arg(name);
-    mUndoStack.push(new ImportCommand(mDocument, std::move(scene), std::move(mesh), text));
+    mUndoStack.push(new ImportCommand(mDocument, std::move(scene), std::move(source), text));
     mRecentFiles.add(path);
 
     QStringList notes;
@@ -600,8 +616,9 @@ void MainWindow::openRecent(const QString& path)
 void MainWindow::sourceMeshChanged()
 {
     mSourceMeshLayer->setMesh(mDocument.sourceMesh());
-    const QString path = mDocument.sourceMeshPath();
-    const bool available = mDocument.sourceMesh() || (!path.isEmpty() && QFileInfo::exists(path));
+    const QStringList paths = mDocument.sourceMeshPaths();
+    const bool available = mDocument.sourceMesh() || std::any_of(paths.begin(), paths.end(),
+                                                                 [](const QString& p) { return QFileInfo::exists(p); });
     mShowSourceMesh->setEnabled(available);
     if (!available)
         mShowSourceMesh->setChecked(false);
@@ -610,22 +627,44 @@ void MainWindow::sourceMeshChanged()
 void MainWindow::showSourceMesh(bool show)
 {
     if (show && !mDocument.sourceMesh()) {
-        // A reopened project: read the mesh it names.
-        const QString path = mDocument.sourceMeshPath();
-        const std::filesystem::path file = toPath(path);
+        // A reopened project: read the meshes it names (those still there).
+        const QStringList paths = mDocument.sourceMeshPaths();
+        QStringList present, missing;
+        for (const QString& p : paths)
+            (QFileInfo::exists(p) ? present : missing) << p;
         auto mesh = std::make_shared<TriangleMesh>();
+        QString failedPath;
         const TaskOutcome r =
-            mTask ? TaskOutcome{}
-                  : runTask(tr("Reading %1...").arg(QFileInfo(path).fileName()), [&](const ProgressFn& progress) {
-                        *mesh = MeshImporter::read(file, nullptr, glm::dmat4(1.0), progress);
-                    });
+            mTask || present.isEmpty()
+                ? TaskOutcome{}
+                : runTask(present.size() == 1 ? tr("Reading %1...").arg(QFileInfo(present.front()).fileName())
+                                              : tr("Reading %n source meshes...", nullptr, int(present.size())),
+                          [&](const ProgressFn& progress) {
+                              const auto n = double(present.size());
+                              for (int i = 0; i < present.size(); ++i) {
+                                  failedPath = present[i];
+                                  const ProgressFn part = [&](double f) {
+                                      return !progress || progress((double(i) + f) / n);
+                                  };
+                                  mesh->append(MeshImporter::read(toPath(present[i]), nullptr, glm::dmat4(1.0), part));
+                              }
+                              failedPath.clear();
+                          });
         if (!r.succeeded) {
             const QSignalBlocker block(mShowSourceMesh);
             mShowSourceMesh->setChecked(false);
             if (!r.cancelled && !r.reason.isEmpty())
                 reportError(tr("Source Mesh"),
-                            tr("Could not read the source mesh %1:\n%2").arg(nativePath(path), r.reason));
+                            tr("Could not read the source mesh %1:\n%2").arg(nativePath(failedPath), r.reason));
             return;
+        }
+        if (!missing.isEmpty()) {
+            QStringList names;
+            for (const QString& p : missing)
+                names << nativePath(p);
+            statusBar()->showMessage(tr("Showing %n of the source meshes; missing: %1", nullptr, int(present.size()))
+                                         .arg(names.join(QStringLiteral(", "))),
+                                     8000);
         }
         mDocument.setSourceMesh(std::move(mesh));
     }

@@ -111,6 +111,7 @@ private slots:
     void showSourceMeshChangesTheFrame();
     void meshOnTheCommandLineIsImported();
     void reopenedProjectOffersTheSourceMesh();
+    void mergedMeshesAllStaySources();
 
 private:
     /// Import Mesh through the menu, the file dialog and the voxelize
@@ -537,6 +538,67 @@ void TestImportMesh::reopenedProjectOffersTheSourceMesh()
         MainWindow window;
         QVERIFY(window.openFile(project));
         QVERIFY(!window.findChild<QAction*>(QStringLiteral("actionShowSourceMesh"))->isEnabled());
+    }
+}
+
+void TestImportMesh::mergedMeshesAllStaySources()
+{
+    QVERIFY(mDir.isValid());
+    const QString cube = mDir.filePath(QStringLiteral("merge-cube.obj"));
+    const QString prism = mDir.filePath(QStringLiteral("merge-prism.obj"));
+    QVERIFY(QFile::copy(testMesh("cube.obj"), cube));
+    QVERIFY(QFile::copy(testMesh("concave_prism.obj"), prism));
+    const QString project = mDir.filePath(QStringLiteral("merged.vxt"));
+    const std::size_t cubeTriangles = readMesh(cube).triangles().size();
+    const std::size_t prismTriangles = readMesh(prism).triangles().size();
+    {
+        MainWindow window;
+        test::WhenModal<VoxelizeDialog> first(QStringLiteral("voxelizeDialog"), [&](VoxelizeDialog* dialog) {
+            setUp(dialog, {Voxelizer::Mode::Solid, 8, 0.0, false});
+            okButton(dialog)->click();
+        });
+        QVERIFY(window.importFile(cube));
+        QVERIFY(first.done());
+        test::WhenModal<VoxelizeDialog> second(QStringLiteral("voxelizeDialog"), [&](VoxelizeDialog* dialog) {
+            setUp(dialog, {Voxelizer::Mode::Solid, 0, 0.0, true});
+            okButton(dialog)->click();
+        });
+        QVERIFY(window.importFile(prism));
+        QVERIFY(second.done());
+        QCOMPARE(window.document().sourceMeshPaths(), (QStringList{cube, prism}));
+        QVERIFY(window.document().sourceMesh());
+        QCOMPARE(window.document().sourceMesh()->triangles().size(), cubeTriangles + prismTriangles);
+        // Undo takes the merged mesh back off the list, redo puts it back.
+        trigger(window, "actionUndo");
+        QCOMPARE(window.document().sourceMeshPaths(), QStringList{cube});
+        QCOMPARE(window.document().sourceMesh()->triangles().size(), cubeTriangles);
+        trigger(window, "actionRedo");
+        QCOMPARE(window.document().sourceMeshPaths(), (QStringList{cube, prism}));
+        QVERIFY(window.saveTo(project));
+    }
+    {
+        // Reopened: both are read when shown.
+        MainWindow window;
+        QVERIFY(window.openFile(project));
+        QCOMPARE(window.document().sourceMeshPaths(), (QStringList{cube, prism}));
+        QVERIFY(!window.document().sourceMesh());
+        window.findChild<QAction*>(QStringLiteral("actionShowSourceMesh"))->trigger();
+        QVERIFY(window.document().sourceMesh());
+        QCOMPARE(window.document().sourceMesh()->triangles().size(), cubeTriangles + prismTriangles);
+        QCOMPARE(window.sourceMeshLayer().triangleCount(), cubeTriangles + prismTriangles);
+    }
+    QVERIFY(QFile::remove(cube));
+    {
+        // One of them gone: the other is shown, and the status bar names the missing one.
+        MainWindow window;
+        QVERIFY(window.openFile(project));
+        auto* show = window.findChild<QAction*>(QStringLiteral("actionShowSourceMesh"));
+        QVERIFY(show->isEnabled());
+        show->trigger();
+        QVERIFY(window.document().sourceMesh());
+        QCOMPARE(window.document().sourceMesh()->triangles().size(), prismTriangles);
+        QVERIFY2(window.statusBar()->currentMessage().contains(QStringLiteral("merge-cube.obj")),
+                 qPrintable(window.statusBar()->currentMessage()));
     }
 }
 
