@@ -73,6 +73,16 @@ inline bool showAndWaitForFrame(MainWindow& window)
     return QTest::qWaitFor([&] { return view.framesRendered() > before; });
 }
 
+/// Sets the view to `viewSize` (device-independent pixels), starts the
+/// window on the bundled sample, shows it and waits until a frame of that
+/// size has been drawn: the fixed starting point of the frame-comparing tests.
+inline bool startSampleAt(MainWindow& window, QSize viewSize)
+{
+    window.view().setFixedSize(viewSize);
+    window.start({});
+    return showAndWaitForFrame(window) && QTest::qWaitFor([&] { return window.view().size() == viewSize; });
+}
+
 /// Puts the camera 1.5 m straight above the centre of the top face of
 /// `voxel` and returns where that centre is on screen ((-1, -1) if nowhere).
 inline QPoint lookDownOnTopFace(MainWindow& window, Index3 voxel)

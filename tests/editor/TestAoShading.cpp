@@ -75,10 +75,7 @@ private:
 void TestAoShading::init()
 {
     mWindow = std::make_unique<MainWindow>();
-    mWindow->view().setFixedSize(kViewSize);
-    mWindow->start({});
-    QVERIFY(test::showAndWaitForFrame(*mWindow));
-    QVERIFY(QTest::qWaitFor([&] { return mWindow->view().size() == kViewSize; }));
+    QVERIFY(test::startSampleAt(*mWindow, kViewSize));
     mWindow->resetCamera();
     QVERIFY(toggle());
     QVERIFY(!toggle()->isChecked());

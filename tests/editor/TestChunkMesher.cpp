@@ -3,6 +3,8 @@
 // the grid boundary included), the geometry of every quad, and which chunks
 // an edit touches; the AO shade of every face (ChunkMesh::shades) against
 // AmbientOcclusion::value, and the chunks near an edit (chunksNear).
+#include "FaceCount.h"
+
 #include <ChunkMesher.h>
 
 #include <QTest>
@@ -18,16 +20,6 @@ using namespace voxtree;
 using namespace voxtree::editor;
 
 namespace {
-
-std::uint64_t bruteForceFaces(const Octree& tree)
-{
-    std::uint64_t faces = 0;
-    tree.forEachVoxel([&](std::int64_t x, std::int64_t y, std::int64_t z) {
-        faces += !tree.isSolid(x + 1, y, z) + !tree.isSolid(x - 1, y, z) + !tree.isSolid(x, y + 1, z) +
-                 !tree.isSolid(x, y - 1, z) + !tree.isSolid(x, y, z + 1) + !tree.isSolid(x, y, z - 1);
-    });
-    return faces;
-}
 
 Octree randomTree(int levels, double density, unsigned seed)
 {
@@ -92,7 +84,7 @@ void TestChunkMesher::facesMatchBruteForce()
         counted += ChunkMesher::countFaces(tree, cursor, c);
         built += ChunkMesher::build(tree, cursor, c).faceCount();
     }
-    const std::uint64_t expected = bruteForceFaces(tree);
+    const std::uint64_t expected = test::bruteForceExposedFaces(tree);
     QCOMPARE(counted, expected);
     QCOMPARE(built, expected);
 }
@@ -149,7 +141,7 @@ void TestChunkMesher::quadsAreOutwardUnitSquaresOnExposedFaces()
         }
     }
     QVERIFY(quads < seen.size()); // merging happened
-    QCOMPARE(std::uint64_t(seen.size()), bruteForceFaces(tree));
+    QCOMPARE(std::uint64_t(seen.size()), test::bruteForceExposedFaces(tree));
 }
 
 void TestChunkMesher::fullChunkShowsOnlyItsSurface()

@@ -2,6 +2,7 @@
 // does): the bundled sample is loaded, drawn (the frame is not blank), and
 // the status bar, the Octree panel and the title describe it.
 #include "EditorTestSupport.h"
+#include "FaceCount.h"
 
 #include <OctreePanel.h>
 #include <SampleScene.h>
@@ -15,21 +16,6 @@
 
 using namespace voxtree;
 using namespace voxtree::editor;
-
-namespace {
-
-/// Exposed faces by brute force: every solid voxel's six neighbours.
-std::uint64_t bruteForceExposedFaces(const Octree& tree)
-{
-    std::uint64_t faces = 0;
-    tree.forEachVoxel([&](std::int64_t x, std::int64_t y, std::int64_t z) {
-        faces += !tree.isSolid(x + 1, y, z) + !tree.isSolid(x - 1, y, z) + !tree.isSolid(x, y + 1, z) +
-                 !tree.isSolid(x, y - 1, z) + !tree.isSolid(x, y, z + 1) + !tree.isSolid(x, y, z - 1);
-    });
-    return faces;
-}
-
-} // namespace
 
 class TestEditorStartup : public QObject {
     Q_OBJECT
@@ -56,7 +42,7 @@ void TestEditorStartup::noArgumentOpensTheSample()
     QVERIFY(window.document().project() == expected);
     QVERIFY(!window.undoStack().canUndo());
     // Exposed faces only, all of them.
-    QCOMPARE(window.scene().faceCount(), bruteForceExposedFaces(expected.grid.tree()));
+    QCOMPARE(window.scene().faceCount(), test::bruteForceExposedFaces(expected.grid.tree()));
     QVERIFY(window.scene().chunkCount() > 1);
 }
 

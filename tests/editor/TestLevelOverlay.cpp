@@ -71,10 +71,7 @@ private:
 void TestLevelOverlay::init()
 {
     mWindow = std::make_unique<MainWindow>();
-    mWindow->view().setFixedSize(kViewSize);
-    mWindow->start({});
-    QVERIFY(test::showAndWaitForFrame(*mWindow));
-    QVERIFY(QTest::qWaitFor([&] { return mWindow->view().size() == kViewSize; }));
+    QVERIFY(test::startSampleAt(*mWindow, kViewSize));
     // The panel shows the sample (7 levels: 8 rows and the totals).
     QTRY_COMPARE(mWindow->octreePanel().table()->rowCount(), mWindow->document().grid().levels() + 2);
     mWindow->resetCamera();

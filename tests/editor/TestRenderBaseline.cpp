@@ -60,10 +60,7 @@ void TestRenderBaseline::compareWithBaseline(const QImage& frame, const QString&
 void TestRenderBaseline::sampleFromTheResetCamera()
 {
     MainWindow window;
-    window.view().setFixedSize(kViewSize);
-    window.start({});
-    QVERIFY(test::showAndWaitForFrame(window));
-    QVERIFY(QTest::qWaitFor([&] { return window.view().size() == kViewSize; }));
+    QVERIFY(test::startSampleAt(window, kViewSize));
     window.resetCamera(); // View > Reset Camera: depends on the view's aspect
     const QImage frame = window.view().grabFramebuffer().convertToFormat(QImage::Format_RGB32);
     QCOMPARE(frame.size(), kViewSize * window.view().devicePixelRatio());
