@@ -9,12 +9,10 @@ namespace voxtree {
 
 namespace {
 
-/// Slack, in voxels, on the plane's reach along a column: far above the
-/// rounding of the range computation, far below one voxel.
-constexpr double kColumnMargin = 1e-6;
-/// The same along a row of columns, where the slope can be 1000 times
-/// steeper (edges whose slope is steeper still are not used to prune).
-constexpr double kRowMargin = 1e-4;
+/// Slack, in voxels, on an index range computed from a linear form: far
+/// above the rounding of the division (relative 2^-50 of coordinates below
+/// 2^23), far below the distance between voxel centres.
+constexpr double kIndexMargin = 1e-6;
 
 std::int64_t clampIndex(double v)
 {
@@ -22,8 +20,21 @@ std::int64_t clampIndex(double v)
     return std::int64_t(std::clamp(v, -4e15, 4e15));
 }
 
+/// floor and ceil of a clamped value, without the libm rounding sequence.
+std::int64_t floorIndex(double v)
+{
+    v = std::clamp(v, -4e15, 4e15);
+    const std::int64_t i = std::int64_t(v);
+    return i - (double(i) > v ? 1 : 0);
+}
+std::int64_t ceilIndex(double v)
+{
+    v = std::clamp(v, -4e15, 4e15);
+    const std::int64_t i = std::int64_t(v);
+    return i + (double(i) < v ? 1 : 0);
+}
+
 /// What the linear form of one separating axis says about a voxel centre.
-/// Ordered so that std::min combines the axes of one test.
 enum class Verdict { Fail, Unsure, Pass };
 
 /// One separating axis of TriangleVoxelTest as a linear form: with
@@ -73,6 +84,68 @@ struct LinearAxis {
     }
 };
 
+/// Along one line of centres x (voxel units relative to the box corner):
+/// the x that may pass every axis narrowed in so far ([mayLo, mayHi]) and
+/// those that surely pass them all ([sureLo, sureHi]).
+struct LineRange {
+    double mayLo = -INFINITY, mayHi = INFINITY, sureLo = -INFINITY, sureHi = INFINITY;
+    bool fail = false;
+
+    /// Index range [first, last] of the centres x = i - lo + 1/2, i in [lo, hi].
+    void may(std::int64_t lo, std::int64_t hi, std::int64_t& first, std::int64_t& last) const
+    {
+        first = std::max(lo, lo + ceilIndex(mayLo - 0.5 - kIndexMargin));
+        last = std::min(hi, lo + floorIndex(mayHi - 0.5 + kIndexMargin));
+    }
+    void sure(std::int64_t lo, std::int64_t hi, std::int64_t& first, std::int64_t& last) const
+    {
+        first = std::max(lo, lo + ceilIndex(sureLo - 0.5 + kIndexMargin));
+        last = std::min(hi, lo + floorIndex(sureHi - 0.5 - kIndexMargin));
+    }
+};
+
+/// A LinearAxis along a line of centres: g = base + slope * x. Where g is
+/// within twice the slack of [lo, hi]'s ends, LineRange leaves the verdict
+/// to the exact test; the doubled slack covers the rounding of the
+/// division (its numerator's rounding is far below the slack).
+struct LineAxis {
+    LinearAxis axis;
+    double slope = 0.0, inv = 0.0;
+    double may0 = 0.0, may1 = 0.0, sure0 = 0.0, sure1 = 0.0; ///< bounds on g, in the order x grows
+
+    static LineAxis along(const LinearAxis& a, int k)
+    {
+        LineAxis l;
+        l.axis = a;
+        l.slope = a.a[k];
+        if (l.slope == 0.0)
+            return l;
+        l.inv = 1.0 / l.slope;
+        const double s2 = 2.0 * a.slack;
+        const bool up = l.slope > 0.0;
+        l.may0 = up ? a.lo - s2 : a.hi + s2;
+        l.may1 = up ? a.hi + s2 : a.lo - s2;
+        l.sure0 = up ? a.lo + s2 : a.hi - s2;
+        l.sure1 = up ? a.hi - s2 : a.lo + s2;
+        return l;
+    }
+    void narrow(double base, LineRange& r) const
+    {
+        if (slope == 0.0) {
+            const Verdict v = axis.classify(base);
+            if (v == Verdict::Fail)
+                r.fail = true;
+            else if (v == Verdict::Unsure)
+                r.sureLo = INFINITY;
+            return;
+        }
+        r.mayLo = std::max(r.mayLo, (may0 - base) * inv);
+        r.mayHi = std::min(r.mayHi, (may1 - base) * inv);
+        r.sureLo = std::max(r.sureLo, (sure0 - base) * inv);
+        r.sureHi = std::min(r.sureHi, (sure1 - base) * inv);
+    }
+};
+
 } // namespace
 
 void SurfaceRasterizer::range(double a, double b, std::int64_t clipLo, std::int64_t clipHi, std::int64_t& lo,
@@ -115,7 +188,8 @@ template <int W>
 void SurfaceRasterizer::sweep(const TriangleVoxelTest& t, const std::int64_t lo[3], const std::int64_t hi[3],
                               BrickMap& out) const
 {
-    // Columns along W, the axis of the normal's largest component.
+    // Rows along u, columns along v within a row, voxels along W (the axis
+    // of the normal's largest component) within a column.
     constexpr int u = (W + 1) % 3, v = (W + 2) % 3;
     const glm::dvec3& n = t.normal();
     const double radius = 0.5 * (std::abs(n.x) + std::abs(n.y) + std::abs(n.z));
@@ -126,96 +200,66 @@ void SurfaceRasterizer::sweep(const TriangleVoxelTest& t, const std::int64_t lo[
     for (int k = 0; k < 3; ++k)
         extent = std::max(extent, std::max({p[0][k], p[1][k], p[2][k]}) - std::min({p[0][k], p[1][k], p[2][k]}));
     extent += 2.0; // every centre tested is within one voxel of the bounds
-    // The plane and the three edge axes of W, u and v as linear forms.
-    const LinearAxis plane = LinearAxis::make(n, radius, p, extent);
-    LinearAxis col[3], inU[3], inV[3];
+    // The ten axes other than the box normals as linear forms, each along
+    // the line where it varies: the three edge axes of W (independent of
+    // the centre's W) along a row, the plane and the edge axes of u and v
+    // along a column. The v ones do not depend on the column, so their
+    // range is computed once per row.
+    LineAxis col[3], inU[3], inV[3];
     for (int i = 0; i < 3; ++i) {
         const glm::dvec3& e = t.edge(i);
-        col[i] = LinearAxis::edge<W>(e, p, extent);
-        inU[i] = LinearAxis::edge<u>(e, p, extent);
-        inV[i] = LinearAxis::edge<v>(e, p, extent);
+        col[i] = LineAxis::along(LinearAxis::edge<W>(e, p, extent), v);
+        inU[i] = LineAxis::along(LinearAxis::edge<u>(e, p, extent), W);
+        inV[i] = LineAxis::along(LinearAxis::edge<v>(e, p, extent), W);
     }
-    const double invNW = n[W] != 0.0 ? 1.0 / n[W] : 0.0;
+    const LineAxis plane = LineAxis::along(LinearAxis::make(n, radius, p, extent), W);
     glm::dvec3 c;
     for (std::int64_t a = lo[u]; a <= hi[u]; ++a) {
         c[u] = double(a) + 0.5;
         const double cu = c[u] - o[u];
-        // The columns of this row that can pass the three edge axes of W
-        // form an interval of b: each axis is linear in c[v] for fixed c[u].
-        // Computed with a margin; passesEdgeAxes<W> still decides.
-        double vLo = -INFINITY, vHi = INFINITY;
-        for (int k = 0; k < 3; ++k) {
-            const glm::dvec3& e = t.edge(k);
-            const double A = e[v], B = e[u];
-            if (!(std::abs(B) >= 1e-3 * (std::abs(A) + std::abs(B))))
-                continue; // nearly independent of c[v]: no pruning from this edge
-            const double rad = 0.5 * (std::abs(A) + std::abs(B));
-            double kMin = INFINITY, kMax = -INFINITY;
-            for (int i = 0; i < 3; ++i) {
-                const double K = A * (t.vertex(i)[u] - c[u]) - B * t.vertex(i)[v];
-                kMin = std::min(kMin, K);
-                kMax = std::max(kMax, K);
-            }
-            const double x1 = (rad - kMin) / B, x2 = (-rad - kMax) / B;
-            vLo = std::max(vLo, std::min(x1, x2));
-            vHi = std::min(vHi, std::max(x1, x2));
+        LineRange row, inRow;
+        for (int i = 0; i < 3; ++i) {
+            col[i].narrow(col[i].axis.a[u] * cu, row);
+            inV[i].narrow(inV[i].axis.a[u] * cu, inRow);
         }
-        const std::int64_t b0 = std::max(lo[v], clampIndex(std::ceil(vLo - kRowMargin - 0.5)));
-        const std::int64_t b1 = std::min(hi[v], clampIndex(std::floor(vHi + kRowMargin - 0.5)));
-        double gCol[3], gU[3], gV[3];
-        for (int i = 0; i < 3; ++i)
-            gV[i] = inV[i].a[u] * cu; // the v axes do not depend on c[v]
-        const double planeU = plane.a[u] * cu;
+        if (row.fail || inRow.fail)
+            continue;
+        std::int64_t b0, b1, sb0, sb1;
+        row.may(lo[v], hi[v], b0, b1);
+        row.sure(lo[v], hi[v], sb0, sb1);
+        const double planeU = plane.axis.a[u] * cu;
         for (std::int64_t b = b0; b <= b1; ++b) {
             c[v] = double(b) + 0.5;
             const double cv = c[v] - o[v];
-            // The column's own test: certain from the linear forms except
-            // within rounding distance of a boundary, where the exact
-            // expression of TriangleVoxelTest decides.
-            Verdict column = Verdict::Pass;
-            for (int i = 0; i < 3 && column != Verdict::Fail; ++i) {
-                gCol[i] = col[i].a[u] * cu + col[i].a[v] * cv;
-                column = std::min(column, col[i].classify(gCol[i]));
-            }
-            if (column == Verdict::Fail)
-                continue;
-            if (column == Verdict::Unsure) {
+            if (b < sb0 || b > sb1) {
+                // Near an edge of the projection along W: the exact edge
+                // axes of W decide the whole column.
                 c[W] = double(lo[W]) + 0.5;
                 if (!t.passesEdgeAxes<W>(t.relative(c)))
                     continue;
             }
+            LineRange column = inRow;
+            plane.narrow(planeU + plane.axis.a[v] * cv, column);
             for (int i = 0; i < 3; ++i)
-                gU[i] = inU[i].a[v] * cv;
-            const double planeUV = planeU + plane.a[v] * cv;
-            std::int64_t k0 = lo[W], k1 = hi[W];
-            if (n[W] != 0.0) {
-                // Centres along W that can pass the plane axis, widened.
-                const double t1 = (plane.lo - plane.slack - planeUV) * invNW;
-                const double t2 = (plane.hi + plane.slack - planeUV) * invNW;
-                k0 = std::max(k0, clampIndex(std::ceil(o[W] + std::min(t1, t2) - kColumnMargin - 0.5)));
-                k1 = std::min(k1, clampIndex(std::floor(o[W] + std::max(t1, t2) + kColumnMargin - 0.5)));
-            }
+                inU[i].narrow(inU[i].axis.a[v] * cv, column);
+            if (column.fail)
+                continue;
+            std::int64_t k0, k1, sk0, sk1;
+            column.may(lo[W], hi[W], k0, k1);
+            column.sure(lo[W], hi[W], sk0, sk1);
+            std::int64_t idx[3];
+            idx[u] = a;
+            idx[v] = b;
             for (std::int64_t k = k0; k <= k1; ++k) {
-                const double cw = double(k - lo[W]) + 0.5;
-                Verdict verdict = plane.classify(planeUV + plane.a[W] * cw);
-                for (int i = 0; i < 3; ++i) {
-                    verdict = std::min(verdict, inU[i].classify(gU[i] + inU[i].a[W] * cw));
-                    verdict = std::min(verdict, inV[i].classify(gV[i] + inV[i].a[W] * cw));
-                }
-                if (verdict == Verdict::Fail)
-                    continue;
-                if (verdict == Verdict::Unsure || mThin) {
+                const bool sure = k >= sk0 && k <= sk1;
+                if (!sure || mThin) {
                     c[W] = double(k) + 0.5;
                     const TriangleVoxelTest::Relative r = t.relative(c);
-                    if (verdict == Verdict::Unsure &&
-                        !(t.passesPlane(r) && t.passesEdgeAxes<u>(r) && t.passesEdgeAxes<v>(r)))
+                    if (!sure && !(t.passesPlane(r) && t.passesEdgeAxes<u>(r) && t.passesEdgeAxes<v>(r)))
                         continue;
                     if (!accept(t, r))
                         continue;
                 }
-                std::int64_t idx[3];
-                idx[u] = a;
-                idx[v] = b;
                 idx[W] = k;
                 out.set(std::uint32_t(idx[0]), std::uint32_t(idx[1]), std::uint32_t(idx[2]));
             }

@@ -1,11 +1,15 @@
 #pragma once
 // Private to the voxelizer: the conservative and thin surface tests applied
 // to one triangle, visiting only the voxels that can pass. For a triangle
-// whose normal is largest along axis w it walks the columns along w of the
-// triangle's bounding box, rejects a column by the three edge axes that do
-// not depend on w, and tests only the few voxels of the column the plane
-// can reach (a range computed with a safety margin; the exact plane test
-// still decides). Results are bit-identical to testing every voxel of the
+// whose normal is largest along axis w it walks the rows (u) and columns (v)
+// of the triangle's bounding box; each separating axis is a linear form
+// along the line where it varies (the three edge axes of w along a row, the
+// plane and the other six edge axes along a column), so a division gives
+// the range of columns, and of voxels in a column, that may pass and the
+// range that surely passes (with a margin far above the rounding). Voxels
+// in the sure range are marked without a test; only those within the
+// margin of a range's end go through the exact TriangleVoxelTest
+// expressions. Results are bit-identical to testing every voxel of the
 // bounding box with TriangleVoxelTest (see rasterizeBruteForce).
 
 #include "BrickMap.h"
