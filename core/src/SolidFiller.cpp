@@ -42,6 +42,7 @@ SolidFiller::SolidFiller(int axis, const Box& region)
 {
     mDu = get(region.max, mU) - get(region.min, mU) + 1;
     mDv = get(region.max, mV) - get(region.min, mV) + 1;
+    mV0 = get(region.min, mV);
 }
 
 void SolidFiller::cross(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c, std::vector<Crossing>& out) const
@@ -77,23 +78,21 @@ void SolidFiller::cross(const glm::dvec3& a, const glm::dvec3& b, const glm::dve
     }
 }
 
-void SolidFiller::setRun(std::int64_t u, std::int64_t v, std::int64_t a0, std::int64_t a1, BrickMap& out) const
+void SolidFiller::runInto(std::int64_t u, std::int64_t v, std::int64_t a0, std::int64_t a1, std::int64_t ba0,
+                          std::uint64_t* acc, std::int64_t& lo, std::int64_t& hi) const
 {
-    std::int64_t idx[3];
-    idx[mU] = u;
-    idx[mV] = v;
-    for (std::int64_t i = a0; i < a1;) {
-        const std::int64_t end = std::min(a1, (i | 3) + 1);
+    // brickBit: x in bits 0-1, y in 2-3, z in 4-5.
+    const unsigned base = unsigned((u & 3) << (2 * mU)) | unsigned((v & 3) << (2 * mV));
+    const unsigned stride = 1u << (2 * mA);
+    const std::int64_t first = a0 >> 2, last = (a1 - 1) >> 2;
+    lo = std::min(lo, first);
+    hi = std::max(hi, last);
+    for (std::int64_t b = first; b <= last; ++b) {
+        const std::int64_t j0 = b == first ? (a0 & 3) : 0, j1 = b == last ? ((a1 - 1) & 3) : 3;
         std::uint64_t mask = 0;
-        for (std::int64_t j = i; j < end; ++j) {
-            idx[mA] = j;
-            mask |= std::uint64_t{1} << brickBit(std::uint32_t(idx[0]), std::uint32_t(idx[1]), std::uint32_t(idx[2]));
-        }
-        idx[mA] = i;
-        out.orInto(
-            BrickMap::mortonBrick(std::uint32_t(idx[0] >> 2), std::uint32_t(idx[1] >> 2), std::uint32_t(idx[2] >> 2)),
-            mask);
-        i = end;
+        for (std::int64_t j = j0; j <= j1; ++j)
+            mask |= std::uint64_t{1} << (base + unsigned(j) * stride);
+        acc[b - ba0] |= mask;
     }
 }
 
@@ -101,25 +100,71 @@ void SolidFiller::fill(const Crossing* begin, const Crossing* end, Rule rule, Br
 {
     const std::int64_t aLo = get(mRegion.min, mA), aHi = get(mRegion.max, mA) + 1;
     const std::int64_t u0 = get(mRegion.min, mU), v0 = get(mRegion.min, mV);
-    for (const Crossing* c = begin; c != end;) {
-        const std::uint64_t column = c->column;
-        const std::int64_t u = u0 + std::int64_t(column % std::uint64_t(mDu));
-        const std::int64_t v = v0 + std::int64_t(column / std::uint64_t(mDu));
-        int winding = 0;
-        // Voxel i's state is the one after every crossing with t <= i + 1/2.
-        std::int64_t from = aLo;
-        bool inside = false;
-        for (; c != end && c->column == column; ++c) {
-            const double q = std::ceil(c->t - 0.5);
-            const std::int64_t first = std::int64_t(std::clamp(q, double(aLo), double(aHi)));
-            if (inside && first > from)
-                setRun(u, v, from, first, out);
-            winding += c->sign;
-            inside = rule == Rule::NonZero ? winding != 0 : (winding & 1) != 0;
-            from = std::max(from, first);
+    const std::uint64_t du = std::uint64_t(mDu);
+    // The runs of the 16 columns of one brick column (4 u by 4 v) are or'ed
+    // into `acc` (one mask per brick along a) and then appended, so every
+    // brick is written once.
+    const std::int64_t ba0 = aLo >> 2;
+    std::vector<std::uint64_t> acc(std::size_t(((aHi - 1) >> 2) - ba0 + 1), 0);
+    const auto uOf = [&](const Crossing* c) { return u0 + std::int64_t(c->column % du); };
+    for (const Crossing* row = begin; row != end;) {
+        // One brick row: up to 4 lines of columns (one per v), each sorted by u.
+        const std::uint64_t br = brickRow(row->column);
+        const Crossing* cur[4];
+        const Crossing* lineEnd[4];
+        int lines = 0;
+        const Crossing* c = row;
+        while (c != end && brickRow(c->column) == br) {
+            const std::uint64_t line = c->column / du;
+            cur[lines] = c;
+            while (c != end && c->column / du == line)
+                ++c;
+            lineEnd[lines++] = c;
         }
-        if (inside && aHi > from)
-            setRun(u, v, from, aHi, out); // an unclosed column: inside to the end
+        row = c;
+        while (true) {
+            std::int64_t bu = INT64_MAX;
+            for (int l = 0; l < lines; ++l)
+                if (cur[l] != lineEnd[l])
+                    bu = std::min(bu, uOf(cur[l]) >> 2);
+            if (bu == INT64_MAX)
+                break;
+            std::int64_t lo = INT64_MAX, hi = INT64_MIN;
+            for (int l = 0; l < lines; ++l) {
+                const Crossing*& x = cur[l];
+                while (x != lineEnd[l] && (uOf(x) >> 2) == bu) {
+                    const std::uint64_t column = x->column;
+                    const std::int64_t u = u0 + std::int64_t(column % du);
+                    const std::int64_t v = v0 + std::int64_t(column / du);
+                    int winding = 0;
+                    // Voxel i's state is the one after every crossing with t <= i + 1/2.
+                    std::int64_t from = aLo;
+                    bool inside = false;
+                    for (; x != lineEnd[l] && x->column == column; ++x) {
+                        const double q = std::ceil(x->t - 0.5);
+                        const std::int64_t first = std::int64_t(std::clamp(q, double(aLo), double(aHi)));
+                        if (inside && first > from)
+                            runInto(u, v, from, first, ba0, acc.data(), lo, hi);
+                        winding += x->sign;
+                        inside = rule == Rule::NonZero ? winding != 0 : (winding & 1) != 0;
+                        from = std::max(from, first);
+                    }
+                    if (inside && aHi > from)
+                        runInto(u, v, from, aHi, ba0, acc.data(), lo, hi); // an unclosed column: inside to the end
+                }
+            }
+            std::uint32_t b[3];
+            b[mU] = std::uint32_t(bu);
+            b[mV] = std::uint32_t(br);
+            for (std::int64_t ba = lo; ba <= hi; ++ba) {
+                std::uint64_t& m = acc[std::size_t(ba - ba0)];
+                if (m) {
+                    b[mA] = std::uint32_t(ba);
+                    out.orInto(BrickMap::mortonBrick(b[0], b[1], b[2]), m);
+                    m = 0;
+                }
+            }
+        }
     }
 }
 

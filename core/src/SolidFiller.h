@@ -36,6 +36,12 @@ public:
 
     int axis() const { return mA; }
     std::uint64_t columns() const { return std::uint64_t(mDu) * std::uint64_t(mDv); }
+    /// The row of bricks (local v index / 4) holding `column`; the columns
+    /// of one brick row are consecutive in column order.
+    std::uint64_t brickRow(std::uint64_t column) const
+    {
+        return (column / std::uint64_t(mDu) + std::uint64_t(mV0)) >> 2;
+    }
 
     /// Appends the crossings of one triangle (vertices in local voxel units).
     void cross(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c, std::vector<Crossing>& out) const;
@@ -52,11 +58,15 @@ public:
     }
 
 private:
-    void setRun(std::int64_t u, std::int64_t v, std::int64_t a0, std::int64_t a1, BrickMap& out) const;
+    /// Ors voxels [a0, a1) of column (u, v) into acc[brick along a - ba0],
+    /// widening [lo, hi] (brick indices along a) to the bricks touched.
+    void runInto(std::int64_t u, std::int64_t v, std::int64_t a0, std::int64_t a1, std::int64_t ba0, std::uint64_t* acc,
+                 std::int64_t& lo, std::int64_t& hi) const;
 
     int mA, mU, mV;
     Box mRegion;
     std::int64_t mDu, mDv;
+    std::int64_t mV0; ///< local v index of the region's first column
 };
 
 } // namespace voxtree

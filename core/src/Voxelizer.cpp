@@ -250,6 +250,101 @@ std::vector<SolidFiller::Crossing> crossings(const Work& w, const SolidFiller& f
     return all;
 }
 
+/// The inside voxels of the columns crossed by `all` (sorted by column, then
+/// t), as sorted bricks: the columns are split into bands of whole brick
+/// rows (the filler's brickRow) over the threads, so the threads' bricks
+/// are disjoint and the result does not depend on the thread count.
+std::vector<BrickMap::Entry> fillBands(const Work& w, const SolidFiller& filler,
+                                       const std::vector<SolidFiller::Crossing>& all, SolidFiller::Rule rule,
+                                       const ProgressFn& progress, double from, double to)
+{
+    std::vector<std::size_t> cuts{0};
+    const std::size_t per = all.size() / w.threads + 1;
+    for (std::size_t i = per; i < all.size() && cuts.size() < w.threads; i += per) {
+        // Advance to the first crossing of the next brick row.
+        std::size_t k = std::max(i, cuts.back() + 1);
+        while (k < all.size() && filler.brickRow(all[k].column) == filler.brickRow(all[k - 1].column))
+            ++k;
+        if (k < all.size())
+            cuts.push_back(k);
+    }
+    cuts.push_back(all.size());
+    std::atomic<std::uint64_t> done{0};
+    std::atomic<bool> cancel{false};
+    const unsigned parts = unsigned(cuts.size() - 1);
+    std::vector<std::vector<BrickMap::Entry>> lists(parts);
+    runWorkers(
+        parts,
+        [&](unsigned t) {
+            BrickMap bricks;
+            filler.fill(all.data() + cuts[t], all.data() + cuts[t + 1], rule, bricks);
+            done += cuts[t + 1] - cuts[t];
+            if (!cancel)
+                lists[t] = bricks.takeSorted();
+        },
+        done, all.size(), progress, cancel, from, to);
+    return BrickMap::unite(lists);
+}
+
+/// Bricks whose voxels at least two of the three lists hold, on threads:
+/// the key space is cut at quantiles of the longest list.
+std::vector<BrickMap::Entry> majority(unsigned threads, const std::vector<BrickMap::Entry> (&votes)[3],
+                                      const ProgressFn& progress, double from, double to)
+{
+    const std::vector<BrickMap::Entry>& longest =
+        *std::max_element(votes, votes + 3, [](const auto& a, const auto& b) { return a.size() < b.size(); });
+    const unsigned parts = std::max(1u, std::min<unsigned>(threads, unsigned(longest.size() / 4096 + 1)));
+    std::vector<std::uint64_t> cuts{0}; // first key of each part
+    for (unsigned p = 1; p < parts; ++p)
+        cuts.push_back(longest[longest.size() * p / parts].key);
+    cuts.push_back(~std::uint64_t{0});
+    std::vector<std::vector<BrickMap::Entry>> out(parts);
+    std::atomic<std::uint64_t> done{0};
+    std::atomic<bool> cancel{false};
+    runWorkers(
+        parts,
+        [&](unsigned p) {
+            const BrickMap::Entry* at[3];
+            const BrickMap::Entry* end[3];
+            const auto before = [](const BrickMap::Entry& e, std::uint64_t k) { return e.key < k; };
+            for (int a = 0; a < 3; ++a) {
+                at[a] = std::lower_bound(votes[a].data(), votes[a].data() + votes[a].size(), cuts[p], before);
+                end[a] = p + 1 == parts
+                             ? votes[a].data() + votes[a].size()
+                             : std::lower_bound(at[a], votes[a].data() + votes[a].size(), cuts[p + 1], before);
+            }
+            std::vector<BrickMap::Entry>& merged = out[p];
+            while (!cancel) {
+                std::uint64_t key = ~std::uint64_t{0};
+                bool any = false;
+                for (int a = 0; a < 3; ++a)
+                    if (at[a] != end[a]) {
+                        key = any ? std::min(key, at[a]->key) : at[a]->key;
+                        any = true;
+                    }
+                if (!any)
+                    break;
+                std::uint64_t m[3] = {0, 0, 0};
+                for (int a = 0; a < 3; ++a)
+                    if (at[a] != end[a] && at[a]->key == key)
+                        m[a] = (at[a]++)->mask;
+                const std::uint64_t maj = (m[0] & m[1]) | (m[0] & m[2]) | (m[1] & m[2]);
+                if (maj)
+                    merged.push_back({key, maj});
+            }
+            done += 1;
+        },
+        done, parts, progress, cancel, from, to);
+    std::size_t total = 0;
+    for (const auto& o : out)
+        total += o.size();
+    std::vector<BrickMap::Entry> all;
+    all.reserve(total);
+    for (const auto& o : out)
+        all.insert(all.end(), o.begin(), o.end());
+    return all;
+}
+
 Octree solid(const Work& w, Voxelizer::InsideMethod method, const ProgressFn& progress)
 {
     if (method != Voxelizer::InsideMethod::ParityVoteXYZ) {
@@ -257,65 +352,16 @@ Octree solid(const Work& w, Voxelizer::InsideMethod method, const ProgressFn& pr
         const auto all = crossings(w, filler, progress, 0.0, 0.4);
         const auto rule =
             method == Voxelizer::InsideMethod::WindingX ? SolidFiller::Rule::NonZero : SolidFiller::Rule::Odd;
-        // Split the columns into bands of whole brick rows (4 columns of v)
-        // so the threads' voxels are disjoint.
-        const std::uint64_t du = std::uint64_t(w.clip.max.y - w.clip.min.y + 1);
-        std::vector<std::size_t> cuts{0};
-        const std::size_t per = all.size() / w.threads + 1;
-        for (std::size_t i = per; i < all.size() && cuts.size() < w.threads; i += per) {
-            // Advance to the start of a row of bricks: column v a multiple of 4.
-            const auto band = [&](std::size_t k) { return (all[k].column / du + std::uint64_t(w.clip.min.z)) >> 2; };
-            std::size_t k = std::max(i, cuts.back() + 1);
-            while (k < all.size() && band(k) == band(k - 1))
-                ++k;
-            if (k < all.size())
-                cuts.push_back(k);
-        }
-        cuts.push_back(all.size());
-        std::atomic<std::uint64_t> done{0};
-        std::atomic<bool> cancel{false};
-        const unsigned parts = unsigned(cuts.size() - 1);
-        std::vector<std::vector<BrickMap::Entry>> lists(parts);
-        runWorkers(
-            parts,
-            [&](unsigned t) {
-                BrickMap bricks;
-                filler.fill(all.data() + cuts[t], all.data() + cuts[t + 1], rule, bricks);
-                done += cuts[t + 1] - cuts[t];
-                if (!cancel)
-                    lists[t] = bricks.takeSorted();
-            },
-            done, all.size(), progress, cancel, 0.4, 0.95);
-        return Octree::fromSortedBricks(w.levels, BrickMap::unite(lists));
+        return Octree::fromSortedBricks(w.levels, fillBands(w, filler, all, rule, progress, 0.4, 0.95));
     }
     // Majority of parity along x, y and z.
     std::vector<BrickMap::Entry> votes[3];
     for (int a = 0; a < 3; ++a) {
         const SolidFiller filler(a, w.clip);
-        const auto all = crossings(w, filler, progress, 0.3 * a, 0.3 * a + 0.25);
-        BrickMap bricks;
-        filler.fill(all.data(), all.data() + all.size(), SolidFiller::Rule::Odd, bricks);
-        votes[a] = bricks.takeSorted();
-        report(progress, 0.3 * a + 0.3);
+        const auto all = crossings(w, filler, progress, 0.3 * a, 0.3 * a + 0.15);
+        votes[a] = fillBands(w, filler, all, SolidFiller::Rule::Odd, progress, 0.3 * a + 0.15, 0.3 * a + 0.3);
     }
-    std::vector<BrickMap::Entry> merged;
-    std::size_t i[3] = {0, 0, 0};
-    while (true) {
-        std::uint64_t key = ~std::uint64_t{0};
-        for (int a = 0; a < 3; ++a)
-            if (i[a] < votes[a].size())
-                key = std::min(key, votes[a][i[a]].key);
-        if (key == ~std::uint64_t{0})
-            break;
-        std::uint64_t m[3] = {0, 0, 0};
-        for (int a = 0; a < 3; ++a)
-            if (i[a] < votes[a].size() && votes[a][i[a]].key == key)
-                m[a] = votes[a][i[a]++].mask;
-        const std::uint64_t maj = (m[0] & m[1]) | (m[0] & m[2]) | (m[1] & m[2]);
-        if (maj)
-            merged.push_back({key, maj});
-    }
-    return Octree::fromSortedBricks(w.levels, merged);
+    return Octree::fromSortedBricks(w.levels, majority(w.threads, votes, progress, 0.9, 0.95));
 }
 
 Voxelizer::InsideMethod insideMethodFor(const TriangleMesh& mesh)

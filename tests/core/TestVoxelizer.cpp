@@ -482,15 +482,33 @@ private slots:
     void threadsGiveIdenticalResults_data()
     {
         QTest::addColumn<int>("mode");
-        QTest::newRow("conservative") << int(Voxelizer::Mode::Conservative);
-        QTest::newRow("thin") << int(Voxelizer::Mode::Thin);
-        QTest::newRow("solid") << int(Voxelizer::Mode::Solid);
+        QTest::addColumn<int>("inside");
+        QTest::newRow("conservative") << int(Voxelizer::Mode::Conservative) << int(Voxelizer::InsideMethod::None);
+        QTest::newRow("thin") << int(Voxelizer::Mode::Thin) << int(Voxelizer::InsideMethod::None);
+        QTest::newRow("solid, winding") << int(Voxelizer::Mode::Solid) << int(Voxelizer::InsideMethod::WindingX);
+        QTest::newRow("solid, parity") << int(Voxelizer::Mode::Solid) << int(Voxelizer::InsideMethod::ParityX);
+        QTest::newRow("solid, parity vote")
+            << int(Voxelizer::Mode::Solid) << int(Voxelizer::InsideMethod::ParityVoteXYZ);
     }
     void threadsGiveIdenticalResults()
     {
         QFETCH(int, mode);
-        const TriangleMesh m = sphere(4, 30.0, {0.5, 0.25, -0.125});
+        QFETCH(int, inside);
+        TriangleMesh m = sphere(4, 30.0, {0.5, 0.25, -0.125});
+        if (inside == int(Voxelizer::InsideMethod::ParityX)) {
+            std::vector<TriangleMesh::Triangle> flipped = m.triangles();
+            for (std::size_t i = 0; i < flipped.size(); i += 3)
+                std::swap(flipped[i][1], flipped[i][2]);
+            m = TriangleMesh(m.vertices(), flipped);
+        } else if (inside == int(Voxelizer::InsideMethod::ParityVoteXYZ)) {
+            m = TriangleMesh(m.vertices(),
+                             std::vector<TriangleMesh::Triangle>(m.triangles().begin() + 7, m.triangles().end()));
+        }
+        // Far from the origin too, so bricks and bands start off the grid's corner.
+        m.transform(glm::translate(glm::dmat4(1.0), glm::dvec3(1234.5, -77.7, 901.1)));
         const auto one = Voxelizer::voxelize(m, opts(Voxelizer::Mode(mode), 0.7, 1));
+        QCOMPARE(int(one.insideMethod), inside);
+        QVERIFY(one.grid.tree().solidVoxelCount() > 0);
         for (unsigned t : {2u, 3u, 8u}) {
             const auto many = Voxelizer::voxelize(m, opts(Voxelizer::Mode(mode), 0.7, t));
             QCOMPARE(many.threads, t);
@@ -551,20 +569,30 @@ private slots:
         QCOMPARE(seen.back(), 1.0);
         QVERIFY(std::is_sorted(seen.begin(), seen.end()));
 
-        for (int mode = 0; mode < 3; ++mode) {
-            VoxelGrid target(10, GridFrame(0.25, {-512, -512, -512}));
-            target.tree().fillBox({{0, 0, 0}, {3, 3, 3}});
-            const VoxelGrid before = target;
-            int calls = 0;
-            try {
-                Voxelizer::voxelizeInto(target, m, opts(Voxelizer::Mode(mode), 0.25),
-                                        [&](double) { return ++calls < 2; });
-                QFAIL("not cancelled");
-            } catch (const Error& e) {
-                QCOMPARE(e.kind(), Error::Kind::Cancelled);
+        // The three modes, and solid mode's vote over three axes (an open mesh).
+        const TriangleMesh open(m.vertices(),
+                                std::vector<TriangleMesh::Triangle>(m.triangles().begin() + 3, m.triangles().end()));
+        for (int mode = 0; mode < 4; ++mode)
+            for (double stop : {1e-9, 0.5, 0.99}) {
+                // Cancelled at the first report at or after `stop`: early, in
+                // the middle, and after the last worker phase.
+                VoxelGrid target(10, GridFrame(0.25, {-512, -512, -512}));
+                target.tree().fillBox({{0, 0, 0}, {3, 3, 3}});
+                const VoxelGrid before = target;
+                double last = -1.0;
+                try {
+                    Voxelizer::voxelizeInto(target, mode == 3 ? open : m,
+                                            opts(Voxelizer::Mode(std::min(mode, 2)), 0.25), [&](double f) {
+                                                last = f;
+                                                return f < stop;
+                                            });
+                    QFAIL("not cancelled");
+                } catch (const Error& e) {
+                    QCOMPARE(e.kind(), Error::Kind::Cancelled);
+                }
+                QVERIFY(last >= stop && last < 1.0);
+                QVERIFY(target == before);
             }
-            QVERIFY(target == before);
-        }
     }
 
     void voxelizeIntoClipsAndUnites()
