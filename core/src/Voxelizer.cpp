@@ -124,9 +124,10 @@ std::vector<glm::dvec3> localVertices(const TriangleMesh& mesh, const GridFrame&
 double surfaceVoxelEstimate(const TriangleMesh& mesh, double voxelSize, bool thin)
 {
     double sum = 0.0;
+    const double inv = 1.0 / voxelSize;
     const auto& v = mesh.vertices();
     for (const auto& t : mesh.triangles()) {
-        const glm::dvec3 a = v[t[0]] / voxelSize, b = v[t[1]] / voxelSize, c = v[t[2]] / voxelSize;
+        const glm::dvec3 a = v[t[0]] * inv, b = v[t[1]] * inv, c = v[t[2]] * inv;
         const glm::dvec3 n = glm::cross(b - a, c - a);
         const double len = glm::length(n);
         const double area = 0.5 * len;
@@ -149,9 +150,8 @@ struct Plan {
     Box meshBox; ///< local voxels the mesh can touch, inside the grid
 };
 
-Plan planFor(const TriangleMesh& mesh, double s)
+Plan planFor(const TriangleMesh::Bounds& b, double s)
 {
-    const TriangleMesh::Bounds b = mesh.bounds();
     const GridFrame unit(s, {0, 0, 0});
     const auto lo = unit.globalIndex(b.min), hi = unit.globalIndex(b.max);
     if (!lo || !hi)
@@ -181,6 +181,7 @@ struct Work {
     Box clip; ///< voxels that may be written, local indices
     int levels;
     unsigned threads;
+    std::atomic<std::uint64_t>* degenerate; ///< zero-area triangles, counted by the first pass over them
 };
 
 /// Conservative / thin: triangles in chunks over the threads, each into its
@@ -202,10 +203,13 @@ Octree surface(const Work& w, bool thin, const ProgressFn& progress)
                 if (begin >= tris.size())
                     break;
                 const std::size_t end = std::min(tris.size(), begin + kTriangleChunk);
+                std::uint64_t degenerate = 0;
                 for (std::size_t i = begin; i < end; ++i) {
                     const auto& tri = tris[i];
                     raster.rasterize(TriangleVoxelTest(w.local[tri[0]], w.local[tri[1]], w.local[tri[2]]), bricks);
+                    degenerate += w.mesh.isDegenerate(i) ? 1 : 0;
                 }
+                *w.degenerate += degenerate;
                 done += end - begin;
             }
             if (!cancel)
@@ -216,8 +220,8 @@ Octree surface(const Work& w, bool thin, const ProgressFn& progress)
 }
 
 /// All crossings of the mesh along one axis, sorted, computed on threads.
-std::vector<SolidFiller::Crossing> crossings(const Work& w, const SolidFiller& filler, const ProgressFn& progress,
-                                             double from, double to)
+std::vector<SolidFiller::Crossing> crossings(const Work& w, const SolidFiller& filler, bool countDegenerate,
+                                             const ProgressFn& progress, double from, double to)
 {
     const auto& tris = w.mesh.triangles();
     std::atomic<std::size_t> next{0};
@@ -232,10 +236,14 @@ std::vector<SolidFiller::Crossing> crossings(const Work& w, const SolidFiller& f
                 if (begin >= tris.size())
                     break;
                 const std::size_t end = std::min(tris.size(), begin + kTriangleChunk);
+                std::uint64_t degenerate = 0;
                 for (std::size_t i = begin; i < end; ++i) {
                     const auto& tri = tris[i];
                     filler.cross(w.local[tri[0]], w.local[tri[1]], w.local[tri[2]], parts[t]);
+                    if (countDegenerate)
+                        degenerate += w.mesh.isDegenerate(i) ? 1 : 0;
                 }
+                *w.degenerate += degenerate;
                 done += end - begin;
             }
             std::sort(parts[t].begin(), parts[t].end(), SolidFiller::before);
@@ -349,7 +357,7 @@ Octree solid(const Work& w, Voxelizer::InsideMethod method, const ProgressFn& pr
 {
     if (method != Voxelizer::InsideMethod::ParityVoteXYZ) {
         const SolidFiller filler(0, w.clip);
-        const auto all = crossings(w, filler, progress, 0.0, 0.4);
+        const auto all = crossings(w, filler, true, progress, 0.0, 0.4);
         const auto rule =
             method == Voxelizer::InsideMethod::WindingX ? SolidFiller::Rule::NonZero : SolidFiller::Rule::Odd;
         return Octree::fromSortedBricks(w.levels, fillBands(w, filler, all, rule, progress, 0.4, 0.95));
@@ -358,7 +366,7 @@ Octree solid(const Work& w, Voxelizer::InsideMethod method, const ProgressFn& pr
     std::vector<BrickMap::Entry> votes[3];
     for (int a = 0; a < 3; ++a) {
         const SolidFiller filler(a, w.clip);
-        const auto all = crossings(w, filler, progress, 0.3 * a, 0.3 * a + 0.15);
+        const auto all = crossings(w, filler, a == 0, progress, 0.3 * a, 0.3 * a + 0.15);
         votes[a] = fillBands(w, filler, all, SolidFiller::Rule::Odd, progress, 0.3 * a + 0.15, 0.3 * a + 0.3);
     }
     return Octree::fromSortedBricks(w.levels, majority(w.threads, votes, progress, 0.9, 0.95));
@@ -382,10 +390,9 @@ Voxelizer::Result run(const TriangleMesh& mesh, const Voxelizer::Options& option
     r.estimate = estimate;
     r.threads = threadCount(options);
     r.triangles = mesh.triangles().size();
-    for (std::size_t t = 0; t < mesh.triangles().size(); ++t)
-        r.degenerateTriangles += mesh.isDegenerate(t) ? 1 : 0;
     report(progress, 0.0);
-    Work w{mesh, localVertices(mesh, frame), clip, levels, r.threads};
+    std::atomic<std::uint64_t> degenerate{0};
+    Work w{mesh, localVertices(mesh, frame), clip, levels, r.threads, &degenerate};
     Octree tree = [&] {
         if (options.mode == Voxelizer::Mode::Solid) {
             r.insideMethod = insideMethodFor(mesh);
@@ -393,6 +400,7 @@ Voxelizer::Result run(const TriangleMesh& mesh, const Voxelizer::Options& option
         }
         return surface(w, options.mode == Voxelizer::Mode::Thin, progress);
     }();
+    r.degenerateTriangles = degenerate;
     report(progress, 0.99);
     r.grid = VoxelGrid(levels, frame);
     r.grid.tree() = std::move(tree);
@@ -457,10 +465,11 @@ Voxelizer::Mode Voxelizer::modeFromName(const std::string& n)
                 "unknown voxelization mode '" + n + "' (expected conservative, thin or solid)");
 }
 
-double Voxelizer::voxelSizeFor(const TriangleMesh& mesh, const Options& o)
+namespace {
+
+/// Voxelizer::voxelSizeFor given the mesh's bounds (used only with a resolution).
+double voxelSizeWith(const Voxelizer::Options& o, const TriangleMesh::Bounds& bounds)
 {
-    if (mesh.empty())
-        throw Error(Error::Kind::InvalidArgument, "the mesh has no triangles to voxelize");
     if (o.voxelSize != 0.0) {
         if (!(o.voxelSize >= GridFrame::kMinVoxelSize && o.voxelSize <= GridFrame::kMaxVoxelSize))
             throw Error(Error::Kind::InvalidArgument,
@@ -470,17 +479,29 @@ double Voxelizer::voxelSizeFor(const TriangleMesh& mesh, const Options& o)
     if (o.resolution <= 0 || o.resolution > int(nodeSize(kMaxLevels)))
         throw Error(Error::Kind::InvalidArgument,
                     "give a voxel size or a resolution between 1 and " + std::to_string(nodeSize(kMaxLevels)));
-    const glm::dvec3 size = mesh.bounds().size();
+    const glm::dvec3 size = bounds.size();
     const double longest = std::max({size.x, size.y, size.z});
     if (!(longest > 0.0))
         throw Error(Error::Kind::InvalidArgument, "the mesh has no extent to divide into voxels; give a voxel size");
     return std::clamp(longest / o.resolution, GridFrame::kMinVoxelSize, GridFrame::kMaxVoxelSize);
 }
 
+} // namespace
+
+double Voxelizer::voxelSizeFor(const TriangleMesh& mesh, const Options& o)
+{
+    if (mesh.empty())
+        throw Error(Error::Kind::InvalidArgument, "the mesh has no triangles to voxelize");
+    return voxelSizeWith(o, o.voxelSize != 0.0 ? TriangleMesh::Bounds{} : mesh.bounds());
+}
+
 Voxelizer::Estimate Voxelizer::estimate(const TriangleMesh& mesh, const Options& o)
 {
-    const double s = voxelSizeFor(mesh, o);
-    const Plan p = planFor(mesh, s);
+    if (mesh.empty())
+        throw Error(Error::Kind::InvalidArgument, "the mesh has no triangles to voxelize");
+    const TriangleMesh::Bounds bounds = mesh.bounds();
+    const double s = voxelSizeWith(o, bounds);
+    const Plan p = planFor(bounds, s);
     Estimate e;
     e.frame = p.frame;
     e.levels = p.levels;

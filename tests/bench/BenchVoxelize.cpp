@@ -230,7 +230,12 @@ BENCHMARK(BM_OpenVdbLevelSet)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Us
 } // namespace
 
 // Args: mesh (0 bunny, 1 sphere), mode (0 conservative, 1 thin, 2 solid), threads.
-BENCHMARK(BM_Voxelizer)->ArgsProduct({{0, 1}, {0, 1, 2}, {1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime();
+// CPU time is the process's (all threads), real time the wall clock.
+BENCHMARK(BM_Voxelizer)
+    ->ArgsProduct({{0, 1}, {0, 1, 2}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
 BENCHMARK(BM_PlainLoop)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 BENCHMARK_MAIN();

@@ -285,6 +285,15 @@ private slots:
         QCOMPARE(mine.size(), ref.size());
         QVERIFY(mine == ref);
         QCOMPARE(r.grid.tree().solidVoxelCount(), std::uint64_t(ref.size()));
+        // Zero-area triangles are counted (by the workers) in every mode.
+        std::uint64_t zeroArea = 0;
+        for (std::size_t t = 0; t < m.triangles().size(); ++t)
+            zeroArea += m.isDegenerate(t) ? 1 : 0;
+        QCOMPARE(zeroArea > 0, kind == 5); // the two points (the collinear one rounds to a sliver)
+        QCOMPARE(r.degenerateTriangles, zeroArea);
+        for (auto mode : {Voxelizer::Mode::Thin, Voxelizer::Mode::Solid})
+            for (unsigned threads : {1u, 3u})
+                QCOMPARE(Voxelizer::voxelize(m, opts(mode, size, threads)).degenerateTriangles, zeroArea);
     }
 
     void cubeCountsAreExact_data()
