@@ -27,9 +27,13 @@
 // Vertices within 4 ulps of a voxel plane are put on it, as
 // worldToIndex() does.
 //
-// Work is split over threads, each gathering its own list of 4x4x4 bricks;
-// the Morton-sorted lists are united and built into the octree in one
-// bottom-up pass (Octree::fromSortedBricks). Progress is reported from the calling thread;
+// Work is split over threads in every mode, each gathering its own list of
+// 4x4x4 bricks: triangles in chunks (surface modes, and the ray crossings of
+// solid mode), columns in bands of whole brick rows (solid mode's fill, on
+// each axis of the vote), key ranges (the vote's majority). The
+// Morton-sorted lists are united and built into the octree in one bottom-up
+// pass (Octree::fromSortedBricks); the result does not depend on the thread
+// count. Progress is reported from the calling thread;
 // cancelling (progress returns false) throws Error(Cancelled) and leaves
 // every input, and voxelizeInto()'s target, unchanged.
 
