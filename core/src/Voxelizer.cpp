@@ -124,9 +124,10 @@ std::vector<glm::dvec3> localVertices(const TriangleMesh& mesh, const GridFrame&
 double surfaceVoxelEstimate(const TriangleMesh& mesh, double voxelSize, bool thin)
 {
     double sum = 0.0;
+    const double inv = 1.0 / voxelSize;
     const auto& v = mesh.vertices();
     for (const auto& t : mesh.triangles()) {
-        const glm::dvec3 a = v[t[0]] / voxelSize, b = v[t[1]] / voxelSize, c = v[t[2]] / voxelSize;
+        const glm::dvec3 a = v[t[0]] * inv, b = v[t[1]] * inv, c = v[t[2]] * inv;
         const glm::dvec3 n = glm::cross(b - a, c - a);
         const double len = glm::length(n);
         const double area = 0.5 * len;
@@ -149,9 +150,8 @@ struct Plan {
     Box meshBox; ///< local voxels the mesh can touch, inside the grid
 };
 
-Plan planFor(const TriangleMesh& mesh, double s)
+Plan planFor(const TriangleMesh::Bounds& b, double s)
 {
-    const TriangleMesh::Bounds b = mesh.bounds();
     const GridFrame unit(s, {0, 0, 0});
     const auto lo = unit.globalIndex(b.min), hi = unit.globalIndex(b.max);
     if (!lo || !hi)
@@ -181,6 +181,7 @@ struct Work {
     Box clip; ///< voxels that may be written, local indices
     int levels;
     unsigned threads;
+    std::atomic<std::uint64_t>* degenerate; ///< zero-area triangles, counted by the first pass over them
 };
 
 /// Conservative / thin: triangles in chunks over the threads, each into its
@@ -202,10 +203,13 @@ Octree surface(const Work& w, bool thin, const ProgressFn& progress)
                 if (begin >= tris.size())
                     break;
                 const std::size_t end = std::min(tris.size(), begin + kTriangleChunk);
+                std::uint64_t degenerate = 0;
                 for (std::size_t i = begin; i < end; ++i) {
                     const auto& tri = tris[i];
                     raster.rasterize(TriangleVoxelTest(w.local[tri[0]], w.local[tri[1]], w.local[tri[2]]), bricks);
+                    degenerate += w.mesh.isDegenerate(i) ? 1 : 0;
                 }
+                *w.degenerate += degenerate;
                 done += end - begin;
             }
             if (!cancel)
@@ -216,8 +220,8 @@ Octree surface(const Work& w, bool thin, const ProgressFn& progress)
 }
 
 /// All crossings of the mesh along one axis, sorted, computed on threads.
-std::vector<SolidFiller::Crossing> crossings(const Work& w, const SolidFiller& filler, const ProgressFn& progress,
-                                             double from, double to)
+std::vector<SolidFiller::Crossing> crossings(const Work& w, const SolidFiller& filler, bool countDegenerate,
+                                             const ProgressFn& progress, double from, double to)
 {
     const auto& tris = w.mesh.triangles();
     std::atomic<std::size_t> next{0};
@@ -232,10 +236,14 @@ std::vector<SolidFiller::Crossing> crossings(const Work& w, const SolidFiller& f
                 if (begin >= tris.size())
                     break;
                 const std::size_t end = std::min(tris.size(), begin + kTriangleChunk);
+                std::uint64_t degenerate = 0;
                 for (std::size_t i = begin; i < end; ++i) {
                     const auto& tri = tris[i];
                     filler.cross(w.local[tri[0]], w.local[tri[1]], w.local[tri[2]], parts[t]);
+                    if (countDegenerate)
+                        degenerate += w.mesh.isDegenerate(i) ? 1 : 0;
                 }
+                *w.degenerate += degenerate;
                 done += end - begin;
             }
             std::sort(parts[t].begin(), parts[t].end(), SolidFiller::before);
@@ -250,72 +258,118 @@ std::vector<SolidFiller::Crossing> crossings(const Work& w, const SolidFiller& f
     return all;
 }
 
+/// The inside voxels of the columns crossed by `all` (sorted by column, then
+/// t), as sorted bricks: the columns are split into bands of whole brick
+/// rows (the filler's brickRow) over the threads, so the threads' bricks
+/// are disjoint and the result does not depend on the thread count.
+std::vector<BrickMap::Entry> fillBands(const Work& w, const SolidFiller& filler,
+                                       const std::vector<SolidFiller::Crossing>& all, SolidFiller::Rule rule,
+                                       const ProgressFn& progress, double from, double to)
+{
+    std::vector<std::size_t> cuts{0};
+    const std::size_t per = all.size() / w.threads + 1;
+    for (std::size_t i = per; i < all.size() && cuts.size() < w.threads; i += per) {
+        // Advance to the first crossing of the next brick row.
+        std::size_t k = std::max(i, cuts.back() + 1);
+        while (k < all.size() && filler.brickRow(all[k].column) == filler.brickRow(all[k - 1].column))
+            ++k;
+        if (k < all.size())
+            cuts.push_back(k);
+    }
+    cuts.push_back(all.size());
+    std::atomic<std::uint64_t> done{0};
+    std::atomic<bool> cancel{false};
+    const unsigned parts = unsigned(cuts.size() - 1);
+    std::vector<std::vector<BrickMap::Entry>> lists(parts);
+    runWorkers(
+        parts,
+        [&](unsigned t) {
+            BrickMap bricks;
+            filler.fill(all.data() + cuts[t], all.data() + cuts[t + 1], rule, bricks);
+            done += cuts[t + 1] - cuts[t];
+            if (!cancel)
+                lists[t] = bricks.takeSorted();
+        },
+        done, all.size(), progress, cancel, from, to);
+    return BrickMap::unite(lists);
+}
+
+/// Bricks whose voxels at least two of the three lists hold, on threads:
+/// the key space is cut at quantiles of the longest list.
+std::vector<BrickMap::Entry> majority(unsigned threads, const std::vector<BrickMap::Entry> (&votes)[3],
+                                      const ProgressFn& progress, double from, double to)
+{
+    const std::vector<BrickMap::Entry>& longest =
+        *std::max_element(votes, votes + 3, [](const auto& a, const auto& b) { return a.size() < b.size(); });
+    const unsigned parts = std::max(1u, std::min<unsigned>(threads, unsigned(longest.size() / 4096 + 1)));
+    std::vector<std::uint64_t> cuts{0}; // first key of each part
+    for (unsigned p = 1; p < parts; ++p)
+        cuts.push_back(longest[longest.size() * p / parts].key);
+    cuts.push_back(~std::uint64_t{0});
+    std::vector<std::vector<BrickMap::Entry>> out(parts);
+    std::atomic<std::uint64_t> done{0};
+    std::atomic<bool> cancel{false};
+    runWorkers(
+        parts,
+        [&](unsigned p) {
+            const BrickMap::Entry* at[3];
+            const BrickMap::Entry* end[3];
+            const auto before = [](const BrickMap::Entry& e, std::uint64_t k) { return e.key < k; };
+            for (int a = 0; a < 3; ++a) {
+                at[a] = std::lower_bound(votes[a].data(), votes[a].data() + votes[a].size(), cuts[p], before);
+                end[a] = p + 1 == parts
+                             ? votes[a].data() + votes[a].size()
+                             : std::lower_bound(at[a], votes[a].data() + votes[a].size(), cuts[p + 1], before);
+            }
+            std::vector<BrickMap::Entry>& merged = out[p];
+            while (!cancel) {
+                std::uint64_t key = ~std::uint64_t{0};
+                bool any = false;
+                for (int a = 0; a < 3; ++a)
+                    if (at[a] != end[a]) {
+                        key = any ? std::min(key, at[a]->key) : at[a]->key;
+                        any = true;
+                    }
+                if (!any)
+                    break;
+                std::uint64_t m[3] = {0, 0, 0};
+                for (int a = 0; a < 3; ++a)
+                    if (at[a] != end[a] && at[a]->key == key)
+                        m[a] = (at[a]++)->mask;
+                const std::uint64_t maj = (m[0] & m[1]) | (m[0] & m[2]) | (m[1] & m[2]);
+                if (maj)
+                    merged.push_back({key, maj});
+            }
+            done += 1;
+        },
+        done, parts, progress, cancel, from, to);
+    std::size_t total = 0;
+    for (const auto& o : out)
+        total += o.size();
+    std::vector<BrickMap::Entry> all;
+    all.reserve(total);
+    for (const auto& o : out)
+        all.insert(all.end(), o.begin(), o.end());
+    return all;
+}
+
 Octree solid(const Work& w, Voxelizer::InsideMethod method, const ProgressFn& progress)
 {
     if (method != Voxelizer::InsideMethod::ParityVoteXYZ) {
         const SolidFiller filler(0, w.clip);
-        const auto all = crossings(w, filler, progress, 0.0, 0.4);
+        const auto all = crossings(w, filler, true, progress, 0.0, 0.4);
         const auto rule =
             method == Voxelizer::InsideMethod::WindingX ? SolidFiller::Rule::NonZero : SolidFiller::Rule::Odd;
-        // Split the columns into bands of whole brick rows (4 columns of v)
-        // so the threads' voxels are disjoint.
-        const std::uint64_t du = std::uint64_t(w.clip.max.y - w.clip.min.y + 1);
-        std::vector<std::size_t> cuts{0};
-        const std::size_t per = all.size() / w.threads + 1;
-        for (std::size_t i = per; i < all.size() && cuts.size() < w.threads; i += per) {
-            // Advance to the start of a row of bricks: column v a multiple of 4.
-            const auto band = [&](std::size_t k) { return (all[k].column / du + std::uint64_t(w.clip.min.z)) >> 2; };
-            std::size_t k = std::max(i, cuts.back() + 1);
-            while (k < all.size() && band(k) == band(k - 1))
-                ++k;
-            if (k < all.size())
-                cuts.push_back(k);
-        }
-        cuts.push_back(all.size());
-        std::atomic<std::uint64_t> done{0};
-        std::atomic<bool> cancel{false};
-        const unsigned parts = unsigned(cuts.size() - 1);
-        std::vector<std::vector<BrickMap::Entry>> lists(parts);
-        runWorkers(
-            parts,
-            [&](unsigned t) {
-                BrickMap bricks;
-                filler.fill(all.data() + cuts[t], all.data() + cuts[t + 1], rule, bricks);
-                done += cuts[t + 1] - cuts[t];
-                if (!cancel)
-                    lists[t] = bricks.takeSorted();
-            },
-            done, all.size(), progress, cancel, 0.4, 0.95);
-        return Octree::fromSortedBricks(w.levels, BrickMap::unite(lists));
+        return Octree::fromSortedBricks(w.levels, fillBands(w, filler, all, rule, progress, 0.4, 0.95));
     }
     // Majority of parity along x, y and z.
     std::vector<BrickMap::Entry> votes[3];
     for (int a = 0; a < 3; ++a) {
         const SolidFiller filler(a, w.clip);
-        const auto all = crossings(w, filler, progress, 0.3 * a, 0.3 * a + 0.25);
-        BrickMap bricks;
-        filler.fill(all.data(), all.data() + all.size(), SolidFiller::Rule::Odd, bricks);
-        votes[a] = bricks.takeSorted();
-        report(progress, 0.3 * a + 0.3);
+        const auto all = crossings(w, filler, a == 0, progress, 0.3 * a, 0.3 * a + 0.15);
+        votes[a] = fillBands(w, filler, all, SolidFiller::Rule::Odd, progress, 0.3 * a + 0.15, 0.3 * a + 0.3);
     }
-    std::vector<BrickMap::Entry> merged;
-    std::size_t i[3] = {0, 0, 0};
-    while (true) {
-        std::uint64_t key = ~std::uint64_t{0};
-        for (int a = 0; a < 3; ++a)
-            if (i[a] < votes[a].size())
-                key = std::min(key, votes[a][i[a]].key);
-        if (key == ~std::uint64_t{0})
-            break;
-        std::uint64_t m[3] = {0, 0, 0};
-        for (int a = 0; a < 3; ++a)
-            if (i[a] < votes[a].size() && votes[a][i[a]].key == key)
-                m[a] = votes[a][i[a]++].mask;
-        const std::uint64_t maj = (m[0] & m[1]) | (m[0] & m[2]) | (m[1] & m[2]);
-        if (maj)
-            merged.push_back({key, maj});
-    }
-    return Octree::fromSortedBricks(w.levels, merged);
+    return Octree::fromSortedBricks(w.levels, majority(w.threads, votes, progress, 0.9, 0.95));
 }
 
 Voxelizer::InsideMethod insideMethodFor(const TriangleMesh& mesh)
@@ -336,10 +390,9 @@ Voxelizer::Result run(const TriangleMesh& mesh, const Voxelizer::Options& option
     r.estimate = estimate;
     r.threads = threadCount(options);
     r.triangles = mesh.triangles().size();
-    for (std::size_t t = 0; t < mesh.triangles().size(); ++t)
-        r.degenerateTriangles += mesh.isDegenerate(t) ? 1 : 0;
     report(progress, 0.0);
-    Work w{mesh, localVertices(mesh, frame), clip, levels, r.threads};
+    std::atomic<std::uint64_t> degenerate{0};
+    Work w{mesh, localVertices(mesh, frame), clip, levels, r.threads, &degenerate};
     Octree tree = [&] {
         if (options.mode == Voxelizer::Mode::Solid) {
             r.insideMethod = insideMethodFor(mesh);
@@ -347,6 +400,7 @@ Voxelizer::Result run(const TriangleMesh& mesh, const Voxelizer::Options& option
         }
         return surface(w, options.mode == Voxelizer::Mode::Thin, progress);
     }();
+    r.degenerateTriangles = degenerate;
     report(progress, 0.99);
     r.grid = VoxelGrid(levels, frame);
     r.grid.tree() = std::move(tree);
@@ -411,10 +465,11 @@ Voxelizer::Mode Voxelizer::modeFromName(const std::string& n)
                 "unknown voxelization mode '" + n + "' (expected conservative, thin or solid)");
 }
 
-double Voxelizer::voxelSizeFor(const TriangleMesh& mesh, const Options& o)
+namespace {
+
+/// Voxelizer::voxelSizeFor given the mesh's bounds (used only with a resolution).
+double voxelSizeWith(const Voxelizer::Options& o, const TriangleMesh::Bounds& bounds)
 {
-    if (mesh.empty())
-        throw Error(Error::Kind::InvalidArgument, "the mesh has no triangles to voxelize");
     if (o.voxelSize != 0.0) {
         if (!(o.voxelSize >= GridFrame::kMinVoxelSize && o.voxelSize <= GridFrame::kMaxVoxelSize))
             throw Error(Error::Kind::InvalidArgument,
@@ -424,17 +479,29 @@ double Voxelizer::voxelSizeFor(const TriangleMesh& mesh, const Options& o)
     if (o.resolution <= 0 || o.resolution > int(nodeSize(kMaxLevels)))
         throw Error(Error::Kind::InvalidArgument,
                     "give a voxel size or a resolution between 1 and " + std::to_string(nodeSize(kMaxLevels)));
-    const glm::dvec3 size = mesh.bounds().size();
+    const glm::dvec3 size = bounds.size();
     const double longest = std::max({size.x, size.y, size.z});
     if (!(longest > 0.0))
         throw Error(Error::Kind::InvalidArgument, "the mesh has no extent to divide into voxels; give a voxel size");
     return std::clamp(longest / o.resolution, GridFrame::kMinVoxelSize, GridFrame::kMaxVoxelSize);
 }
 
+} // namespace
+
+double Voxelizer::voxelSizeFor(const TriangleMesh& mesh, const Options& o)
+{
+    if (mesh.empty())
+        throw Error(Error::Kind::InvalidArgument, "the mesh has no triangles to voxelize");
+    return voxelSizeWith(o, o.voxelSize != 0.0 ? TriangleMesh::Bounds{} : mesh.bounds());
+}
+
 Voxelizer::Estimate Voxelizer::estimate(const TriangleMesh& mesh, const Options& o)
 {
-    const double s = voxelSizeFor(mesh, o);
-    const Plan p = planFor(mesh, s);
+    if (mesh.empty())
+        throw Error(Error::Kind::InvalidArgument, "the mesh has no triangles to voxelize");
+    const TriangleMesh::Bounds bounds = mesh.bounds();
+    const double s = voxelSizeWith(o, bounds);
+    const Plan p = planFor(bounds, s);
     Estimate e;
     e.frame = p.frame;
     e.levels = p.levels;
