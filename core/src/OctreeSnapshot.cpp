@@ -115,6 +115,7 @@ OctreeSnapshot::OctreeSnapshot(const Octree& tree)
         mDensity[std::size_t(mTop)].push_back(full ? 1.0f : 0.0f);
     }
     VOXTREE_ASSERT(root.size() == 1);
+    buildWide(lists);
 
     // The dense table below the top: only worth it for deep trees.
     mTableLevel = mTop;
@@ -157,9 +158,68 @@ void OctreeSnapshot::fillTable(int level, std::uint32_t idx, Index3 origin)
     }
 }
 
-std::size_t OctreeSnapshot::bytes() const
+void OctreeSnapshot::buildWide(const std::vector<std::vector<std::uint64_t>>& lists)
+{
+    // A wide node of level L gathers, in Morton order, the logical nodes of
+    // level L - 2 below it (each one cell, partial or full) and the full
+    // ones of level L - 1 (each 2x2x2 cells); the partial nodes of L - 2 are
+    // numbered in list order, which is the order of the bricks (L = 4) or of
+    // the wide nodes built one round before.
+    const auto keyOf = [](std::uint64_t e) { return e & ~kFullBit; };
+    const auto ancestorAt = [](std::uint64_t key, int level) {
+        return 3 * level >= 63 ? std::uint64_t{0} : key & ~((std::uint64_t{1} << (3 * level)) - 1);
+    };
+    mWideTop = std::max(4, mTop + (mTop & 1));
+    for (int level = 4; level <= mWideTop; level += 2) {
+        const std::vector<std::uint64_t>& cells = lists[std::size_t(level - 2)];
+        const std::vector<std::uint64_t>& halves = lists[std::size_t(level - 1)];
+        std::vector<WideNode>& out = mWide[std::size_t(level)];
+        std::size_t c = 0, h = 0;
+        std::uint32_t stored = 0;
+        const auto gather = [&](std::uint64_t key) {
+            WideNode n;
+            n.first = stored;
+            for (; c < cells.size() && ancestorAt(keyOf(cells[c]), level) == key; ++c) {
+                const std::uint64_t bit = std::uint64_t{1} << ((keyOf(cells[c]) >> (3 * (level - 2))) & 63u);
+                n.occupied |= bit;
+                if (cells[c] & kFullBit)
+                    n.full |= bit;
+                else
+                    ++stored;
+            }
+            for (; h < halves.size() && ancestorAt(keyOf(halves[h]), level) == key; ++h)
+                if (halves[h] & kFullBit) {
+                    const unsigned octant = unsigned(keyOf(halves[h]) >> (3 * (level - 1))) & 7u;
+                    n.occupied |= std::uint64_t{0xFF} << (8 * octant);
+                    n.full |= std::uint64_t{0xFF} << (8 * octant);
+                }
+            out.push_back(n);
+        };
+        if (level == mWideTop) {
+            gather(0);
+            // The full root: no node below it is listed.
+            if (level <= mTop && !lists[std::size_t(level)].empty() && (lists[std::size_t(level)][0] & kFullBit))
+                out.back().occupied = out.back().full = ~std::uint64_t{0};
+        } else {
+            for (std::uint64_t e : lists[std::size_t(level)])
+                if (!(e & kFullBit))
+                    gather(e);
+        }
+        VOXTREE_ASSERT(c == cells.size() && h == halves.size());
+    }
+}
+
+std::size_t OctreeSnapshot::wideBytes() const
 {
     std::size_t n = 0;
+    for (const std::vector<WideNode>& w : mWide)
+        n += w.size() * sizeof(WideNode);
+    return n;
+}
+
+std::size_t OctreeSnapshot::bytes() const
+{
+    std::size_t n = wideBytes();
     for (int level = 0; level <= kMaxLevels; ++level)
         n += mWords[std::size_t(level)].size() * sizeof(std::uint64_t) +
              mDensity[std::size_t(level)].size() * sizeof(float);

@@ -22,8 +22,20 @@
 //
 // Counters: items_per_second = rays per CPU second of one core (the
 // benchmarks are single-threaded); hit_fraction; for voxtree also
-// nodes_per_ray (empty nodes skipped + the voxel hit) and the snapshot's
-// bytes and build time (benchmark snapshot/<workload>).
+// nodes_per_ray (empty cells skipped + the voxel hit) and the snapshot's
+// bytes, its ray index's bytes and the tree's (benchmark snapshot/<workload>).
+//
+// Voxtree runs two ways: "voxtree" is the snapshot path (Raycaster::castLocal
+// on an OctreeSnapshot: its 64-tree ray index), "voxtree-live" the live-tree
+// path (castLocal on the Octree itself, Octree::probe: the editor's picking).
+// OctoMap walks voxel by voxel, so on whole-grid rays it runs only the first
+// kOctomapGridRays rays, and "voxtree-octomap-rays" runs Voxtree's snapshot
+// path on those same rays for the ratio.
+//
+// After the runs the binary prints a side-by-side table: rays per CPU second
+// of each system (the median over --benchmark_repetitions), Voxtree's ratio
+// to OpenVDB's fastest method and to OctoMap, and MET / MISS against issue
+// 4's goals (at least 3x OpenVDB's fastest and 20x OctoMap on the same rays).
 
 #include <voxtree/Octree.h>
 #include <voxtree/Raycaster.h>
@@ -40,9 +52,11 @@
 #include <octomap/OcTree.h>
 #endif
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <map>
 #include <memory>
 #include <random>
 #include <string>
@@ -55,6 +69,7 @@ using namespace voxtree;
 constexpr int kLevels = 10;
 constexpr std::int64_t kSide = std::int64_t{1} << kLevels;
 constexpr std::size_t kRays = 200'000;
+constexpr std::size_t kOctomapGridRays = 10'000;
 constexpr std::uint64_t kRaySeed = 20261214;
 
 struct Voxel {
@@ -189,8 +204,32 @@ void finish(benchmark::State& state, std::uint64_t hits, std::size_t n)
 
 // ------------------------------------------------------------------ voxtree
 
-void benchVoxtree(benchmark::State& state, WorkloadId id, bool shortRays)
+void benchVoxtree(benchmark::State& state, WorkloadId id, bool shortRays, std::size_t count)
 {
+    const Workload& w = workload(id);
+    const std::vector<Ray>& all = rays(shortRays);
+    const std::size_t n = std::min(count, all.size());
+    std::vector<LocalRay> prepared;
+    prepared.reserve(n);
+    for (std::size_t i = 0; i < n; ++i)
+        prepared.emplace_back(all[i].origin, all[i].direction);
+    std::uint64_t hits = 0, nodes = 0;
+    for (auto _ : state) {
+        OctreeSnapshot::Cursor cursor;
+        for (std::size_t i = 0; i < n; ++i) {
+            std::uint64_t steps = 0;
+            const auto h = Raycaster::castLocal(*w.snapshot, prepared[i], all[i].length, cursor, &steps);
+            hits += h.has_value();
+            nodes += steps;
+        }
+    }
+    finish(state, hits, n);
+    state.counters["nodes_per_ray"] = double(nodes) / double(state.iterations() * n);
+}
+
+void benchVoxtreeLive(benchmark::State& state, WorkloadId id, bool shortRays)
+{
+    // The live-tree path: no snapshot, Octree::probe per step.
     const Workload& w = workload(id);
     const std::vector<Ray>& rs = rays(shortRays);
     std::vector<LocalRay> prepared;
@@ -199,11 +238,10 @@ void benchVoxtree(benchmark::State& state, WorkloadId id, bool shortRays)
         prepared.emplace_back(r.origin, r.direction);
     std::uint64_t hits = 0, nodes = 0;
     for (auto _ : state) {
-        OctreeSnapshot::Cursor cursor;
+        Octree::Cursor cursor;
         for (std::size_t i = 0; i < rs.size(); ++i) {
             std::uint64_t steps = 0;
-            const auto h = Raycaster::castLocal(*w.snapshot, prepared[i], rs[i].length, cursor, &steps);
-            hits += h.has_value();
+            hits += Raycaster::castLocal(*w.tree, prepared[i], rs[i].length, cursor, &steps).has_value();
             nodes += steps;
         }
     }
@@ -233,6 +271,7 @@ void benchSnapshot(benchmark::State& state, WorkloadId id)
         benchmark::DoNotOptimize(s.bytes());
     }
     state.counters["snapshot_bytes"] = double(w.snapshot->bytes());
+    state.counters["ray_index_bytes"] = double(w.snapshot->wideBytes());
     state.counters["tree_bytes"] = double(w.tree->bytes());
 }
 
@@ -328,10 +367,11 @@ octomap::OcTree& octo(WorkloadId id)
     return *t;
 }
 
-void benchOctomap(benchmark::State& state, WorkloadId id, bool shortRays)
+void benchOctomap(benchmark::State& state, WorkloadId id, bool shortRays, std::size_t count)
 {
     const octomap::OcTree& tree = octo(id);
-    const std::vector<Ray>& rs = rays(shortRays);
+    const std::vector<Ray>& all = rays(shortRays);
+    const std::vector<Ray> rs(all.begin(), all.begin() + std::ptrdiff_t(std::min(count, all.size())));
     std::uint64_t hits = 0;
     for (auto _ : state) {
         for (const Ray& r : rs) {
@@ -353,21 +393,110 @@ void registerAll()
         benchmark::RegisterBenchmark(("snapshot/" + w).c_str(), benchSnapshot, id)->Iterations(3);
         for (bool shortRays : {true, false}) {
             const std::string base = w + "/" + (shortRays ? "short" : "grid") + "/";
-            benchmark::RegisterBenchmark((base + "voxtree").c_str(), benchVoxtree, id, shortRays)->Iterations(3);
+            benchmark::RegisterBenchmark((base + "voxtree").c_str(), benchVoxtree, id, shortRays, kRays)->Iterations(5);
             benchmark::RegisterBenchmark((base + "voxtree-with-setup").c_str(), benchVoxtreeWithSetup, id, shortRays)
                 ->Iterations(3);
+            benchmark::RegisterBenchmark((base + "voxtree-live").c_str(), benchVoxtreeLive, id, shortRays)
+                ->Iterations(1);
 #ifdef VOXTREE_BENCH_HAVE_OPENVDB
             benchmark::RegisterBenchmark((base + "openvdb-dda").c_str(), benchVdbDda, id, shortRays)->Iterations(1);
             benchmark::RegisterBenchmark((base + "openvdb-intersector").c_str(), benchVdbIntersector, id, shortRays)
                 ->Iterations(1);
 #endif
 #ifdef VOXTREE_BENCH_HAVE_OCTOMAP
-            // OctoMap walks voxel by voxel: whole-grid rays on a tenth of the rays would still take minutes.
-            if (shortRays)
-                benchmark::RegisterBenchmark((base + "octomap").c_str(), benchOctomap, id, shortRays)->Iterations(1);
+            // OctoMap walks voxel by voxel: on whole-grid rays, only the first
+            // kOctomapGridRays rays, and Voxtree again on exactly those.
+            const std::size_t n = shortRays ? kRays : kOctomapGridRays;
+            benchmark::RegisterBenchmark((base + "octomap").c_str(), benchOctomap, id, shortRays, n)->Iterations(1);
+            if (!shortRays)
+                benchmark::RegisterBenchmark((base + "voxtree-octomap-rays").c_str(), benchVoxtree, id, shortRays, n)
+                    ->Iterations(20);
 #endif
         }
     }
+}
+
+/// Keeps every run's rays per CPU second (by benchmark name) for the table.
+class TableReporter : public benchmark::ConsoleReporter {
+public:
+    void ReportRuns(const std::vector<Run>& runs) override
+    {
+        for (const Run& r : runs) {
+            if (r.run_type != Run::RT_Iteration || r.error_occurred || r.cpu_accumulated_time <= 0)
+                continue;
+            const auto it = r.counters.find("items_per_second");
+            if (it != r.counters.end())
+                mRates[r.run_name.function_name].push_back(double(it->second));
+        }
+        ConsoleReporter::ReportRuns(runs);
+    }
+    /// Median rays per second of a benchmark, or 0 when it did not run.
+    double rate(const std::string& name) const
+    {
+        const auto it = mRates.find(name);
+        if (it == mRates.end() || it->second.empty())
+            return 0;
+        std::vector<double> v = it->second;
+        std::sort(v.begin(), v.end());
+        const std::size_t n = v.size();
+        return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+    }
+    std::size_t repetitions(const std::string& name) const
+    {
+        const auto it = mRates.find(name);
+        return it == mRates.end() ? 0 : it->second.size();
+    }
+
+private:
+    std::map<std::string, std::vector<double>> mRates;
+};
+
+std::string millions(double rate)
+{
+    if (rate <= 0)
+        return "-";
+    char b[32];
+    std::snprintf(b, sizeof b, "%.3f", rate / 1e6);
+    return b;
+}
+
+void printTable(const TableReporter& rep)
+{
+    std::printf("\nRays per CPU second (millions, median of %zu repetitions), one core:\n\n",
+                rep.repetitions("shell/short/voxtree"));
+    std::printf("| workload | rays | voxtree | voxtree-live | openvdb-dda | openvdb-intersector | octomap | "
+                "voxtree on octomap's rays | vs OpenVDB's fastest | vs OctoMap |\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+    std::vector<std::string> verdicts;
+    for (const char* w : {"shell", "random"})
+        for (const char* len : {"short", "grid"}) {
+            const std::string base = std::string(w) + "/" + len + "/";
+            const double vox = rep.rate(base + "voxtree"), live = rep.rate(base + "voxtree-live");
+            const double dda = rep.rate(base + "openvdb-dda"), inter = rep.rate(base + "openvdb-intersector");
+            const double octo = rep.rate(base + "octomap");
+            const bool shortRays = std::string(len) == "short";
+            const double voxOcto = shortRays ? vox : rep.rate(base + "voxtree-octomap-rays");
+            const double vdb = std::max(dda, inter);
+            char vdbRatio[32] = "-", octoRatio[32] = "-";
+            if (vox > 0 && vdb > 0)
+                std::snprintf(vdbRatio, sizeof vdbRatio, "%.2fx", vox / vdb);
+            if (voxOcto > 0 && octo > 0)
+                std::snprintf(octoRatio, sizeof octoRatio, "%.1fx", voxOcto / octo);
+            std::printf("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n", w,
+                        shortRays ? "32 voxels" : "whole grid", millions(vox).c_str(), millions(live).c_str(),
+                        millions(dda).c_str(), millions(inter).c_str(), millions(octo).c_str(),
+                        shortRays ? "(same)" : millions(voxOcto).c_str(), vdbRatio, octoRatio);
+            const std::string what = std::string(w) + ", " + (shortRays ? "32-voxel rays" : "whole-grid rays");
+            if (vox > 0 && vdb > 0)
+                verdicts.push_back(std::string(vox >= 3 * vdb ? "MET " : "MISS") + "  " + what + ": " + vdbRatio +
+                                   " OpenVDB's fastest (goal 3x)");
+            if (voxOcto > 0 && octo > 0)
+                verdicts.push_back(std::string(voxOcto >= 20 * octo ? "MET " : "MISS") + "  " + what + ": " +
+                                   octoRatio + " OctoMap (goal 20x)");
+        }
+    std::printf("\n");
+    for (const std::string& v : verdicts)
+        std::printf("%s\n", v.c_str());
 }
 
 } // namespace
@@ -376,7 +505,9 @@ int main(int argc, char** argv)
 {
     registerAll();
     benchmark::Initialize(&argc, argv);
-    benchmark::RunSpecifiedBenchmarks();
+    TableReporter reporter;
+    benchmark::RunSpecifiedBenchmarks(&reporter);
+    printTable(reporter);
     benchmark::Shutdown();
     return 0;
 }

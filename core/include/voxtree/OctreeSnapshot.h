@@ -21,7 +21,7 @@
 //   1024^3 grid, 0.5 s for 1M random voxels, 0.04 s for the bunny at 512;
 //   memory: the tree's node bytes plus 4 bytes per record for the
 //   densities, plus 128 KiB for the dense top table of trees of 8 levels or
-//   more).
+//   more, plus the ray index's wide nodes, see WideNode).
 // Thread safety: all functions are const and may run concurrently; a
 // Cursor belongs to one thread.
 
@@ -110,6 +110,40 @@ public:
     /// reported whole (they may reach outside the regions).
     void forEachLeaf(std::span<const Box> regions, const std::function<void(const Leaf&)>& fn) const;
 
+    /// The ray index: a 64-tree over the same voxels, for ray traversal
+    /// (Raycaster). A wide node at an even level L >= 4 covers 2^L voxels
+    /// per axis as 4x4x4 cells of level L - 2, numbered in Morton order
+    /// (wideCell()); `occupied` has a bit per cell holding a solid voxel,
+    /// `full` per cell entirely solid (a subset of occupied). The partial
+    /// cells (occupied, not full) are stored in Morton order from `first`:
+    /// wide nodes of level L - 2, or, for L = 4, bricks (bricks(): one
+    /// 64-bit mask of 4x4x4 voxels per partial level-2 node, bit brickBit()).
+    /// The root, wideNodes(wideTopLevel())[0], is the one node of level
+    /// wideTopLevel() = max(4, topLevel() rounded up to even); cells outside
+    /// the grid are empty.
+    /// Invariant: a pure function of the solid voxels, like the rest; its
+    /// memory follows the partial nodes (wideBytes(): 24 bytes per partial
+    /// node of an even level >= 4; the bricks are shared with the octree).
+    struct WideNode {
+        std::uint64_t occupied = 0;
+        std::uint64_t full = 0;
+        std::uint32_t first = 0;
+        std::uint32_t unused = 0;
+        friend bool operator==(const WideNode&, const WideNode&) = default;
+    };
+    int wideTopLevel() const { return mWideTop; }
+    /// @note level must be even, 4 <= level <= wideTopLevel().
+    std::span<const WideNode> wideNodes(int level) const { return mWide[std::size_t(level)]; }
+    std::span<const std::uint64_t> bricks() const { return mWords[kBrickLevel]; }
+    /// Morton number (0..63) of cell (i, j, k), each 0..3, of a wide node.
+    static constexpr unsigned wideCell(unsigned i, unsigned j, unsigned k)
+    {
+        constexpr unsigned spread[4] = {0u, 1u, 8u, 9u};
+        return spread[i & 3u] | (spread[j & 3u] << 1) | (spread[k & 3u] << 2);
+    }
+    /// Bytes of the wide nodes (included in bytes()).
+    std::size_t wideBytes() const;
+
     friend bool operator==(const OctreeSnapshot&, const OctreeSnapshot&) = default;
 
 private:
@@ -160,6 +194,10 @@ private:
     static constexpr int kTableBits = 5; ///< levels the table spans
     int mTableLevel = 0;
     std::vector<std::uint32_t> mTable;
+    /// The ray index (see WideNode): mWide[L] for even L in [4, mWideTop].
+    int mWideTop = 0;
+    std::array<std::vector<WideNode>, kMaxLevels + 2> mWide;
+    void buildWide(const std::vector<std::vector<std::uint64_t>>& lists);
 };
 
 inline void OctreeSnapshot::prepare(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z) const
