@@ -139,31 +139,32 @@ inline unsigned popcount64(std::uint64_t v)
 /// The traversal on a snapshot's ray index (OctreeSnapshot::WideNode): a
 /// hierarchical DDA that keeps, per level of the path, the current cell and
 /// the times at which the ray leaves it on each axis, so a step is one
-/// comparison of three times, one crossing and one bit test, and a cell
-/// keeps its position on the axes it did not step along. Every time is
-/// LocalRay::crossing()'s formula and every decision a comparison of such
-/// times with the voxelAfter() rule, so the hit is the one the generic
-/// traversal (and the brute-force tests) give, bit for bit:
+/// comparison of three times and one bit test, and entering a cell costs
+/// three crossings per axis, with no search and no data-dependent loop.
+/// Every time is LocalRay::crossing()'s formula and every decision a
+/// comparison of such times with the voxelAfter() rule, so the hit is the
+/// one the generic traversal (and the brute-force tests) give, bit for bit:
 /// - stepping: the axes whose exit time is the earliest step, ties together
 ///   (through an edge or a corner diagonally);
 /// - a cell that steps out of its node steps its parent cell out along the
 ///   same axes: the node's exit plane is the cell's, so its time is equal,
 ///   and planes closer than it have smaller times (crossing() is monotonic
 ///   and distinct planes give distinct times, see LocalRay::kMaxOrigin);
-/// - entering an occupied cell: the child cell on each axis is the one
-///   whose [entry, exit) holds t, found from the position and corrected with
-///   crossing times as voxelAfter() does.
+/// - entering a node (4 cells per axis, the ray inside it at t): on a
+///   moving axis the cell is given by how many of the 3 inner planes the
+///   ray has crossed by t (crossing <= t: it is past the plane, the
+///   voxelAfter() rule), and its exit time is one of those crossings or the
+///   node's own; on a parallel axis the cell holds floor(origin).
 std::optional<LocalRayHit> traverseWide(const OctreeSnapshot& snap, const LocalRay& ray, double maxT,
                                         std::uint64_t* steps)
 {
     VOXTREE_ASSERT(maxT >= 0.0);
     constexpr double kInf = std::numeric_limits<double>::infinity();
     const std::int64_t size = snap.size();
-    double o[3], d[3], inv[3];
+    double o[3], inv[3];
     int step[3];
     for (int a = 0; a < 3; ++a) {
         o[a] = ray.origin()[a];
-        d[a] = ray.direction()[a];
         inv[a] = ray.inverse(a);
         step[a] = ray.step(a);
     }
@@ -175,11 +176,14 @@ std::optional<LocalRayHit> traverseWide(const OctreeSnapshot& snap, const LocalR
         return r;
     };
 
+    // Clip to the grid: the ray is inside during [tEnter, tExit).
     double tEnter = -kInf, tExit = kInf;
+    std::int64_t fixed[3] = {0, 0, 0}; // the index on a parallel axis
     for (int a = 0; a < 3; ++a) {
         if (step[a] == 0) {
             if (!(o[a] >= 0.0 && o[a] < double(size)))
                 return done(std::nullopt);
+            fixed[a] = std::int64_t(std::floor(o[a]));
             continue;
         }
         const double t0 = cross(a, 0), t1 = cross(a, size);
@@ -189,29 +193,6 @@ std::optional<LocalRayHit> traverseWide(const OctreeSnapshot& snap, const LocalR
     double t = std::max(tEnter, 0.0);
     if (!(t < tExit) || t > maxT)
         return done(std::nullopt);
-    std::int64_t v[3]; // the voxel at t while no step has been taken
-    for (int a = 0; a < 3; ++a)
-        v[a] = ray.voxelAfter(a, t, 0, size - 1);
-    bool moved = false;
-
-    // The hit in the solid cell [cell, cell + s) per axis, entered at t.
-    const auto hitIn = [&](const std::int64_t* cell, std::int64_t s) {
-        LocalRayHit hit{{v[0], v[1], v[2]}, glm::ivec3(0), t};
-        std::int64_t w[3] = {v[0], v[1], v[2]};
-        if (moved)
-            for (int a = 0; a < 3; ++a)
-                w[a] = s == 1 ? cell[a] : ray.voxelAfter(a, t, cell[a], cell[a] + s - 1);
-        hit.voxel = {w[0], w[1], w[2]};
-        if (t > 0.0) {
-            for (int a = 0; a < 3; ++a)
-                if (step[a] != 0 && cross(a, step[a] > 0 ? w[a] : w[a] + 1) == t) {
-                    hit.normal[a] = -step[a];
-                    break;
-                }
-            VOXTREE_ASSERT(hit.normal != glm::ivec3(0));
-        }
-        return done(hit);
-    };
 
     // The path: frame k is the node of level top - 2k (the last one a
     // brick, whose cells are voxels), its current cell's min corner and
@@ -226,94 +207,102 @@ std::optional<LocalRayHit> traverseWide(const OctreeSnapshot& snap, const LocalR
     const int top = snap.wideTopLevel();
     const std::span<const std::uint64_t> bricks = snap.bricks();
     std::uint64_t brick = 0;
-    int k = 0, level = top; // the current frame and its node's level
-    const auto enter = [&](Frame& f, int nodeLevel, const std::int64_t* parentCell) {
-        // The cell of the node at nodeLevel (min corner parentCell) that holds t.
-        const int cellBits = nodeLevel - 2;
-        const std::int64_t s = nodeSize(cellBits);
+
+    // Into the node of nodeLevel with min corner `base`, which the ray
+    // leaves at times nodeExit: the cell holding the ray at t.
+    const auto enter = [&](Frame& f, int nodeLevel, const std::int64_t* base, const double* nodeExit) {
+        const std::int64_t s = nodeSize(nodeLevel - 2);
         for (int a = 0; a < 3; ++a) {
-            std::int64_t c;
-            if (!moved || step[a] == 0) {
-                c = v[a] & ~(s - 1);
-            } else {
-                const std::int64_t lo = parentCell[a];
-                const double guess = std::floor(o[a] + t * d[a]);
-                const double hiEdge = double(lo + 4 * s - 1);
-                std::int64_t g = !(guess > double(lo)) ? 0
-                                 : guess >= hiEdge     ? 3
-                                                       : (std::int64_t(guess) - lo) >> cellBits;
-                if (step[a] > 0) {
-                    while (g < 3 && cross(a, lo + (g + 1) * s) <= t)
-                        ++g;
-                    while (g > 0 && cross(a, lo + g * s) > t)
-                        --g;
-                } else {
-                    while (g < 3 && cross(a, lo + (g + 1) * s) > t)
-                        ++g;
-                    while (g > 0 && cross(a, lo + g * s) <= t)
-                        --g;
-                }
-                c = lo + g * s;
-            }
-            f.cell[a] = c;
-            f.tMax[a] = step[a] == 0 ? kInf : cross(a, step[a] > 0 ? c + s : c);
-        }
-    };
-    {
-        const std::int64_t zero[3] = {0, 0, 0};
-        path[0].node = &snap.wideNodes(top)[0];
-        enter(path[0], top, zero);
-    }
-    for (;;) {
-        Frame& f = path[k];
-        const int cellBits = level - 2;
-        bool occupied;
-        if (level > OctreeSnapshot::kBrickLevel) {
-            const unsigned m = OctreeSnapshot::wideCell(
-                unsigned(f.cell[0] >> cellBits), unsigned(f.cell[1] >> cellBits), unsigned(f.cell[2] >> cellBits));
-            const std::uint64_t bit = std::uint64_t{1} << m;
-            occupied = f.node->occupied & bit;
-            if (occupied) {
-                if (f.node->full & bit)
-                    return hitIn(f.cell, nodeSize(cellBits));
-                const std::uint64_t partial = f.node->occupied & ~f.node->full;
-                const std::uint32_t slot = f.node->first + popcount64(partial & (bit - 1));
-                Frame& child = path[k + 1];
-                if (level - 2 > OctreeSnapshot::kBrickLevel)
-                    child.node = &snap.wideNodes(level - 2)[slot];
-                else
-                    brick = bricks[slot];
-                enter(child, level - 2, f.cell);
-                ++k;
-                level -= 2;
+            if (step[a] == 0) {
+                f.cell[a] = fixed[a] & ~(s - 1);
+                f.tMax[a] = kInf;
                 continue;
             }
-        } else {
-            occupied =
-                (brick >> brickBit(std::uint32_t(f.cell[0]), std::uint32_t(f.cell[1]), std::uint32_t(f.cell[2]))) & 1u;
-            if (occupied)
-                return hitIn(f.cell, 1);
+            const double c1 = cross(a, base[a] + s), c2 = cross(a, base[a] + 2 * s), c3 = cross(a, base[a] + 3 * s);
+            const int crossed = int(c1 <= t) + int(c2 <= t) + int(c3 <= t);
+            const double exits[4] = {nodeExit[a], c1, c2, c3};
+            // Moving up the planes come in the order c1, c2, c3; moving down
+            // c3, c2, c1, and cell g exits at its min plane.
+            const int g = step[a] > 0 ? crossed : 3 - crossed;
+            f.cell[a] = base[a] + g * s;
+            f.tMax[a] = exits[step[a] > 0 ? (g + 1) & 3 : g];
+        }
+    };
+    // The hit in the solid cell [cell, cell + s) per axis, entered at t.
+    const auto hitIn = [&](const std::int64_t* cell, std::int64_t s) {
+        std::int64_t w[3];
+        for (int a = 0; a < 3; ++a)
+            w[a] = s == 1 ? cell[a] : step[a] == 0 ? fixed[a] : ray.voxelAfter(a, t, cell[a], cell[a] + s - 1);
+        LocalRayHit hit{{w[0], w[1], w[2]}, glm::ivec3(0), t};
+        if (t > 0.0) {
+            // The face entered: the smallest axis whose entry time is t.
+            for (int a = 0; a < 3; ++a)
+                if (step[a] != 0 && cross(a, step[a] > 0 ? w[a] : w[a] + 1) == t) {
+                    hit.normal[a] = -step[a];
+                    break;
+                }
+            VOXTREE_ASSERT(hit.normal != glm::ivec3(0));
+        }
+        return done(hit);
+    };
+
+    {
+        const std::int64_t zero[3] = {0, 0, 0};
+        double rootExit[3];
+        for (int a = 0; a < 3; ++a)
+            rootExit[a] = step[a] == 0 ? kInf : cross(a, step[a] > 0 ? nodeSize(top) : 0);
+        path[0].node = &snap.wideNodes(top)[0];
+        enter(path[0], top, zero, rootExit);
+    }
+    int k = 0, level = top; // the current frame and its node's level
+    for (;;) {
+        Frame& f = path[k];
+        if (level > OctreeSnapshot::kBrickLevel) {
+            const int cellBits = level - 2;
+            const std::uint64_t bit = std::uint64_t{1} << OctreeSnapshot::wideCell(unsigned(f.cell[0] >> cellBits),
+                                                                                   unsigned(f.cell[1] >> cellBits),
+                                                                                   unsigned(f.cell[2] >> cellBits));
+            const OctreeSnapshot::WideNode& n = *f.node;
+            if (n.occupied & bit) {
+                if (n.full & bit)
+                    return hitIn(f.cell, nodeSize(cellBits));
+                const std::uint32_t slot = n.first + popcount64((n.occupied & ~n.full) & (bit - 1));
+                Frame& child = path[k + 1];
+                if (cellBits > OctreeSnapshot::kBrickLevel)
+                    child.node = &snap.wideNodes(cellBits)[slot];
+                else
+                    brick = bricks[slot];
+                enter(child, cellBits, f.cell, f.tMax);
+                ++k;
+                level = cellBits;
+                continue;
+            }
+        } else if ((brick >> brickBit(std::uint32_t(f.cell[0]), std::uint32_t(f.cell[1]), std::uint32_t(f.cell[2]))) &
+                   1u) {
+            return hitIn(f.cell, 1);
         }
         // An empty cell: leave it at the earliest exit time, the tied axes
         // together, and leave every node it steps out of the same way.
         ++visited;
-        const double tNext = std::min({f.tMax[0], f.tMax[1], f.tMax[2]});
+        const double tNext = std::min(f.tMax[0], std::min(f.tMax[1], f.tMax[2]));
         if (!(tNext < tExit) || tNext > maxT)
             return done(std::nullopt);
         t = tNext;
-        moved = true;
         for (;;) {
             Frame& g = path[k];
             const std::int64_t s = nodeSize(level - 2);
-            bool out = false;
-            for (int a = 0; a < 3; ++a)
-                if (g.tMax[a] == t) {
-                    g.cell[a] += step[a] * s;
-                    g.tMax[a] = cross(a, step[a] > 0 ? g.cell[a] + s : g.cell[a]);
-                    out |= ((g.cell[a] ^ (g.cell[a] - step[a] * s)) >> level) != 0;
-                }
-            if (!out)
-                break;
+            std::int64_t moved = 0;
+            for (int a = 0; a < 3; ++a) {
+                const bool leaves = g.tMax[a] == t;
+                const std::int64_t before = g.cell[a];
+                const std::int64_t after = before + (leaves ? step[a] * s : 0);
+                const double next = cross(a, step[a] > 0 ? after + s : after);
+                g.cell[a] = after;
+                g.tMax[a] = leaves ? next : g.tMax[a];
+                moved |= before ^ after;
+            }
+            if ((moved >> level) == 0)
+                break; // still inside the node
             VOXTREE_ASSERT(k > 0);
             --k;
             level += 2;
