@@ -193,6 +193,7 @@ std::optional<LocalRayHit> traverseWide(const OctreeSnapshot& snap, const LocalR
     double t = std::max(tEnter, 0.0);
     if (!(t < tExit) || t > maxT)
         return done(std::nullopt);
+    const int top = snap.wideTopLevel();
 
     // The path: frame k is the node of level top - 2k (the last one a
     // brick, whose cells are voxels), its current cell's min corner and
@@ -204,7 +205,6 @@ std::optional<LocalRayHit> traverseWide(const OctreeSnapshot& snap, const LocalR
     };
     constexpr int kMaxFrames = (kMaxLevels + 2) / 2 + 1;
     Frame path[kMaxFrames];
-    const int top = snap.wideTopLevel();
     const std::span<const std::uint64_t> bricks = snap.bricks();
     std::uint64_t brick = 0;
 
@@ -291,16 +291,23 @@ std::optional<LocalRayHit> traverseWide(const OctreeSnapshot& snap, const LocalR
         for (;;) {
             Frame& g = path[k];
             const std::int64_t s = nodeSize(level - 2);
-            std::int64_t moved = 0;
-            for (int a = 0; a < 3; ++a) {
-                const bool leaves = g.tMax[a] == t;
-                const std::int64_t before = g.cell[a];
-                const std::int64_t after = before + (leaves ? step[a] * s : 0);
-                const double next = cross(a, step[a] > 0 ? after + s : after);
+            const auto leave = [&](int a) {
+                const std::int64_t before = g.cell[a], after = before + step[a] * s;
                 g.cell[a] = after;
-                g.tMax[a] = leaves ? next : g.tMax[a];
-                moved |= before ^ after;
-            }
+                g.tMax[a] = cross(a, step[a] > 0 ? after + s : after);
+                return before ^ after;
+            };
+            // The first axis to leave (selected without a branch: which one
+            // it is does not repeat from step to step), then any tied with it
+            // (rare, so well predicted).
+            const double* m = g.tMax;
+            const int first = m[1] < m[0] ? (m[2] < m[1] ? 2 : 1) : (m[2] < m[0] ? 2 : 0);
+            const int other1 = first == 0 ? 1 : 0, other2 = first == 2 ? 1 : 2;
+            std::int64_t moved = leave(first);
+            if (g.tMax[other1] == t)
+                moved |= leave(other1);
+            if (g.tMax[other2] == t)
+                moved |= leave(other2);
             if ((moved >> level) == 0)
                 break; // still inside the node
             VOXTREE_ASSERT(k > 0);

@@ -6,7 +6,9 @@
 
 #include <QTest>
 
+#include <functional>
 #include <random>
+#include <vector>
 
 using namespace voxtree;
 
@@ -97,6 +99,90 @@ private slots:
             // Outside the grid nothing is solid.
             QVERIFY(!s.isSolid(-1, 0, 0));
             QVERIFY(!s.isSolid(0, n, 0));
+        }
+    }
+
+    void wideIndexMatchesTheVoxels_data()
+    {
+        QTest::addColumn<int>("levels");
+        QTest::addColumn<double>("fill");
+        for (int levels = 1; levels <= 7; ++levels)
+            for (double fill : {0.0, 0.002, 0.05, 0.5})
+                QTest::addRow("levels %d fill %g", levels, fill) << levels << fill;
+    }
+    void wideIndexMatchesTheVoxels()
+    {
+        // Every wide node, walked from the root: a cell's occupied and full
+        // bits against the voxels it covers inside the grid (none outside),
+        // its partial children where `first` and the Morton rank say, every
+        // brick's bits voxel by voxel, and each node reached exactly once.
+        QFETCH(int, levels);
+        QFETCH(double, fill);
+        std::mt19937_64 rng(std::uint64_t(levels) * 31 + std::uint64_t(fill * 1000));
+        for (int rep = 0; rep < (levels <= 5 ? 3 : 1); ++rep) {
+            Octree t = randomTree(levels, rng, fill);
+            if (rep == 2)
+                t.fillBox(t.bounds()); // the full tree
+            const OctreeSnapshot s(t);
+            const std::int64_t n = t.size();
+            const int top = s.wideTopLevel();
+            QVERIFY(top >= 4 && top % 2 == 0 && top >= s.topLevel() && top <= s.topLevel() + 1);
+            QCOMPARE(s.wideNodes(top).size(), std::size_t{1});
+            const auto solidIn = [&](Index3 lo, std::int64_t side) {
+                std::uint64_t count = 0;
+                for (std::int64_t z = lo.z; z < std::min(n, lo.z + side); ++z)
+                    for (std::int64_t y = lo.y; y < std::min(n, lo.y + side); ++y)
+                        for (std::int64_t x = lo.x; x < std::min(n, lo.x + side); ++x)
+                            count += t.isSolid(x, y, z);
+                return count;
+            };
+            std::vector<std::size_t> reached(std::size_t(top) + 1, 0);
+            std::size_t bricksReached = 0;
+            const std::function<void(int, std::size_t, Index3)> walk = [&](int level, std::size_t idx, Index3 origin) {
+                ++reached[std::size_t(level)];
+                const OctreeSnapshot::WideNode& node = s.wideNodes(level)[idx];
+                QVERIFY((node.full & ~node.occupied) == 0);
+                const std::int64_t side = nodeSize(level - 2);
+                std::uint32_t rank = 0;
+                for (unsigned c = 0; c < 64; ++c) {
+                    // Morton order: the rank of a partial cell counts the partial cells before it.
+                    const unsigned i = (c & 1u) | ((c >> 2) & 2u), j = ((c >> 1) & 1u) | ((c >> 3) & 2u),
+                                   k = ((c >> 2) & 1u) | ((c >> 4) & 2u);
+                    QCOMPARE(OctreeSnapshot::wideCell(i, j, k), c);
+                    const Index3 lo{origin.x + i * side, origin.y + j * side, origin.z + k * side};
+                    const std::uint64_t count = solidIn(lo, side);
+                    const bool inside = lo.x + side <= n && lo.y + side <= n && lo.z + side <= n;
+                    const bool full = inside && count == std::uint64_t(side * side * side);
+                    QCOMPARE(bool((node.occupied >> c) & 1u), count > 0);
+                    QCOMPARE(bool((node.full >> c) & 1u), full);
+                    if (count == 0 || full)
+                        continue;
+                    const std::size_t slot = node.first + rank++;
+                    if (level - 2 > OctreeSnapshot::kBrickLevel) {
+                        QVERIFY(slot < s.wideNodes(level - 2).size());
+                        walk(level - 2, slot, lo);
+                        continue;
+                    }
+                    QVERIFY(slot < s.bricks().size());
+                    ++bricksReached;
+                    std::uint64_t bits = 0;
+                    for (unsigned b = 0; b < 64; ++b) {
+                        const Index3 v = lo + brickBitOffset(b);
+                        if (t.isSolid(v.x, v.y, v.z))
+                            bits |= std::uint64_t{1} << b;
+                    }
+                    QCOMPARE(s.bricks()[slot], bits);
+                }
+            };
+            walk(top, 0, {0, 0, 0});
+            std::size_t bytes = 0;
+            for (int level = 4; level <= top; level += 2) {
+                QCOMPARE(reached[std::size_t(level)], s.wideNodes(level).size());
+                bytes += s.wideNodes(level).size() * sizeof(OctreeSnapshot::WideNode);
+            }
+            QCOMPARE(bricksReached, s.bricks().size());
+            QCOMPARE(s.wideBytes(), bytes);
+            QVERIFY(s.bytes() >= s.wideBytes() + s.bricks().size() * sizeof(std::uint64_t));
         }
     }
 

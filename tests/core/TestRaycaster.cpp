@@ -584,6 +584,60 @@ private slots:
         QCOMPARE(cast(OctreeSnapshot(full), LocalRay({-3, 10.5, 10.5}, {1, 0, 0}))->t, 3.0);
     }
 
+    void fullNodesOfEveryLevelAreEnteredExactly()
+    {
+        // Full nodes of odd levels lie between the ray index's (even)
+        // levels, as 2x2x2 full cells; full nodes of even levels are one
+        // cell; a full brick sits beside partial ones. Rays into each one
+        // from all six sides, through its faces, edges and corners, and
+        // grazing its faces: the snapshot, the live tree and the brute force
+        // agree, for trees of odd and even depth.
+        std::mt19937_64 rng(4242);
+        for (int levels : {7, 8, 9}) {
+            Octree t(levels);
+            const std::int64_t n = t.size();
+            std::vector<Box> boxes;
+            for (int level = 0; level <= 5; ++level) {
+                const std::int64_t side = nodeSize(level);
+                const std::int64_t at = std::int64_t(rng() % std::uint64_t(n / side)) * side;
+                const Index3 lo{at, std::int64_t(rng() % std::uint64_t(n / side)) * side, side * level % (n - side)};
+                const Box b{lo, {lo.x + side - 1, lo.y + side - 1, lo.z + side - 1}};
+                t.fillBox(b);
+                boxes.push_back(b);
+            }
+            t.setSolid(1, 2, 3, true); // a partial brick somewhere else
+            const OctreeSnapshot snap(t);
+            const std::vector<Box> leaves = leafBoxes(t);
+            OctreeSnapshot::Cursor cursor;
+            Octree::Cursor live;
+            int checked = 0, hits = 0;
+            for (const Box& b : boxes) {
+                const glm::dvec3 lo(double(b.min.x), double(b.min.y), double(b.min.z));
+                const glm::dvec3 hi(double(b.max.x + 1), double(b.max.y + 1), double(b.max.z + 1));
+                for (int r = 0; r < 200; ++r) {
+                    // A target on the box's surface or corners, an origin 1-40 voxels away.
+                    glm::dvec3 target;
+                    for (int a = 0; a < 3; ++a)
+                        target[a] = rng() % 2 ? (rng() % 2 ? lo[a] : hi[a]) : lo[a] + (hi[a] - lo[a]) * 0.5;
+                    glm::dvec3 dir;
+                    do {
+                        for (int a = 0; a < 3; ++a)
+                            dir[a] = double(int(rng() % 5) - 2);
+                    } while (dir == glm::dvec3(0.0));
+                    const glm::dvec3 origin = target - dir * double(1 + rng() % 40);
+                    const LocalRay ray(origin, dir);
+                    const auto expected = bruteForceLeaves(leaves, ray, kInf);
+                    const auto got = Raycaster::castLocal(snap, ray, kInf, cursor);
+                    QVERIFY2(same(got, expected), qPrintable(describe(got) + " expected " + describe(expected)));
+                    QVERIFY(same(Raycaster::castLocal(t, ray, kInf, live), expected));
+                    ++checked;
+                    hits += expected.has_value();
+                }
+            }
+            QVERIFY(hits > checked / 4);
+        }
+    }
+
     void snapshotDoesNotFollowEdits()
     {
         VoxelGrid g(4, GridFrame(1.0, {0, 0, 0}));
