@@ -3,7 +3,9 @@
 #include <voxtree/Raycaster.h>
 #include <voxtree/VoxelGrid.h>
 
+#include <algorithm>
 #include <cmath>
+#include <span>
 #include <string>
 
 namespace voxtree {
@@ -125,6 +127,196 @@ std::optional<LocalRayHit> traverse(const Source& snap, const LocalRay& ray, dou
     }
 }
 
+/// Bits set in a 64-bit word without the popcnt instruction (baseline x86-64).
+inline unsigned popcount64(std::uint64_t v)
+{
+    v = v - ((v >> 1) & 0x5555555555555555ull);
+    v = (v & 0x3333333333333333ull) + ((v >> 2) & 0x3333333333333333ull);
+    v = (v + (v >> 4)) & 0x0F0F0F0F0F0F0F0Full;
+    return unsigned((v * 0x0101010101010101ull) >> 56);
+}
+
+/// The traversal on a snapshot's ray index (OctreeSnapshot::WideNode): a
+/// hierarchical DDA that keeps, per level of the path, the current cell and
+/// the times at which the ray leaves it on each axis, so a step is one
+/// comparison of three times and one bit test, and entering a cell costs
+/// three crossings per axis, with no search and no data-dependent loop.
+/// Every time is LocalRay::crossing()'s formula and every decision a
+/// comparison of such times with the voxelAfter() rule, so the hit is the
+/// one the generic traversal (and the brute-force tests) give, bit for bit:
+/// - stepping: the axes whose exit time is the earliest step, ties together
+///   (through an edge or a corner diagonally);
+/// - a cell that steps out of its node steps its parent cell out along the
+///   same axes: the node's exit plane is the cell's, so its time is equal,
+///   and planes closer than it have smaller times (crossing() is monotonic
+///   and distinct planes give distinct times, see LocalRay::kMaxOrigin);
+/// - entering a node (4 cells per axis, the ray inside it at t): on a
+///   moving axis the cell is given by how many of the 3 inner planes the
+///   ray has crossed by t (crossing <= t: it is past the plane, the
+///   voxelAfter() rule), and its exit time is one of those crossings or the
+///   node's own; on a parallel axis the cell holds floor(origin).
+std::optional<LocalRayHit> traverseWide(const OctreeSnapshot& snap, const LocalRay& ray, double maxT,
+                                        std::uint64_t* steps)
+{
+    VOXTREE_ASSERT(maxT >= 0.0);
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    const std::int64_t size = snap.size();
+    double o[3], inv[3];
+    int step[3];
+    for (int a = 0; a < 3; ++a) {
+        o[a] = ray.origin()[a];
+        inv[a] = ray.inverse(a);
+        step[a] = ray.step(a);
+    }
+    const auto cross = [&](int a, std::int64_t b) { return (double(b) - o[a]) * inv[a]; };
+    std::uint64_t visited = 0;
+    const auto done = [&](std::optional<LocalRayHit> r) {
+        if (steps)
+            *steps = visited;
+        return r;
+    };
+
+    // Clip to the grid: the ray is inside during [tEnter, tExit).
+    double tEnter = -kInf, tExit = kInf;
+    std::int64_t fixed[3] = {0, 0, 0}; // the index on a parallel axis
+    for (int a = 0; a < 3; ++a) {
+        if (step[a] == 0) {
+            if (!(o[a] >= 0.0 && o[a] < double(size)))
+                return done(std::nullopt);
+            fixed[a] = std::int64_t(std::floor(o[a]));
+            continue;
+        }
+        const double t0 = cross(a, 0), t1 = cross(a, size);
+        tEnter = std::max(tEnter, step[a] > 0 ? t0 : t1);
+        tExit = std::min(tExit, step[a] > 0 ? t1 : t0);
+    }
+    double t = std::max(tEnter, 0.0);
+    if (!(t < tExit) || t > maxT)
+        return done(std::nullopt);
+    const int top = snap.wideTopLevel();
+
+    // The path: frame k is the node of level top - 2k (the last one a
+    // brick, whose cells are voxels), its current cell's min corner and
+    // the times the ray leaves that cell.
+    struct Frame {
+        const OctreeSnapshot::WideNode* node;
+        std::int64_t cell[3];
+        double tMax[3];
+    };
+    constexpr int kMaxFrames = (kMaxLevels + 2) / 2 + 1;
+    Frame path[kMaxFrames];
+    const std::span<const std::uint64_t> bricks = snap.bricks();
+    std::uint64_t brick = 0;
+
+    // Into the node of nodeLevel with min corner `base`, which the ray
+    // leaves at times nodeExit: the cell holding the ray at t.
+    const auto enter = [&](Frame& f, int nodeLevel, const std::int64_t* base, const double* nodeExit) {
+        const std::int64_t s = nodeSize(nodeLevel - 2);
+        for (int a = 0; a < 3; ++a) {
+            if (step[a] == 0) {
+                f.cell[a] = fixed[a] & ~(s - 1);
+                f.tMax[a] = kInf;
+                continue;
+            }
+            const double c1 = cross(a, base[a] + s), c2 = cross(a, base[a] + 2 * s), c3 = cross(a, base[a] + 3 * s);
+            const int crossed = int(c1 <= t) + int(c2 <= t) + int(c3 <= t);
+            const double exits[4] = {nodeExit[a], c1, c2, c3};
+            // Moving up the planes come in the order c1, c2, c3; moving down
+            // c3, c2, c1, and cell g exits at its min plane.
+            const int g = step[a] > 0 ? crossed : 3 - crossed;
+            f.cell[a] = base[a] + g * s;
+            f.tMax[a] = exits[step[a] > 0 ? (g + 1) & 3 : g];
+        }
+    };
+    // The hit in the solid cell [cell, cell + s) per axis, entered at t.
+    const auto hitIn = [&](const std::int64_t* cell, std::int64_t s) {
+        std::int64_t w[3];
+        for (int a = 0; a < 3; ++a)
+            w[a] = s == 1 ? cell[a] : step[a] == 0 ? fixed[a] : ray.voxelAfter(a, t, cell[a], cell[a] + s - 1);
+        LocalRayHit hit{{w[0], w[1], w[2]}, glm::ivec3(0), t};
+        if (t > 0.0) {
+            // The face entered: the smallest axis whose entry time is t.
+            for (int a = 0; a < 3; ++a)
+                if (step[a] != 0 && cross(a, step[a] > 0 ? w[a] : w[a] + 1) == t) {
+                    hit.normal[a] = -step[a];
+                    break;
+                }
+            VOXTREE_ASSERT(hit.normal != glm::ivec3(0));
+        }
+        return done(hit);
+    };
+
+    {
+        const std::int64_t zero[3] = {0, 0, 0};
+        double rootExit[3];
+        for (int a = 0; a < 3; ++a)
+            rootExit[a] = step[a] == 0 ? kInf : cross(a, step[a] > 0 ? nodeSize(top) : 0);
+        path[0].node = &snap.wideNodes(top)[0];
+        enter(path[0], top, zero, rootExit);
+    }
+    int k = 0, level = top; // the current frame and its node's level
+    for (;;) {
+        Frame& f = path[k];
+        if (level > OctreeSnapshot::kBrickLevel) {
+            const int cellBits = level - 2;
+            const std::uint64_t bit = std::uint64_t{1} << OctreeSnapshot::wideCell(unsigned(f.cell[0] >> cellBits),
+                                                                                   unsigned(f.cell[1] >> cellBits),
+                                                                                   unsigned(f.cell[2] >> cellBits));
+            const OctreeSnapshot::WideNode& n = *f.node;
+            if (n.occupied & bit) {
+                if (n.full & bit)
+                    return hitIn(f.cell, nodeSize(cellBits));
+                const std::uint32_t slot = n.first + popcount64((n.occupied & ~n.full) & (bit - 1));
+                Frame& child = path[k + 1];
+                if (cellBits > OctreeSnapshot::kBrickLevel)
+                    child.node = &snap.wideNodes(cellBits)[slot];
+                else
+                    brick = bricks[slot];
+                enter(child, cellBits, f.cell, f.tMax);
+                ++k;
+                level = cellBits;
+                continue;
+            }
+        } else if ((brick >> brickBit(std::uint32_t(f.cell[0]), std::uint32_t(f.cell[1]), std::uint32_t(f.cell[2]))) &
+                   1u) {
+            return hitIn(f.cell, 1);
+        }
+        // An empty cell: leave it at the earliest exit time, the tied axes
+        // together, and leave every node it steps out of the same way.
+        ++visited;
+        const double tNext = std::min(f.tMax[0], std::min(f.tMax[1], f.tMax[2]));
+        if (!(tNext < tExit) || tNext > maxT)
+            return done(std::nullopt);
+        t = tNext;
+        for (;;) {
+            Frame& g = path[k];
+            const std::int64_t s = nodeSize(level - 2);
+            const auto leave = [&](int a) {
+                const std::int64_t before = g.cell[a], after = before + step[a] * s;
+                g.cell[a] = after;
+                g.tMax[a] = cross(a, step[a] > 0 ? after + s : after);
+                return before ^ after;
+            };
+            // The first axis to leave (selected without a branch: which one
+            // it is does not repeat from step to step), then any tied with it
+            // (rare, so well predicted).
+            const double* m = g.tMax;
+            const int first = m[1] < m[0] ? (m[2] < m[1] ? 2 : 1) : (m[2] < m[0] ? 2 : 0);
+            const int other1 = first == 0 ? 1 : 0, other2 = first == 2 ? 1 : 2;
+            std::int64_t moved = leave(first);
+            if (g.tMax[other1] == t)
+                moved |= leave(other1);
+            if (g.tMax[other2] == t)
+                moved |= leave(other2);
+            if ((moved >> level) == 0)
+                break; // still inside the node
+            VOXTREE_ASSERT(k > 0);
+            --k;
+            level += 2;
+        }
+    }
+}
+
 /// RayHit in world units from a local hit of `ray` (made from origin).
 RayHit worldHit(const GridFrame& frame, const LocalRay& ray, const LocalRayHit& local, glm::dvec3 origin)
 {
@@ -150,9 +342,9 @@ Raycaster::Raycaster(const Octree& tree, const GridFrame& frame) : mSnapshot(tre
 Raycaster::Raycaster(const VoxelGrid& grid) : Raycaster(grid.tree(), grid.frame()) {}
 
 std::optional<LocalRayHit> Raycaster::castLocal(const OctreeSnapshot& snapshot, const LocalRay& ray, double maxT,
-                                                OctreeSnapshot::Cursor& cursor, std::uint64_t* steps)
+                                                OctreeSnapshot::Cursor& /*cursor*/, std::uint64_t* steps)
 {
-    return traverse(snapshot, ray, maxT, cursor, steps);
+    return traverseWide(snapshot, ray, maxT, steps);
 }
 
 std::optional<LocalRayHit> Raycaster::castLocal(const Octree& tree, const LocalRay& ray, double maxT,
