@@ -45,7 +45,7 @@ std::uint32_t NodePool::allocate(unsigned n)
         return head;
     }
     const std::size_t at = mWords.size();
-    if (at + n >= kNull)
+    if (at + n > kIndexLimit)
         throw Error(Error::Kind::Budget,
                     "the octree needs more than 32 GiB of nodes; use fewer levels or a coarser voxel size");
     mWords.resize(at + n);

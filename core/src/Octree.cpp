@@ -1,6 +1,7 @@
 #include <voxtree/Error.h>
 #include <voxtree/Octree.h>
 
+#include <atomic>
 #include <cstdio>
 #include <string>
 #include <unistd.h>
@@ -57,7 +58,16 @@ static_assert(boxMaskInBrick({{1, 2, 3}, {1, 2, 3}}, {0, 0, 0}) == std::uint64_t
                                              ") on each axis");
 }
 
+/// The next generation range no tree has claimed (Octree::claimGenerations).
+std::atomic<std::uint64_t> gNextGenerations{0};
+
 } // namespace
+
+void Octree::claimGenerations()
+{
+    mGeneration = gNextGenerations.fetch_add(kGenerationRange, std::memory_order_relaxed);
+    mGenerationEnd = mGeneration + kGenerationRange;
+}
 
 Octree::Octree(int levels)
     : mLevels(levels), mTop(std::max(levels, 3)), mTableLevel(mTop >= 5 ? std::max(3, mTop - kTableDepth) : 0)
@@ -66,6 +76,7 @@ Octree::Octree(int levels)
         throw Error(Error::Kind::InvalidArgument, "an octree has " + std::to_string(kMinLevels) + " to " +
                                                       std::to_string(kMaxLevels) + " levels, not " +
                                                       std::to_string(levels));
+    claimGenerations();
     const std::uint32_t root = pool(mTop).allocate(1);
     VOXTREE_ASSERT(root == 0);
     pool(mTop)[root] = 0;
@@ -150,25 +161,75 @@ double Octree::estimateFillBytes(const Box& box) const
 // Copies get pools without spare capacity, so their headroom is rechecked.
 Octree::Octree(const Octree& o)
     : mLevels(o.mLevels), mTop(o.mTop), mPools(o.mPools), mSolid(o.mSolid), mBudget(o.mBudget),
-      mEditsBeforeHeadroomCheck(0), mGeneration(o.mGeneration), mTableLevel(o.mTableLevel), mTable(o.mTable),
-      mTableGeneration(o.mTableGeneration)
+      mEditsBeforeHeadroomCheck(0), mTableLevel(o.mTableLevel), mTable(o.mTable)
 {
+    claimGenerations();
+    mTableGeneration = o.tableFresh() ? mGeneration : mGeneration - 1;
 }
 
-Octree& Octree::operator=(const Octree& o)
+Octree::Octree(Octree&& o) noexcept
+    : mLevels(o.mLevels), mTop(o.mTop), mPools(std::move(o.mPools)), mSolid(o.mSolid), mBudget(o.mBudget),
+      mEditsBeforeHeadroomCheck(o.mEditsBeforeHeadroomCheck), mGeneration(o.mGeneration),
+      mGenerationEnd(o.mGenerationEnd), mTableLevel(o.mTableLevel), mTable(std::move(o.mTable)),
+      mTableGeneration(o.mTableGeneration)
+{
+    o.claimGenerations(); // the moved-from tree never shares a generation with this one
+}
+
+Octree& Octree::operator=(Octree&& o) noexcept
 {
     if (this != &o) {
-        Octree copy(o);
-        *this = std::move(copy);
-        const bool fresh = tableFresh();
-        ++mGeneration; // cursors into the old contents must not trust their paths
-        if (fresh)
-            mTableGeneration = mGeneration;
+        // This tree continues o's generations, and o claims new ones:
+        // cursors of either tree notice the move.
+        const bool fresh = o.tableFresh();
+        mLevels = o.mLevels;
+        mTop = o.mTop;
+        mPools = std::move(o.mPools);
+        mSolid = o.mSolid;
+        mBudget = o.mBudget;
+        mEditsBeforeHeadroomCheck = o.mEditsBeforeHeadroomCheck;
+        mTableLevel = o.mTableLevel;
+        mTable = std::move(o.mTable);
+        mGeneration = o.mGeneration;
+        mGenerationEnd = o.mGenerationEnd;
+        bumpGeneration();
+        mTableGeneration = fresh ? mGeneration : mGeneration - 1;
+        o.claimGenerations();
     }
     return *this;
 }
 
+Octree& Octree::operator=(const Octree& o)
+{
+    if (this != &o)
+        *this = Octree(o); // new generations: cursors into the old contents do not trust their paths
+    return *this;
+}
+
 // ---------------------------------------------------------------- point edits
+
+Octree::Cursor& Octree::Cursor::operator=(const Cursor& other)
+{
+    if (this != &other) {
+        mTree = other.mTree;
+        mGeneration = other.mGeneration;
+        mNodeX = other.mNodeX;
+        mNodeY = other.mNodeY;
+        mNodeZ = other.mNodeZ;
+        mNodeLevel = other.mNodeLevel;
+        mNodeWord = other.mNodeWord;
+        mNodeBrick = other.mNodeBrick;
+        mX = other.mX;
+        mY = other.mY;
+        mZ = other.mZ;
+        mValid = other.mValid;
+        mKnown = other.mKnown;
+        mIdx = other.mIdx;
+        mCache = nullptr; // the copy keeps its own storage, disarmed
+        mDescents = 0;
+    }
+    return *this;
+}
 
 void Octree::prepare(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z) const
 {
@@ -178,7 +239,8 @@ void Octree::prepare(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t 
         c.mValid = mTop;
         c.mKnown = mTop;
         c.mIdx[std::size_t(mTop)] = 0;
-        c.mBrickKey = Cursor::noBricks();
+        c.mCache = nullptr;
+        c.mDescents = 0;
     } else {
         const std::uint32_t diff = (x ^ c.mX) | (y ^ c.mY) | (z ^ c.mZ);
         c.mValid = std::max(c.mValid, int(std::bit_width(diff)));
@@ -186,32 +248,81 @@ void Octree::prepare(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t 
     c.mX = x;
     c.mY = y;
     c.mZ = z;
-    c.mUniformLevel = -1;
+    c.mNodeX = ~std::uint64_t{0}; // until the descent ends in a node
+    if (!c.mCache && ++c.mDescents >= Cursor::kArmAfter && mLevels >= kBrickLevel) {
+        if (!c.mCacheStore)
+            c.mCacheStore = std::make_unique<Cursor::BrickCache>();
+        c.mCacheStore->key.fill(kNoBrick);
+        c.mCache = c.mCacheStore.get();
+        c.mUniformStamp = 0;
+        c.mCache->stamp.fill(0);
+    }
 }
 
-void Octree::rememberBrick(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z, std::uint32_t idx)
+void Octree::standOnSlowBrick(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z, std::uint32_t idx) const
 {
-    const std::uint64_t key = brickKey(x, y, z);
-    for (int i = 0; i < Cursor::kBricks; ++i) {
-        if (c.mBrickKey[std::size_t(i)] == key) {
-            c.mBrickIdx[std::size_t(i)] = idx;
-            return;
-        }
+    std::uint64_t* w = const_cast<std::uint64_t*>(pool(kBrickLevel).data()) + idx;
+    standOnBrick(c, x, y, z, w);
+    if (mLevels < kBrickLevel)
+        c.mNodeBrick = nullptr; // the brick reaches outside the grid: edits take the slow path, which checks
+    if (c.mCache) {
+        const std::size_t slot = brickSlot(x >> 2, y >> 2, z >> 2);
+        c.mCache->key[slot] = brickKey(x, y, z);
+        c.mCache->idx[slot] = idx;
     }
-    const std::size_t slot = c.mBrickNext++ % unsigned(Cursor::kBricks);
-    c.mBrickKey[slot] = key;
-    c.mBrickIdx[slot] = idx;
+}
+
+void Octree::standOnUniform(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z, int level, bool solid,
+                            bool remember)
+{
+    c.mNodeX = x;
+    c.mNodeY = y;
+    c.mNodeZ = z;
+    c.mNodeLevel = level;
+    c.mNodeWord = solid ? &kAllSolid : &kNoneSolid;
+    c.mNodeBrick = nullptr;
+    if (remember && c.mCache) {
+        const std::size_t slot = brickSlot(x >> 2, y >> 2, z >> 2);
+        c.mCache->key[slot] = brickKey(x, y, z);
+        c.mCache->idx[slot] = Cursor::kUniformTag | (solid ? 32u : 0u) | std::uint32_t(level);
+        c.mCache->stamp[slot] = c.mUniformStamp;
+    }
+}
+
+bool Octree::cachedUniform(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z, bool& solid)
+{
+    if (!c.mCache)
+        return false;
+    const std::size_t slot = brickSlot(x >> 2, y >> 2, z >> 2);
+    const std::uint32_t idx = c.mCache->idx[slot];
+    if (c.mCache->key[slot] != brickKey(x, y, z) || idx < Cursor::kUniformTag ||
+        c.mCache->stamp[slot] != c.mUniformStamp)
+        return false;
+    solid = (idx & 32u) != 0;
+    standOnUniform(c, x, y, z, int(idx & 31u), solid, false);
+    return true;
+}
+
+void Octree::forgetUniforms(Cursor& c)
+{
+    // Stamps older than the cursor's never match again; at the wrap, clear them.
+    if (c.mCache && ++c.mUniformStamp == 0)
+        c.mCache->stamp.fill(~std::uint32_t{0});
 }
 
 void Octree::forgetBricksNear(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z)
 {
     // Bricks move or vanish only when the children block of their level-3
-    // parent is reallocated: drop the bricks of the level-3 node around (x, y, z).
-    constexpr std::uint64_t kLevel3 = ~(std::uint64_t{1} | std::uint64_t{1} << 20 | std::uint64_t{1} << 40);
-    const std::uint64_t key = brickKey(x, y, z) & kLevel3;
-    for (std::uint64_t& k : c.mBrickKey)
-        if (k != Cursor::kNoBrick && (k & kLevel3) == key)
-            k = Cursor::kNoBrick;
+    // parent is reallocated: drop the 8 bricks of the level-3 node around (x, y, z).
+    if (!c.mCache)
+        return;
+    const std::uint32_t bx = (x >> 2) & ~1u, by = (y >> 2) & ~1u, bz = (z >> 2) & ~1u;
+    for (unsigned i = 0; i < 8; ++i) {
+        const std::uint32_t cx = bx | (i & 1u), cy = by | ((i >> 1) & 1u), cz = bz | (i >> 2);
+        const std::size_t slot = brickSlot(cx, cy, cz);
+        if (c.mCache->key[slot] == brickKey(cx << 2, cy << 2, cz << 2))
+            c.mCache->key[slot] = kNoBrick;
+    }
 }
 
 int Octree::startDescent(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z) const
@@ -264,6 +375,8 @@ bool Octree::isSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_t
     if (!inBounds(x, y, z))
         return false;
     const auto ux = std::uint32_t(x), uy = std::uint32_t(y), uz = std::uint32_t(z);
+    if (bool solid = false; c.mGeneration == mGeneration && cachedUniform(c, ux, uy, uz, solid))
+        return solid;
     int level = startDescent(c, ux, uy, uz);
     std::uint32_t idx = c.mIdx[std::size_t(level)];
     while (level > kBrickLevel) {
@@ -272,16 +385,14 @@ bool Octree::isSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_t
         const bool full = (fullMaskOf(r) >> child) & 1u;
         if (full || !((childMaskOf(r) >> child) & 1u)) {
             c.mValid = level;
-            c.mUniformLevel = level - 1;
-            c.mUniformSolid = full;
+            standOnUniform(c, ux, uy, uz, level - 1, full, true);
             return full;
         }
         idx = childSlot(r, child);
         c.mIdx[std::size_t(--level)] = idx;
     }
     c.mValid = kBrickLevel;
-    c.mUniformLevel = -1;
-    rememberBrick(c, ux, uy, uz, idx);
+    standOnSlowBrick(c, ux, uy, uz, idx);
     return (pool(kBrickLevel)[idx] >> brickBit(ux, uy, uz)) & 1u;
 }
 
@@ -305,7 +416,7 @@ std::uint32_t Octree::insertChild(const Cursor& c, int level, std::uint32_t pare
     const std::uint64_t updated = makeRecord(mask | (1u << child), fullMaskOf(r) & ~(1u << child), first);
     pool(level)[parent] = updated;
     const bool fresh = tableFresh();
-    ++mGeneration;
+    bumpGeneration();
     if (fresh) {
         if (level == mTableLevel + 1)
             updateTable(c, updated, 8);
@@ -336,7 +447,7 @@ void Octree::removeChild(const Cursor& c, int level, std::uint32_t parent, unsig
     const std::uint64_t updated = makeRecord(mask & ~(1u << child), full, first);
     pool(level)[parent] = updated;
     const bool fresh = tableFresh();
-    ++mGeneration;
+    bumpGeneration();
     if (fresh) {
         if (level == mTableLevel + 1)
             updateTable(c, updated, child);
@@ -442,6 +553,7 @@ void Octree::setSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_
             if (solid) {
                 c.mValid = level;
                 c.mGeneration = mGeneration;
+                standOnUniform(c, ux, uy, uz, level - 1, true, false);
                 return;
             }
             // Expand the full child: 7 full grandchildren and the one we descend into.
@@ -473,10 +585,12 @@ void Octree::setSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_
         if (restructure)
             collapseOrPrune(c, kBrickLevel, after == kAllBits);
     }
-    if (mGeneration != generationBefore)
+    if (mGeneration != generationBefore) {
         forgetBricksNear(c, ux, uy, uz);
+        forgetUniforms(c);
+    }
     if (c.mValid == kBrickLevel)
-        rememberBrick(c, ux, uy, uz, c.mIdx[std::size_t(kBrickLevel)]);
+        standOnSlowBrick(c, ux, uy, uz, c.mIdx[std::size_t(kBrickLevel)]);
     c.mGeneration = mGeneration;
 }
 
@@ -489,7 +603,7 @@ void Octree::clear()
     mSolid = 0;
     mEditsBeforeHeadroomCheck = 0;
     std::vector<std::uint32_t>().swap(mTable);
-    ++mGeneration;
+    bumpGeneration();
 }
 
 // ------------------------------------------------------ whole-subtree helpers
@@ -508,7 +622,7 @@ void Octree::setRoot(Slot s)
 {
     mEditsBeforeHeadroomCheck = 0;
     pool(mTop)[0] = s.state == State::Partial ? s.word : s.state == State::Full ? makeRecord(0, 0xFFu, 0) : 0;
-    ++mGeneration;
+    bumpGeneration();
     refreshTable();
 }
 
@@ -556,7 +670,7 @@ Octree::Slot Octree::pack(int level, const std::array<Slot, 8>& kids)
             if (cm & (1u << i))
                 below[next++] = kids[i].word;
     }
-    ++mGeneration;
+    bumpGeneration();
     return {State::Partial, makeRecord(cm, fm, first)};
 }
 
@@ -573,7 +687,7 @@ void Octree::releaseSlot(Slot s, int level)
         for (unsigned i = 0; i < n; ++i)
             releaseSlot({State::Partial, pool(level - 1)[first + i]}, level - 1);
     pool(level - 1).release(first, n);
-    ++mGeneration;
+    bumpGeneration();
 }
 
 Octree::Slot Octree::copySubtree(const Octree& from, Slot s, int level)
@@ -682,10 +796,6 @@ void Octree::compact()
     Octree fresh(mLevels);
     fresh.setRoot(fresh.copySubtree(*this, rootSlot(), mTop));
     fresh.mSolid = mSolid;
-    const bool tableFresh = fresh.tableFresh();
-    fresh.mGeneration = mGeneration + 1;
-    if (tableFresh)
-        fresh.mTableGeneration = fresh.mGeneration;
     *this = std::move(fresh);
 }
 

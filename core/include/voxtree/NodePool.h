@@ -32,9 +32,12 @@ class NodePool {
 public:
     static constexpr unsigned kMaxBlock = 8;
     static constexpr std::uint32_t kNull = 0xFFFFFFFFu;
+    /// Every index handed out is below kIndexLimit (the values from there
+    /// on are free for users to mark other things, like Octree's cursor).
+    static constexpr std::uint32_t kIndexLimit = 0xFFFFFF00u;
 
     /// A block of n words (1 <= n <= kMaxBlock); contents unspecified.
-    /// @throw Error(Budget) when the pool would exceed 2^32 - 1 words (32 GiB).
+    /// @throw Error(Budget) when the pool would exceed kIndexLimit words (32 GiB).
     std::uint32_t allocate(unsigned n);
     /// Returns a block obtained from allocate(n) with the same n.
     void release(std::uint32_t index, unsigned n);

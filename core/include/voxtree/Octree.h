@@ -42,6 +42,7 @@
 #include <bit>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <span>
 #include <vector>
 
@@ -53,8 +54,9 @@ public:
     explicit Octree(int levels);
     Octree(const Octree& other);
     Octree& operator=(const Octree& other);
-    Octree(Octree&&) noexcept = default;
-    Octree& operator=(Octree&&) noexcept = default;
+    Octree(Octree&& other) noexcept;
+    /// Cursors of either tree notice the move.
+    Octree& operator=(Octree&& other) noexcept;
 
     /// Storage level of the 64-bit bricks (4x4x4 voxels, brickBit order).
     static constexpr int kBrickLevel = 2;
@@ -73,75 +75,117 @@ public:
     /// @throw Error(OutOfRange) when (x, y, z) is outside the grid; the tree is unchanged.
     void setSolid(std::int64_t x, std::int64_t y, std::int64_t z, bool solid);
 
-    /// Remembers the path of the last access so that nearby accesses resume
-    /// from the deepest shared node (like OpenVDB's ValueAccessor), and the
-    /// last few bricks it reached, so that a scan alternating between a few
-    /// places (the two sides of a shell, row after row) finds them again in
-    /// one step. Any structural edit made without this cursor invalidates
-    /// it, which it notices and recovers from by itself. Use one cursor per
-    /// thread.
+    /// Remembers where the last access ended so that nearby accesses cost
+    /// a few instructions (like OpenVDB's ValueAccessor): the node that
+    /// answered it (a partial brick, or the largest uniform node the storage
+    /// holds), the path from the root to it, so that a descent resumes from
+    /// the deepest shared node, and, once the cursor has needed more than
+    /// kArmAfter descents, a direct-mapped cache of the kCacheSize bricks it
+    /// reached last (48 KiB, allocated then), so that a scan alternating
+    /// between many places (the two sides of a shell, the 32 bricks of a
+    /// row) finds them again in one step. Any structural edit made without
+    /// this cursor invalidates all of it, which the cursor notices and
+    /// recovers from by itself; its own edits keep it current. Use one
+    /// cursor per thread. Copies start without the brick cache.
     class Cursor {
+    public:
+        Cursor() = default;
+        Cursor(const Cursor& other) { *this = other; }
+        Cursor& operator=(const Cursor& other);
+        Cursor(Cursor&&) noexcept = default;
+        Cursor& operator=(Cursor&&) noexcept = default;
+        ~Cursor() = default;
+
+        static constexpr int kCacheBits = 12;
+        static constexpr std::size_t kCacheSize = std::size_t{1} << kCacheBits;
+        static constexpr std::uint32_t kArmAfter = 64;
+
     private:
         friend class Octree;
         const Octree* mTree = nullptr;
         std::uint64_t mGeneration = ~std::uint64_t{0};
+        /// The node the last access ended in: the voxels v with ((v ^ mNode)
+        /// >> mNodeLevel) == 0 on every axis (64-bit, so no coordinate out
+        /// of the grid ever matches). mNodeWord is its brick in pool(2), or
+        /// kAllSolid / kNoneSolid for a uniform node (then mNodeLevel >= 2
+        /// is its level); mNodeBrick is the same brick, writable, or null
+        /// when the node is uniform or the grid is smaller than a brick.
+        /// mNodeX == ~0: no node.
+        std::uint64_t mNodeX = ~std::uint64_t{0}, mNodeY = ~std::uint64_t{0}, mNodeZ = ~std::uint64_t{0};
+        int mNodeLevel = kBrickLevel;
+        const std::uint64_t* mNodeWord = &kNoneSolid;
+        std::uint64_t* mNodeBrick = nullptr;
+        /// The path: mIdx[mValid..mKnown] are the stored ancestors of (mX,
+        /// mY, mZ), the voxel of the last descent: mValid is the lowest,
+        /// mKnown the highest (below mTop when the descent started from the
+        /// tree's node table instead of the root).
         std::uint32_t mX = 0, mY = 0, mZ = 0;
-        /// mIdx[mValid..mKnown] are the stored ancestors of (mX, mY, mZ): mValid
-        /// is the lowest, mKnown the highest (below mTop when the descent
-        /// started from the tree's node table instead of the root).
         int mValid = 0;
         int mKnown = 0;
-        /// The node at this level around (mX, mY, mZ) is uniformly mUniformSolid (-1: none known).
-        int mUniformLevel = -1;
-        bool mUniformSolid = false;
         std::array<std::uint32_t, kMaxLevels + 3> mIdx{};
-        /// Recently reached bricks: brickKey() and pool(2) index, replaced
-        /// first in, first out; kNoBrick marks a free slot. Valid under
-        /// mGeneration, like the path: the cursor's own structural edits
-        /// drop the entries under the level-3 node they changed.
-        static constexpr int kBricks = 4;
-        std::array<std::uint64_t, kBricks> mBrickKey = noBricks();
-        std::array<std::uint32_t, kBricks> mBrickIdx{};
-        unsigned mBrickNext = 0;
-        static constexpr std::uint64_t kNoBrick = ~std::uint64_t{0};
-        static constexpr std::array<std::uint64_t, kBricks> noBricks()
-        {
-            std::array<std::uint64_t, kBricks> a{};
-            a.fill(kNoBrick);
-            return a;
-        }
+        /// The brick cache: entry brickSlot(bx, by, bz) holds brickKey() (or
+        /// kNoBrick) of a brick this cursor reached and what it found there:
+        /// in idx, the brick's pool(2) index, or kUniformTag | solid << 5 |
+        /// level for the uniform node of that level holding the brick.
+        /// Valid under mGeneration like the path. The cursor's own
+        /// structural edits drop the brick entries of the level-3 node whose
+        /// children they moved, and every uniform entry (only entries with
+        /// stamp == mUniformStamp are uniform nodes the storage holds now).
+        /// mCache is mCacheStore once armed, else null (a reset disarms it;
+        /// it is cleared when armed again).
+        struct BrickCache {
+            std::array<std::uint64_t, kCacheSize> key;
+            std::array<std::uint32_t, kCacheSize> idx;
+            std::array<std::uint32_t, kCacheSize> stamp;
+        };
+        static constexpr std::uint32_t kUniformTag = NodePool::kIndexLimit;
+        std::uint32_t mUniformStamp = 0;
+        std::unique_ptr<BrickCache> mCacheStore;
+        BrickCache* mCache = nullptr;
+        std::uint32_t mDescents = 0; ///< descents since the last reset, until the cache is armed
     };
     bool isSolid(Cursor& cursor, std::int64_t x, std::int64_t y, std::int64_t z) const
     {
-        // Fast paths, inline: the voxel lies in the full or empty node the
-        // last query ended in, in the brick the cursor stands on, or in one
-        // of the bricks it reached last.
-        if (cursor.mTree == this && cursor.mGeneration == mGeneration && inBounds(x, y, z)) {
-            const auto ux = std::uint32_t(x), uy = std::uint32_t(y), uz = std::uint32_t(z);
-            const std::uint32_t diff = (ux ^ cursor.mX) | (uy ^ cursor.mY) | (uz ^ cursor.mZ);
-            if (cursor.mUniformLevel >= 0 && (diff >> cursor.mUniformLevel) == 0)
-                return cursor.mUniformSolid;
-            if (const std::uint32_t b = cachedBrick(cursor, ux, uy, uz, diff); b != NodePool::kNull)
-                return (pool(2)[b] >> brickBit(ux, uy, uz)) & 1u;
+        // Fast paths, inline: the voxel lies in the node the last access
+        // ended in, or in a brick the cursor's cache holds.
+        // (Generations are unique across all trees, so they also tell
+        // whether the cursor was last used on this tree.)
+        if (cursor.mGeneration == mGeneration) {
+            const std::uint64_t diff = (std::uint64_t(x) ^ cursor.mNodeX) | (std::uint64_t(y) ^ cursor.mNodeY) |
+                                       (std::uint64_t(z) ^ cursor.mNodeZ);
+            if ((diff >> cursor.mNodeLevel) == 0)
+                return (*cursor.mNodeWord >> brickBit(std::uint32_t(x), std::uint32_t(y), std::uint32_t(z))) & 1u;
+            if (cursor.mCache && inBounds(x, y, z))
+                if (std::uint64_t* w = cachedBrick(cursor, std::uint32_t(x), std::uint32_t(y), std::uint32_t(z)))
+                    return (*standOnBrick(cursor, x, y, z, w) >>
+                            brickBit(std::uint32_t(x), std::uint32_t(y), std::uint32_t(z))) &
+                           1u;
+            // (isSolidSlow looks for a uniform node in the cache first.)
         }
         return isSolidSlow(cursor, x, y, z);
     }
     void setSolid(Cursor& cursor, std::int64_t x, std::int64_t y, std::int64_t z, bool solid)
     {
-        const auto ux = std::uint32_t(x), uy = std::uint32_t(y), uz = std::uint32_t(z);
-        std::uint32_t b = NodePool::kNull;
-        if (cursor.mTree == this && cursor.mGeneration == mGeneration && inBounds(x, y, z))
-            b = cachedBrick(cursor, ux, uy, uz, (ux ^ cursor.mX) | (uy ^ cursor.mY) | (uz ^ cursor.mZ));
-        if (b != NodePool::kNull) {
-            std::uint64_t& w = pool(2)[b];
-            const std::uint64_t m = std::uint64_t{1} << brickBit(ux, uy, uz);
-            const std::uint64_t after = solid ? (w | m) : (w & ~m);
-            if (after == w)
-                return;
-            if (after != 0 && after != ~std::uint64_t{0}) { // no collapse or prune: stays a partial brick
-                w = after;
-                mSolid = solid ? mSolid + 1 : mSolid - 1;
-                return;
+        if (cursor.mGeneration == mGeneration) {
+            const std::uint64_t diff = (std::uint64_t(x) ^ cursor.mNodeX) | (std::uint64_t(y) ^ cursor.mNodeY) |
+                                       (std::uint64_t(z) ^ cursor.mNodeZ);
+            std::uint64_t* w = nullptr;
+            if ((diff >> kBrickLevel) == 0)
+                w = cursor.mNodeBrick; // null when the cursor is not on a partial brick
+            else if (cursor.mCache && inBounds(x, y, z))
+                if (std::uint64_t* b = cachedBrick(cursor, std::uint32_t(x), std::uint32_t(y), std::uint32_t(z)))
+                    w = standOnBrick(cursor, x, y, z, b);
+            if (w) {
+                const std::uint64_t m = std::uint64_t{1}
+                                        << brickBit(std::uint32_t(x), std::uint32_t(y), std::uint32_t(z));
+                const std::uint64_t after = solid ? (*w | m) : (*w & ~m);
+                if (after == *w)
+                    return;
+                if (after != 0 && after != ~std::uint64_t{0}) { // no collapse or prune: stays a partial brick
+                    *w = after;
+                    mSolid = solid ? mSolid + 1 : mSolid - 1;
+                    return;
+                }
             }
         }
         setSolidSlow(cursor, x, y, z, solid);
@@ -164,13 +208,9 @@ public:
     {
         VOXTREE_ASSERT(inBounds(x, y, z));
         const bool solid = isSolid(cursor, x, y, z);
-        // isSolid left the cursor in the uniform node that answered, if any
-        // (the slow path stores it; the uniform fast path only answers from
-        // inside it; the brick fast path leaves none).
-        const std::uint32_t diff = (x ^ cursor.mX) | (y ^ cursor.mY) | (z ^ cursor.mZ);
-        if (cursor.mUniformLevel >= 0 && (diff >> cursor.mUniformLevel) == 0)
-            return {solid, cursor.mUniformLevel};
-        return {solid, 0};
+        // isSolid left the cursor on the node that answered: a partial brick
+        // (the voxel is known alone) or a uniform node.
+        return {solid, onUniformNode(cursor) ? cursor.mNodeLevel : 0};
     }
 
     /// The 64 voxels of the 4x4x4 brick containing (x, y, z) (inside the
@@ -182,15 +222,10 @@ public:
         const Probe p = probe(cursor, x, y, z);
         // A uniform node of level >= 2 holds the whole brick. (A full brick
         // needs all 64 voxels inside the grid: a 1-level grid's brick is
-        // always partial.)
+        // always partial.) Otherwise the cursor stands on the voxel's brick.
         if (p.level >= kBrickLevel)
             return p.solid ? ~std::uint64_t{0} : 0;
-        // A voxel of a partial brick: the one the cursor stands on or one of
-        // its recent bricks (isSolid leaves the brick it answered from in one
-        // of the two).
-        const std::uint32_t b = cachedBrick(cursor, x, y, z, (x ^ cursor.mX) | (y ^ cursor.mY) | (z ^ cursor.mZ));
-        VOXTREE_ASSERT(b != NodePool::kNull);
-        return pool(kBrickLevel)[b];
+        return *cursor.mNodeWord;
     }
 
     /// Removes every voxel and releases the node storage.
@@ -309,25 +344,50 @@ private:
         return firstChildOf(r) + pop8(childMaskOf(r) & ((1u << child) - 1u));
     }
 
-    /// Key of the brick holding (x, y, z) in Cursor::mBrickKey.
+    /// The words a uniform node reads as (Cursor::mNodeWord).
+    static constexpr std::uint64_t kAllSolid = ~std::uint64_t{0};
+    static constexpr std::uint64_t kNoneSolid = 0;
+    static bool onUniformNode(const Cursor& c) { return c.mNodeWord == &kAllSolid || c.mNodeWord == &kNoneSolid; }
+
+    /// Key of the brick holding (x, y, z) in the cursor's brick cache: the
+    /// brick coordinates, 19 bits each for the deepest tree.
     static constexpr std::uint64_t brickKey(std::uint32_t x, std::uint32_t y, std::uint32_t z)
     {
         return std::uint64_t(x >> 2) | (std::uint64_t(y >> 2) << 20) | (std::uint64_t(z >> 2) << 40);
     }
-    /// The pool(2) index of the brick holding (x, y, z) when the cursor
-    /// knows it (diff: the coordinates xor the cursor's), else kNull.
-    static std::uint32_t cachedBrick(const Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z,
-                                     std::uint32_t diff)
+    /// Entry of the brick of brick coordinates (bx, by, bz) in the cache.
+    static constexpr std::size_t brickSlot(std::uint32_t bx, std::uint32_t by, std::uint32_t bz)
     {
-        if (c.mValid == 2 && diff < 4u)
-            return c.mIdx[2];
-        const std::uint64_t key = brickKey(x, y, z);
-        for (int i = 0; i < Cursor::kBricks; ++i)
-            if (c.mBrickKey[std::size_t(i)] == key)
-                return c.mBrickIdx[std::size_t(i)];
-        return NodePool::kNull;
+        return (bx ^ (by * 0x9E37u) ^ (bz * 0x85EBu)) & (Cursor::kCacheSize - 1);
     }
-    static void rememberBrick(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z, std::uint32_t idx);
+    static_assert(kMaxLevels - kBrickLevel < 20, "brick keys hold 20 bits per axis");
+    static constexpr std::uint64_t kNoBrick = ~std::uint64_t{0};
+    /// The partial brick holding (x, y, z) (inside the grid) when the
+    /// cursor's armed cache holds it, else null.
+    std::uint64_t* cachedBrick(const Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z) const
+    {
+        const std::size_t slot = brickSlot(x >> 2, y >> 2, z >> 2);
+        const std::uint32_t idx = c.mCache->idx[slot];
+        if (c.mCache->key[slot] != brickKey(x, y, z) || idx >= Cursor::kUniformTag)
+            return nullptr;
+        return const_cast<std::uint64_t*>(pool(kBrickLevel).data()) + idx;
+    }
+    static bool cachedUniform(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z, bool& solid);
+    static void forgetUniforms(Cursor& c);
+    /// Makes brick w, holding (x, y, z), the cursor's node; returns w.
+    static std::uint64_t* standOnBrick(Cursor& c, std::int64_t x, std::int64_t y, std::int64_t z, std::uint64_t* w)
+    {
+        c.mNodeX = std::uint64_t(x);
+        c.mNodeY = std::uint64_t(y);
+        c.mNodeZ = std::uint64_t(z);
+        c.mNodeLevel = kBrickLevel;
+        c.mNodeWord = w;
+        c.mNodeBrick = w;
+        return w;
+    }
+    void standOnSlowBrick(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z, std::uint32_t idx) const;
+    static void standOnUniform(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z, int level, bool solid,
+                               bool remember);
     static void forgetBricksNear(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z);
 
     NodePool& pool(int level) { return mPools[std::size_t(level)]; }
@@ -373,7 +433,19 @@ private:
     std::uint64_t mSolid = 0;
     std::size_t mBudget = defaultMemoryBudget();
     int mEditsBeforeHeadroomCheck = 0; ///< structural point edits the pools can still take without growing
-    std::uint64_t mGeneration = 0;     ///< bumped by every structural change; cursors compare it
+    /// Bumped by every structural change; cursors compare it. Drawn from
+    /// ranges of kGenerationRange values that the process hands out once
+    /// (claimGenerations), so no two trees, not even a copy and its
+    /// original, ever share a generation.
+    std::uint64_t mGeneration = 0;
+    std::uint64_t mGenerationEnd = 0;
+    static constexpr std::uint64_t kGenerationRange = std::uint64_t{1} << 20;
+    void claimGenerations();
+    void bumpGeneration()
+    {
+        if (++mGeneration == mGenerationEnd)
+            claimGenerations();
+    }
 
     /// The node table: empty, or 8^(mTop - mTableLevel) pool(mTableLevel)
     /// indices, x fastest; trusted only while mTableGeneration == mGeneration.
