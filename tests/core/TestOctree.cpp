@@ -683,6 +683,190 @@ private slots:
         QCOMPARE(t.bytes(), std::size_t(8)); // the root alone
     }
 
+    void cursorCachesAcrossCursors_data()
+    {
+        QTest::addColumn<int>("levels");
+        for (int levels : {1, 2, 3, 10, kMaxLevels})
+            QTest::newRow(qPrintable(QString("levels %1").arg(levels))) << levels;
+    }
+    void cursorCachesAcrossCursors()
+    {
+        // Two cursors take turns editing and reading near both ends of the
+        // index range; each one's cached nodes and bricks must follow the
+        // other's edits (structural or not) and its own. Every answer is
+        // checked against a model, every probe against a fresh cursor's.
+        QFETCH(int, levels);
+        Octree t(levels);
+        const std::int64_t n = t.size(), w = std::min<std::int64_t>(n, 24);
+        std::mt19937_64 rng(std::uint64_t(levels) * 31 + 5);
+        const auto coord = [&](bool high) {
+            const std::int64_t v = std::int64_t(rng() % std::uint64_t(w));
+            return high ? n - 1 - v : v;
+        };
+        Model m;
+        Octree::Cursor cursors[2];
+        int who = 0;
+        for (int op = 0; op < 40000; ++op) {
+            if (rng() % 64 == 0)
+                who ^= 1;
+            Octree::Cursor& c = cursors[who];
+            const bool high = (op / 1000) % 2 == 1;
+            const std::int64_t x = coord(high), y = coord(high), z = coord(high);
+            if (rng() % 4 == 0) {
+                const bool solid = rng() % 3 != 0;
+                t.setSolid(c, x, y, z, solid);
+                if (solid)
+                    m.insert({x, y, z});
+                else
+                    m.erase({x, y, z});
+            } else {
+                QCOMPARE(t.isSolid(c, x, y, z), m.count({x, y, z}) == 1);
+                Octree::Cursor fresh;
+                const auto ux = std::uint32_t(x), uy = std::uint32_t(y), uz = std::uint32_t(z);
+                const Octree::Probe p = t.probe(c, ux, uy, uz), q = t.probe(fresh, ux, uy, uz);
+                QCOMPARE(p.solid, q.solid);
+                QCOMPARE(p.level, q.level);
+                QCOMPARE(t.brickBits(c, ux, uy, uz), t.brickBits(fresh, ux, uy, uz));
+            }
+            if (op % 5000 == 4999) {
+                for (Octree::Cursor& k : cursors) {
+                    // Outside the grid, also where 32-bit truncation would land inside it.
+                    const std::int64_t in = coord(false);
+                    QVERIFY(!t.isSolid(k, -1, in, in));
+                    QVERIFY(!t.isSolid(k, n, in, in));
+                    QVERIFY(!t.isSolid(k, in, in, in + (std::int64_t{1} << 32)));
+                    const Model before = m;
+                    QVERIFY_THROWS_EXCEPTION(Error, t.setSolid(k, in + (std::int64_t{1} << 32), in, in, true));
+                    QVERIFY_THROWS_EXCEPTION(Error, t.setSolid(k, in, n, in, true));
+                    QVERIFY_THROWS_EXCEPTION(Error, t.setSolid(k, in, in, -1, false));
+                    QVERIFY(toModel(t) == before);
+                }
+            }
+        }
+        for (Octree::Cursor& c : cursors)
+            for (const auto& [x, y, z] : m)
+                QVERIFY(t.isSolid(c, x, y, z));
+        QCOMPARE(t.solidVoxelCount(), std::uint64_t(m.size()));
+        QVERIFY(t.validate());
+        QVERIFY(t == fromModel(levels, m));
+    }
+
+    void cursorCacheFollowsManyBricks()
+    {
+        // More bricks than the cursor's cache holds, rows that collide in
+        // it, and structural edits through another cursor in between.
+        Octree t(9);
+        Octree::Cursor reader, writer;
+        Model m;
+        std::mt19937_64 rng(3);
+        for (std::int64_t z = 0; z < 512; z += 37)
+            for (std::int64_t y = 0; y < 512; y += 3)
+                for (std::int64_t x = 0; x < 512; x += 5) {
+                    t.setSolid(writer, x, y, z, true);
+                    m.insert({x, y, z});
+                }
+        for (int pass = 0; pass < 3; ++pass) {
+            for (std::int64_t z = 0; z < 512; z += 37)
+                for (std::int64_t y = 0; y < 512; y += 3) {
+                    for (std::int64_t x = 0; x < 512; x += 5)
+                        QCOMPARE(t.isSolid(reader, x, y, z), m.count({x, y, z}) == 1);
+                    // Another cursor edits a brick the reader has cached: a
+                    // bit flip in place, or a structural change.
+                    const std::int64_t x = 5 * std::int64_t(rng() % 100), x2 = x + 1;
+                    const bool solid = rng() % 2 == 0;
+                    t.setSolid(writer, x2, y, z, solid);
+                    if (solid)
+                        m.insert({x2, y, z});
+                    else
+                        m.erase({x2, y, z});
+                    if (rng() % 8 == 0) {
+                        t.setSolid(writer, x, y, z, false);
+                        m.erase({x, y, z});
+                    }
+                    QCOMPARE(t.isSolid(reader, x2, y, z), solid);
+                    QCOMPARE(t.isSolid(reader, x, y, z), m.count({x, y, z}) == 1);
+                }
+        }
+        QVERIFY(toModel(t) == m);
+        QVERIFY(t.validate());
+    }
+
+    void treeAssignmentInvalidatesCursors()
+    {
+        // A cursor with cached bricks must notice when its tree's contents
+        // are replaced by an assignment, a move or compact().
+        const auto scene = [](std::int64_t offset) {
+            Octree t(7);
+            for (std::int64_t z = 0; z < 128; z += 9)
+                for (std::int64_t y = 0; y < 128; y += 2)
+                    for (std::int64_t x = offset; x < 128; x += 3)
+                        t.setSolid(x, y, z, true);
+            return t;
+        };
+        Octree a = scene(0);
+        const Octree b = scene(1);
+        Octree::Cursor c;
+        const auto same = [&](const Octree& expected) {
+            for (std::int64_t z = 0; z < 128; z += 9)
+                for (std::int64_t y = 0; y < 128; y += 2)
+                    for (std::int64_t x = 0; x < 128; ++x)
+                        if (a.isSolid(c, x, y, z) != expected.isSolid(x, y, z))
+                            return false;
+            return true;
+        };
+        QVERIFY(same(scene(0)));
+        a = b;
+        QVERIFY(same(b));
+        a = scene(2);
+        QVERIFY(same(scene(2)));
+        Octree moved = std::move(a);
+        Octree::Cursor c2 = c; // a copy starts without the brick cache, with the same position
+        QVERIFY(moved.isSolid(c2, 2, 0, 0));
+        a = scene(1);
+        QVERIFY(same(b));
+        a.setSolid(c, 0, 0, 0, false);
+        a.setSolid(c, 1, 0, 0, false);
+        a.compact();
+        QVERIFY(!a.isSolid(c, 1, 0, 0));
+        QVERIFY(a.isSolid(c, 4, 0, 0));
+        QVERIFY(a.validate());
+    }
+
+    void cursorForgetsUniformNodesItEdits()
+    {
+        // A cursor that found a uniform node and then edits inside it (in
+        // another brick) must not name that node again: probes agree with a
+        // fresh cursor's, at depths from 5 (the smallest whose halves hold two level-3 nodes) to the deepest.
+        for (int levels : {5, 6, 10, kMaxLevels}) {
+            Octree t(levels);
+            const std::int64_t n = t.size();
+            t.fillBox({{n / 2, n / 2, n / 2}, {n - 1, n - 1, n - 1}});
+            Octree::Cursor c;
+            for (std::int64_t i = 0; i < 200; ++i) { // enough descents to arm the brick cache
+                QVERIFY(!t.isSolid(c, (i * 8) % (n / 2), i % 2, 0));
+                QVERIFY(t.isSolid(c, n - 1, n - 1, n - 1));
+            }
+            const auto agree = [&](std::int64_t x, std::int64_t y, std::int64_t z) {
+                Octree::Cursor fresh;
+                const auto ux = std::uint32_t(x), uy = std::uint32_t(y), uz = std::uint32_t(z);
+                const Octree::Probe p = t.probe(c, ux, uy, uz), q = t.probe(fresh, ux, uy, uz);
+                return p.solid == q.solid && p.level == q.level;
+            };
+            for (const bool solid : {false, true}) {
+                const std::int64_t base = solid ? n / 2 : 0; // inside the full or the empty half
+                QVERIFY(agree(base, base, base));
+                t.setSolid(c, base + 8, base, base, !solid);              // the same uniform node, another level-3 node
+                QVERIFY(agree(n - 1 - base, n - 1 - base, n - 1 - base)); // the cursor goes elsewhere
+                QVERIFY(agree(base, base, base));
+                QVERIFY(agree(base + 8, base, base));
+                t.setSolid(c, base + 8, base, base, solid); // and back: the node is uniform again
+                QVERIFY(agree(n - 1 - base, n - 1 - base, n - 1 - base));
+                QVERIFY(agree(base, base, base));
+            }
+            QVERIFY(t.validate());
+        }
+    }
+
     void compactReleasesFreedBlocks()
     {
         Octree t(10);
