@@ -44,6 +44,7 @@ set_source_files_properties(src/SurfaceRasterizer.cpp src/SolidFiller.cpp src/Vo
 target_sources(voxtree PRIVATE
   src/AmbientOcclusion.cpp
   src/AoKernel.cpp
+  src/AoNearField.cpp
   src/LocalRay.cpp
   src/OctreeSnapshot.cpp
   src/Raycaster.cpp

@@ -6,6 +6,7 @@
 #include <voxtree/OctreeSnapshot.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <cstring>
@@ -18,7 +19,10 @@ namespace voxtree {
 
 namespace {
 
-constexpr std::uint32_t kSectionVersion = 1;
+/// 2: the cone mode's near field is exact (AoNearField); version 1 cone
+/// values came from the older cones-only algorithm and are stale. Sky and
+/// rays values are the same in both versions.
+constexpr std::uint32_t kSectionVersion = 2;
 constexpr std::size_t kSectionHeader = 72;
 
 bool inAny(std::span<const Box> regions, Index3 p)
@@ -44,18 +48,21 @@ Box spanning(Index3 a, Index3 b)
 }
 
 /// Appends the exposed faces of the voxels inside `regions`, in canonical
-/// order (Morton order of the voxels, then face), with value 0. A full
-/// leaf's sides are split like a quadtree: a square of the side whose
-/// neighbouring layer lies in one uniform node (probe) is settled whole, so
-/// the cost follows the exposed surface, not the leaves' total area.
+/// order (Morton order of the voxels, then face), with value 0. Leaves of
+/// levels 0-2 lie in one brick: their faces come from the brick's six
+/// exposure masks (its bits against its neighbours', read once per brick).
+/// A bigger leaf's sides are split like a quadtree: a square of the side
+/// whose neighbouring layer lies in one uniform node (probe) is settled
+/// whole, so the cost follows the exposed surface, not the leaves' total
+/// area.
 /// With a `limit`, it stops once it has found more than `limit` faces
 /// (overflowed()), so a hostile file's tree cannot make it enumerate the
 /// 6 * 4^20 faces of a full 21-level grid.
 class FaceCollector {
 public:
-    FaceCollector(const OctreeSnapshot& s, std::span<const Box> regions, std::vector<AmbientOcclusion::Face>& out,
-                  std::size_t limit = std::numeric_limits<std::size_t>::max())
-        : mSnapshot(s), mRegions(regions), mOut(out), mLimit(limit),
+    FaceCollector(const Octree& tree, const OctreeSnapshot& s, std::span<const Box> regions,
+                  std::vector<AmbientOcclusion::Face>& out, std::size_t limit = std::numeric_limits<std::size_t>::max())
+        : mTree(tree), mSnapshot(s), mRegions(regions), mOut(out), mLimit(limit),
           mEverywhere(regions.size() == 1 &&
                       regions[0].contains(Box{{0, 0, 0}, {s.size() - 1, s.size() - 1, s.size() - 1}}))
     {
@@ -71,16 +78,8 @@ public:
         mSnapshot.forEachLeaf(mRegions, [this](const OctreeSnapshot::Leaf& leaf) {
             if (overflowed())
                 return;
-            if (leaf.level == 0) {
-                const Index3 v = leaf.min;
-                if (!wanted(v))
-                    return;
-                const std::uint64_t key = mortonKey(std::uint32_t(v.x), std::uint32_t(v.y), std::uint32_t(v.z));
-                for (int f = 0; f < AmbientOcclusion::kFaces; ++f) {
-                    const glm::ivec3 n = AmbientOcclusion::faceNormal(f);
-                    if (!mSnapshot.isSolid(mCursor, v.x + n.x, v.y + n.y, v.z + n.z))
-                        mOut.push_back({key, std::uint8_t(f), 0.0f});
-                }
+            if (leaf.level <= OctreeSnapshot::kBrickLevel) {
+                brickLeaf(leaf);
                 return;
             }
             mLeaf = leaf;
@@ -96,6 +95,63 @@ public:
 
 private:
     bool wanted(Index3 v) const { return mEverywhere || inAny(mRegions, v); }
+
+    /// Brick-local Morton index -> brick bit.
+    static constexpr std::array<std::uint8_t, 64> kMortonToBit = [] {
+        std::array<std::uint8_t, 64> t{};
+        for (std::uint32_t z = 0; z < 4; ++z)
+            for (std::uint32_t y = 0; y < 4; ++y)
+                for (std::uint32_t x = 0; x < 4; ++x)
+                    t[std::size_t(mortonKey(x, y, z))] = std::uint8_t(brickBit(x, y, z));
+        return t;
+    }();
+
+    /// The faces of a leaf inside one brick, from the brick's exposure masks.
+    void brickLeaf(const OctreeSnapshot::Leaf& leaf)
+    {
+        const Index3 b{leaf.min.x & ~std::int64_t{3}, leaf.min.y & ~std::int64_t{3}, leaf.min.z & ~std::int64_t{3}};
+        if (!(b == mBrick))
+            loadBrick(b);
+        const std::uint64_t base = mortonKey(std::uint32_t(b.x), std::uint32_t(b.y), std::uint32_t(b.z));
+        const std::uint64_t key0 =
+            mortonKey(std::uint32_t(leaf.min.x), std::uint32_t(leaf.min.y), std::uint32_t(leaf.min.z));
+        const std::uint64_t n = std::uint64_t{1} << (3 * leaf.level);
+        for (std::uint64_t i = 0; i < n && !overflowed(); ++i) {
+            const std::uint64_t key = key0 + i;
+            const unsigned bit = kMortonToBit[std::size_t(key - base)];
+            if (!mEverywhere) {
+                const Index3 o = brickBitOffset(bit);
+                if (!wanted({b.x + o.x, b.y + o.y, b.z + o.z}))
+                    continue;
+            }
+            for (int f = 0; f < AmbientOcclusion::kFaces; ++f)
+                if ((mExposed[std::size_t(f)] >> bit) & 1u)
+                    mOut.push_back({key, std::uint8_t(f), 0.0f});
+        }
+    }
+
+    /// Exposure masks of brick b: bit set where a solid voxel's neighbour
+    /// across face f is empty (outside the grid counts as empty).
+    void loadBrick(Index3 b)
+    {
+        mBrick = b;
+        const auto bits = [&](std::int64_t x, std::int64_t y, std::int64_t z) -> std::uint64_t {
+            return mTree.inBounds(x, y, z)
+                       ? mTree.brickBits(mTreeCursor, std::uint32_t(x), std::uint32_t(y), std::uint32_t(z))
+                       : 0;
+        };
+        const std::uint64_t self = bits(b.x, b.y, b.z);
+        // Voxels with x = 0 (y = 0, z = 0) in brickBit order (x + 4y + 16z).
+        constexpr std::uint64_t x0 = 0x1111111111111111ull, y0 = 0x000F000F000F000Full, z0 = 0xFFFFull;
+        // For each face, the solidity of every voxel's neighbour across it.
+        const std::uint64_t px = ((self >> 1) & ~(x0 << 3)) | ((bits(b.x + 4, b.y, b.z) & x0) << 3);
+        const std::uint64_t nx = ((self << 1) & ~x0) | ((bits(b.x - 4, b.y, b.z) & (x0 << 3)) >> 3);
+        const std::uint64_t py = ((self >> 4) & ~(y0 << 12)) | ((bits(b.x, b.y + 4, b.z) & y0) << 12);
+        const std::uint64_t ny = ((self << 4) & ~y0) | ((bits(b.x, b.y - 4, b.z) & (y0 << 12)) >> 12);
+        const std::uint64_t pz = (self >> 16) | ((bits(b.x, b.y, b.z + 4) & z0) << 48);
+        const std::uint64_t nz = (self << 16) | ((bits(b.x, b.y, b.z - 4) & (z0 << 48)) >> 48);
+        mExposed = {self & ~px, self & ~nx, self & ~py, self & ~ny, self & ~pz, self & ~nz};
+    }
 
     /// The voxel of the current leaf on side f at tangential offsets (i, j)
     /// (i along axis (a+1)%3, j along (a+2)%3), and its outside neighbour.
@@ -146,6 +202,7 @@ private:
             }
     }
 
+    const Octree& mTree;
     const OctreeSnapshot& mSnapshot;
     std::span<const Box> mRegions;
     std::vector<AmbientOcclusion::Face>& mOut;
@@ -153,6 +210,9 @@ private:
     bool mEverywhere;
     OctreeSnapshot::Cursor mCursor;
     OctreeSnapshot::Leaf mLeaf;
+    Octree::Cursor mTreeCursor;
+    Index3 mBrick{-1, -1, -1};
+    std::array<std::uint64_t, AmbientOcclusion::kFaces> mExposed{};
 };
 
 bool faceLess(const AmbientOcclusion::Face& a, const AmbientOcclusion::Face& b)
@@ -281,10 +341,10 @@ std::int64_t AmbientOcclusion::influenceRadius() const
     return d + 2 * node + 2;
 }
 
-void AmbientOcclusion::computeFaces(const OctreeSnapshot& snapshot, std::vector<Face>& faces,
+void AmbientOcclusion::computeFaces(const Octree& tree, const OctreeSnapshot& snapshot, std::vector<Face>& faces,
                                     const ProgressFn& progress) const
 {
-    const AoKernel kernel(snapshot, mSettings);
+    const AoKernel kernel(tree, snapshot, mSettings);
     const unsigned threads =
         std::max(1u, std::min<unsigned>(mSettings.threads ? mSettings.threads : std::thread::hardware_concurrency(),
                                         unsigned(faces.size() / 64 + 1)));
@@ -339,9 +399,9 @@ void AmbientOcclusion::compute(const Octree& tree, const ProgressFn& progress)
     const OctreeSnapshot snapshot(tree);
     std::vector<Face> faces;
     const Box all = tree.bounds();
-    FaceCollector(snapshot, {&all, 1}, faces).run();
+    FaceCollector(tree, snapshot, {&all, 1}, faces).run();
     VOXTREE_ASSERT(std::is_sorted(faces.begin(), faces.end(), faceLess));
-    computeFaces(snapshot, faces, progress);
+    computeFaces(tree, snapshot, faces, progress);
     mFaces = std::move(faces);
     mLevels = tree.levels();
 }
@@ -383,8 +443,8 @@ void AmbientOcclusion::update(const Octree& tree, std::span<const Box> edited, c
     }
     const OctreeSnapshot snapshot(tree);
     std::vector<Face> fresh;
-    FaceCollector(snapshot, region, fresh).run();
-    computeFaces(snapshot, fresh, progress);
+    FaceCollector(tree, snapshot, region, fresh).run();
+    computeFaces(tree, snapshot, fresh, progress);
     std::vector<Face> merged;
     merged.reserve(mFaces.size() + fresh.size());
     std::size_t j = 0;
@@ -431,7 +491,7 @@ bool AmbientOcclusion::matches(const Octree& tree) const
     std::vector<Face> faces;
     faces.reserve(mFaces.size() + 1);
     const Box all = tree.bounds();
-    FaceCollector collector(snapshot, {&all, 1}, faces, mFaces.size());
+    FaceCollector collector(tree, snapshot, {&all, 1}, faces, mFaces.size());
     collector.run();
     return !collector.overflowed() &&
            std::equal(faces.begin(), faces.end(), mFaces.begin(), mFaces.end(),
@@ -440,8 +500,9 @@ bool AmbientOcclusion::matches(const Octree& tree) const
 
 // ------------------------------------------------------------- section
 //
-// AOCC section layout (all little-endian), version 1:
-//    0  u32  version (1)
+// AOCC section layout (all little-endian), version 2 (version 1 has the
+// same layout; its cone values are stale, see isCurrent()):
+//    0  u32  version (2)
 //    4  u8   mode (0 sky, 1 rays, 2 cones), then 3 zero bytes
 //    8  u32  rays K
 //   12  u32  cones C
@@ -478,14 +539,22 @@ std::vector<std::uint8_t> AmbientOcclusion::encode() const
     return out;
 }
 
+bool AmbientOcclusion::isCurrent(std::span<const std::uint8_t> b)
+{
+    return b.size() < kSectionHeader || get32(b, 0) != 1 || b[4] != std::uint8_t(AoMode::Cones);
+}
+
 AmbientOcclusion AmbientOcclusion::decode(std::span<const std::uint8_t> b, const Octree& tree)
 {
     if (b.size() < kSectionHeader)
         badSection("it is " + std::to_string(b.size()) + " bytes, shorter than its " + std::to_string(kSectionHeader) +
                    "-byte header");
-    if (get32(b, 0) != kSectionVersion)
-        badSection("version " + std::to_string(get32(b, 0)) + " is not supported (this build reads version " +
+    if (get32(b, 0) != kSectionVersion && get32(b, 0) != 1)
+        badSection("version " + std::to_string(get32(b, 0)) + " is not supported (this build reads versions 1 and " +
                    std::to_string(kSectionVersion) + ")");
+    if (!isCurrent(b))
+        badSection("its cone values were computed by an older algorithm (version 1); compute the ambient occlusion "
+                   "again");
     if (b[5] != 0 || b[6] != 0 || b[7] != 0 || get32(b, 60) != 0)
         badSection("reserved bytes are not zero");
     if (b[4] > std::uint8_t(AoMode::Cones))
@@ -515,7 +584,7 @@ AmbientOcclusion AmbientOcclusion::decode(std::span<const std::uint8_t> b, const
     const OctreeSnapshot snapshot(tree);
     const Box all = tree.bounds();
     ao.mFaces.reserve(std::size_t(n) + 1); // n is bounded by the section's size
-    FaceCollector collector(snapshot, {&all, 1}, ao.mFaces, std::size_t(n));
+    FaceCollector collector(tree, snapshot, {&all, 1}, ao.mFaces, std::size_t(n));
     collector.run();
     if (collector.overflowed())
         badSection("it holds " + std::to_string(n) +

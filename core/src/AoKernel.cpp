@@ -4,6 +4,8 @@
 #include <voxtree/LocalRay.h>
 #include <voxtree/Raycaster.h>
 
+#include <glm/geometric.hpp>
+
 #include <algorithm>
 #include <bit>
 #include <cmath>
@@ -28,9 +30,11 @@ struct SplitMix64 {
     double uniform() { return double(next() >> 11) * 0x1.0p-53; }
 };
 
+} // namespace
+
 /// A face's local frame: normal axis and sign, the two tangent axes, the
 /// centre of the face (on its plane) and the plane's coordinate.
-struct FaceFrame {
+struct AoKernel::FaceFrame {
     int axis, sign, u, w;
     glm::dvec3 centre;
     std::int64_t plane;
@@ -54,6 +58,8 @@ struct FaceFrame {
         return d;
     }
 };
+
+namespace {
 
 /// floor() without the library call (|x| < 2^62).
 inline double floorFast(double x)
@@ -89,29 +95,57 @@ int levelForWidth(double w)
     return int((std::bit_cast<std::uint64_t>(scaled) >> 52) & 0x7FF) - 1023;
 }
 
-/// First sample of a cone, in voxels from the face centre: inside the empty
-/// neighbour for the cones near the normal, in the side neighbours for the
-/// grazing ones (where inside corners occlude).
-constexpr double kConeStart = 0.5;
+/// The far field's widest nodes: 8 voxels. Wider nodes average a thin
+/// occluder (a ceiling 8 voxels thick, 12 above a floor) with the empty
+/// space around it, and the value swung with the cone count (0.04 to 0.71
+/// for a cosine integral of 0.14, with up to 32-voxel nodes at D = 32);
+/// capped at 8, it stays between 0.02 and 0.06 for 1 to 24 cones, at the
+/// same error on the bunny (0.024 with 3 cones).
+constexpr int kMaxFarLevel = 3;
 /// Opacity at which a cone counts as fully blocked.
 constexpr double kOpaque = 0.999;
 
 } // namespace
 
-AoKernel::AoKernel(const OctreeSnapshot& snapshot, const AoSettings& settings)
-    : mSnapshot(snapshot), mSettings(settings), mUp(settings.up), mCones(coneSet(settings.cones)),
+AoKernel::AoKernel(const Octree& tree, const OctreeSnapshot& snapshot, const AoSettings& settings)
+    : mTree(tree), mSnapshot(snapshot), mSettings(settings), mUp(settings.up), mCones(coneSet(settings.cones)),
       mMaxConeLevel(std::min(maxConeLevel(settings), snapshot.levels()))
 {
+    if (settings.mode != AoMode::Cones)
+        return;
+    // Each near-field direction belongs to the cone whose axis is nearest.
+    const std::vector<glm::dvec3> bins = binDirections();
+    mNear.emplace(bins, settings.distance);
+    mConeBins.assign(mCones.size(), AoNearField::Mask{});
+    for (std::size_t i = 0; i < bins.size(); ++i) {
+        std::size_t best = 0;
+        for (std::size_t c = 1; c < mCones.size(); ++c)
+            if (glm::dot(bins[i], mCones[c].axis) > glm::dot(bins[i], mCones[best].axis))
+                best = c;
+        mConeBins[best].w[i / 64] |= std::uint64_t{1} << (i % 64);
+    }
+    for (const AoNearField::Mask& m : mConeBins)
+        mConeSize.push_back(m.countOpen(AoNearField::Mask{}));
+}
+
+std::vector<glm::dvec3> AoKernel::binDirections()
+{
+    std::vector<glm::dvec3> out;
+    const double golden = std::numbers::pi * (3.0 - std::sqrt(5.0));
+    for (int i = 0; i < AoNearField::kBins; ++i) {
+        const double r2 = (double(i) + 0.5) / double(AoNearField::kBins);
+        const double r = std::sqrt(r2), phi = golden * double(i);
+        out.push_back({r * std::cos(phi), r * std::sin(phi), std::sqrt(1.0 - r2)});
+    }
+    return out;
 }
 
 int AoKernel::maxConeLevel(const AoSettings& settings)
 {
-    // A cone never reads a node wider than D: beyond that the node's
-    // average says little about what is within D.
-    if (!std::isfinite(settings.distance))
-        return kMaxLevels;
+    // A cone never reads a node wider than D (beyond that the node's average
+    // says little about what is within D), nor than kMaxFarLevel.
     int level = 0;
-    while (level < kMaxLevels && double(nodeSize(level + 1)) <= settings.distance)
+    while (level < kMaxFarLevel && double(nodeSize(level + 1)) <= settings.distance)
         ++level;
     return level;
 }
@@ -192,112 +226,91 @@ float AoKernel::rays(Index3 v, int face, OctreeSnapshot::Cursor& cursor) const
     return float(double(open) / double(k));
 }
 
-double AoKernel::sampleDensity(const glm::dvec3& p, int level, int axis, std::int64_t plane, int sign,
-                               Scratch& scratch) const
+double AoKernel::farField(const FaceFrame& f, const glm::dvec3& axis, double tanHalf, Scratch& scratch) const
 {
-    // Trilinear interpolation between the centres of the level's nodes:
-    // the mean density of a box of the node's size centred on p, if each
-    // node's solid voxels were spread evenly through it.
-    const std::int64_t s = nodeSize(level);
-    const std::int64_t nodes = std::max<std::int64_t>(mSnapshot.size() >> level, 1); // per axis
-    std::int64_t k[3][2];
-    double w[3][2];
-    for (int a = 0; a < 3; ++a) {
-        const double g = p[a] / double(s) - 0.5;
-        const double f = floorFast(g);
-        k[a][0] = std::int64_t(f);
-        k[a][1] = k[a][0] + 1;
-        w[a][1] = g - f;
-        w[a][0] = 1.0 - w[a][1];
-        for (int i = 0; i < 2; ++i) {
-            // Outside the grid nodes are empty; so are, for this face, the
-            // nodes wholly behind its plane: they cannot occlude it.
-            const std::int64_t lo = k[a][i] * s;
-            if (k[a][i] < 0 || k[a][i] >= nodes || (a == axis && (sign > 0 ? lo + s <= plane : lo >= plane)))
-                w[a][i] = 0.0;
+    const glm::dvec3 d = f.toGrid(axis);
+    const double maxT = mSettings.distance;
+    const std::int64_t size = mSnapshot.size();
+    // Start where the axis leaves the near box: kRadius + 1/2 voxels to each
+    // side of the face's centre, kRadius in front.
+    constexpr double side = AoNearField::kRadius + 0.5, front = AoNearField::kRadius;
+    double start = front / axis.z;
+    if (axis.x != 0.0)
+        start = std::min(start, side / std::abs(axis.x));
+    if (axis.y != 0.0)
+        start = std::min(start, side / std::abs(axis.y));
+    double transmit = 1.0;
+    for (double t = start; t < maxT;) {
+        // A segment as long as the cone is wide where it starts, but no
+        // longer than the node read (no gaps between samples), cut at D;
+        // sampled at its middle.
+        const double width = std::max(1.0, 2.0 * t * tanHalf);
+        const int level = std::min(levelForWidth(width), mMaxConeLevel);
+        const std::int64_t s = nodeSize(level);
+        const double length = std::min({width, double(s), maxT - t}), step = length;
+        const glm::dvec3 p = f.centre + (t + 0.5 * length) * d;
+        std::int64_t k[3];
+        bool inside = true;
+        for (int a = 0; a < 3; ++a) {
+            k[a] = std::int64_t(floorFast(p[a] / double(s)));
+            inside = inside && k[a] >= 0 && k[a] * s < size;
         }
-    }
-    double sum = 0.0;
-    std::int64_t c[3];
-    for (int iz = 0; iz < 2; ++iz) {
-        if (w[2][iz] == 0.0)
-            continue;
-        c[2] = k[2][iz];
-        for (int iy = 0; iy < 2; ++iy) {
-            if (w[1][iy] == 0.0)
-                continue;
-            c[1] = k[1][iy];
-            const double wyz = w[1][iy] * w[2][iz];
-            for (int ix = 0; ix < 2; ++ix) {
-                if (w[0][ix] == 0.0)
-                    continue;
-                c[0] = k[0][ix];
-                sum += w[0][ix] * wyz * double(nodeDensity(c, level, scratch));
-            }
+        // The node nearest p wholly in front of the face's plane: nothing
+        // behind it can occlude the face (so a flat floor is exactly 1).
+        if (f.sign > 0)
+            k[f.axis] = std::max(k[f.axis], (f.plane + s - 1) / s);
+        else
+            k[f.axis] = std::min(k[f.axis], f.plane / s - 1);
+        if (!inside || k[f.axis] < 0 || k[f.axis] * s >= size)
+            break; // left the grid, which it cannot re-enter
+        const double rho = nodeDensity(k, level, scratch);
+        if (rho > 0.0) {
+            // Opacity of the segment: (1 - rho)^(length / sqrt(s)). The
+            // exponent length / s would spread the node's solid voxels
+            // evenly through it (a thin wall across the cone, density 1/s,
+            // would barely dim it), length alone would make each voxel
+            // along the path solid independently with probability rho (a
+            // surface's own node, beside it, would darken it twice).
+            // Measured between the two: on the bunny at 256 the mean
+            // absolute error against the rays reference is 0.021 (s), 0.024
+            // (sqrt s) and 0.042 (1) with 6 cones, and a floor under a
+            // ceiling 12 voxels up (cosine integral 0.141) is 0.66 (s),
+            // 0.31 (sqrt s) and 0.18 (1).
+            const double ratio = length / std::sqrt(double(s));
+            transmit *= rho >= 1.0 ? 0.0 : powUnit(1.0 - rho, ratio);
+            if (transmit <= 1.0 - kOpaque)
+                return 0.0;
         }
+        t += step;
     }
-    return sum;
+    return transmit;
 }
 
 float AoKernel::cones(Index3 v, int face, Scratch& scratch) const
 {
+    AoNearField::load(mTree, scratch.treeCursor, v, scratch.window);
+    const AoNearField::Mask blocked = mNear->blocked(scratch.window, v, face);
+    if (blocked.full())
+        return 0.0f;
     const FaceFrame f(v, face);
-    const double size = double(mSnapshot.size());
-    const double maxT = mSettings.distance;
     double sum = 0.0;
-    for (const Cone& cone : mCones) {
-        const glm::dvec3 d = f.toGrid(cone.axis);
-        double transmit = 1.0;
-        for (double t = kConeStart; t <= maxT;) {
-            const double width = std::max(1.0, 2.0 * t * cone.tanHalfAngle);
-            const glm::dvec3 p = f.centre + t * d;
-            if (!(p.x >= 0.0 && p.y >= 0.0 && p.z >= 0.0 && p.x < size && p.y < size && p.z < size))
-                break; // left the grid, which it cannot re-enter
-            int level = std::min(levelForWidth(width), mMaxConeLevel);
-            // No node read may straddle the face's plane: shrink until the
-            // node layer holding the plane (if the plane is inside one) is
-            // not among the two the interpolation reads along the normal.
-            while (level > 0) {
-                const std::int64_t s = nodeSize(level);
-                if (f.plane % s == 0)
-                    break;
-                const std::int64_t straddling = f.plane / s;
-                const auto k0 = std::int64_t(floorFast(p[f.axis] / double(s) - 0.5));
-                if (straddling != k0 && straddling != k0 + 1)
-                    break;
-                --level;
-            }
-            // Inside an empty node bigger than the sample's nodes, with the
-            // 2x2x2 nodes read inside it, the sample is 0: skip the reads.
-            const std::uint32_t q[3] = {std::uint32_t(p.x), std::uint32_t(p.y), std::uint32_t(p.z)};
-            const OctreeSnapshot::Probe here = mSnapshot.probe(scratch.cursor, q[0], q[1], q[2]);
-            if (!here.solid && here.level > level) {
-                const std::int64_t s = nodeSize(level), big = ~(nodeSize(here.level) - 1);
-                bool inside = true;
-                for (int a = 0; a < 3 && inside; ++a) {
-                    const auto k0 = std::int64_t(floorFast(p[a] / double(s) - 0.5));
-                    inside = ((k0 * s) & big) == (std::int64_t(q[a]) & big) &&
-                             (((k0 + 2) * s - 1) & big) == (std::int64_t(q[a]) & big);
-                }
-                if (inside) {
-                    t += width;
-                    continue;
-                }
-            }
-            const double rho = sampleDensity(p, level, f.axis, f.plane, f.sign, scratch);
-            if (rho > 0.0) {
-                // Opacity of a path of length `width` through a box of the
-                // node's size with that solid fraction.
-                const double ratio = width / double(nodeSize(level));
-                transmit *= rho >= 1.0 ? 0.0 : powUnit(1.0 - rho, ratio);
-                if (transmit <= 1.0 - kOpaque)
-                    break;
-            }
-            t += width;
+    for (std::size_t c = 0; c < mCones.size(); ++c) {
+        const int open = mConeBins[c].countOpen(blocked);
+        if (open == 0)
+            continue;
+        if (open == mConeSize[c]) {
+            sum += double(open) * farField(f, mCones[c].axis, mCones[c].tanHalfAngle, scratch);
+            continue;
         }
-        sum += transmit > 1.0 - kOpaque ? transmit : 0.0;
+        // Partly blocked: no far field. Its samples would see again the
+        // surface the near field found (the mip chain cannot tell on which
+        // side of a node's solid voxels the open directions pass) and darken
+        // it twice; measured, counting it that way (along the open
+        // directions' mean, in a cone of their measure) doubled the bunny's
+        // error against the rays reference.
+        sum += double(open);
     }
-    return float(std::clamp(sum / double(mCones.size()), 0.0, 1.0));
+    return float(std::clamp(sum / double(AoNearField::kBins), 0.0, 1.0));
 }
 
 } // namespace voxtree

@@ -321,7 +321,7 @@ Project ProjectFile::decode(std::span<const std::uint8_t> bytes)
     Project p{decodeFrameAndTree(*frame, *tree), {}};
     if (meta)
         p.metadata = decodeMeta(*meta);
-    if (ao)
+    if (ao && AmbientOcclusion::isCurrent(*ao))
         p.ao = AmbientOcclusion::decode(*ao, p.grid.tree());
     return p;
 }

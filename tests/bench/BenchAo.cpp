@@ -3,6 +3,7 @@
 // through tests/bench/run-ao-trade.sh (table and plot in tests/bench/results/):
 //   voxtree-bench-ao [--project FILE.vxt | --mesh FILE.obj | --resolution N] [--reference K]
 //                    [--distance D] [--threads T] [--repetitions N] [--rays LIST] [--cones LIST] [--csv]
+//                    [--reference-cache FILE]
 // It prints one Markdown table (or CSV with --csv): per mode and parameter,
 // the wall seconds and the CPU seconds (all threads) of a full computation
 // with T threads (median of N runs, default 1; points slower than 20 s run
@@ -10,7 +11,9 @@
 // and the mean absolute error against the rays mode with K = --reference
 // (default 1024) rays, which is computed first (once). The rays rows use
 // another seed than the reference, so the row K = reference shows the
-// reference's own noise.
+// reference's own noise. --reference-cache FILE reads the reference's values
+// from FILE when it holds as many as the scene has faces (it is not checked
+// otherwise: one file per scene and settings), else computes and writes them.
 //
 // Scene: a project file's voxels (e.g. the bunny:
 //   voxtree voxelize resources/meshes/bunny.obj -o bunny512.vxt --resolution 512 --mode solid
@@ -91,7 +94,7 @@ constexpr double kRepeatBelowSeconds = 20.0;
 int main(int argc, char** argv)
 {
     int resolution = 256, reference = 1024, repetitions = 1;
-    std::string project, mesh;
+    std::string project, mesh, referenceCache;
     double distance = 32;
     unsigned threads = 0;
     bool csv = false;
@@ -106,6 +109,8 @@ int main(int argc, char** argv)
             break;
         if (a == "--project")
             project = argv[i + 1];
+        else if (a == "--reference-cache")
+            referenceCache = argv[i + 1];
         else if (a == "--mesh")
             mesh = argv[i + 1];
         else if (a == "--repetitions")
@@ -149,7 +154,35 @@ int main(int argc, char** argv)
     s.mode = AoMode::Rays;
     s.rays = reference;
     AmbientOcclusion ref(s);
-    const Timing refTime = timed([&] { ref.compute(tree); });
+    std::vector<float> refValues;
+    Timing refTime{0, 0};
+    if (!referenceCache.empty()) {
+        AoSettings skySettings = s;
+        skySettings.mode = AoMode::Sky;
+        AmbientOcclusion faces(skySettings);
+        faces.compute(tree);
+        if (FILE* f = std::fopen(referenceCache.c_str(), "rb")) {
+            refValues.resize(faces.faceCount() + 1);
+            refValues.resize(std::fread(refValues.data(), sizeof(float), refValues.size(), f));
+            std::fclose(f);
+        }
+        if (refValues.size() != faces.faceCount())
+            refValues.clear();
+    }
+    if (refValues.empty()) {
+        refTime = timed([&] { ref.compute(tree); });
+        for (const AmbientOcclusion::Face& f : ref.faces())
+            refValues.push_back(f.value);
+        if (!referenceCache.empty())
+            if (FILE* f = std::fopen(referenceCache.c_str(), "wb")) {
+                std::fwrite(refValues.data(), sizeof(float), refValues.size(), f);
+                std::fclose(f);
+            }
+    }
+    double refMean = 0;
+    for (float v : refValues)
+        refMean += v;
+    refMean /= double(std::max<std::size_t>(1, refValues.size()));
 
     if (csv)
         std::printf("# reference: rays K=%d seed 1, %.3f s wall, %.3f s CPU\n"
@@ -159,7 +192,7 @@ int main(int argc, char** argv)
         std::printf("| mode | parameter | wall s | CPU s | faces | mean | MAE vs rays K=%d |\n"
                     "|---|---|---|---|---|---|---|\n"
                     "| rays | K=%d (reference) | %.3f | %.3f | %zu | %.4f | 0 |\n",
-                    reference, reference, refTime.wall, refTime.cpu, ref.faceCount(), ref.meanValue());
+                    reference, reference, refTime.wall, refTime.cpu, refValues.size(), refMean);
     std::fflush(stdout);
     const auto row = [&](const AoSettings& settings, const std::string& param) {
         AmbientOcclusion ao(settings);
@@ -173,7 +206,7 @@ int main(int argc, char** argv)
         }
         double mae = 0;
         for (std::size_t i = 0; i < ao.faceCount(); ++i)
-            mae += std::abs(double(ao.faces()[i].value) - double(ref.faces()[i].value));
+            mae += std::abs(double(ao.faces()[i].value) - double(refValues[i]));
         mae /= double(std::max<std::size_t>(1, ao.faceCount()));
         if (csv)
             std::printf("%s,%s,%.6f,%.6f,%.6f,%.6f,%zu,%.6f,%.6f\n", modeName(settings.mode), param.c_str(),

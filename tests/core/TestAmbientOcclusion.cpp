@@ -6,7 +6,10 @@
 // section's round trip.
 #include <voxtree/AmbientOcclusion.h>
 #include <voxtree/Error.h>
+#include <voxtree/LocalRay.h>
 #include <voxtree/Octree.h>
+#include <voxtree/OctreeSnapshot.h>
+#include <voxtree/Raycaster.h>
 
 #include <QTest>
 
@@ -22,7 +25,7 @@ using namespace voxtree;
 
 namespace {
 
-AoSettings settingsFor(AoMode mode, double distance, int rays = 64, int cones = 6)
+AoSettings settingsFor(AoMode mode, double distance, int rays = 64, int cones = AoSettings{}.cones)
 {
     AoSettings s;
     s.mode = mode;
@@ -211,21 +214,101 @@ private slots:
             const double mean = sum / double(faces.size());
             QVERIFY2(std::abs(mean - expected) < 4 * sigma / std::sqrt(double(faces.size())),
                      qPrintable(QString("mean %1, expected %2").arg(mean).arg(expected)));
-            // Cones: an approximation, at its worst in concave corners: each
-            // sample beside a wall sees part of it and the opacities compound,
-            // and 6 cones resolve the open quadrant of a corner coarsely.
-            // Measured with the defaults (D = 8): 0.479 for the edge (integral
-            // 0.540), 0.189 for the corner (0.291); the bounds keep them there.
+            // Cones: exact within the near box (4 voxels), where the edge's
+            // and the corner's walls are; above it a partly blocked cone
+            // gets no far field, so the directions that hit a wall between
+            // 4 and D = 8 voxels up count as open. Measured: 0.570 for the
+            // edge (integral 0.540, 146 of the 256 directions open), 0.324
+            // for the corner (0.291).
             AmbientOcclusion cones(settingsFor(AoMode::Cones, d));
             cones.compute(t);
             for (const Index3& f : faces) {
                 const double v = *cones.value(f, 2);
                 if (f.z == 16 || corner)
                     qInfo("cones %s: %.3f, integral %.3f", corner ? "corner" : "edge", v, expected);
-                QVERIFY2(v < expected && v > expected - (corner ? 0.13 : 0.09),
+                QVERIFY2(v >= expected - 0.01 && v < expected + 0.04,
                          qPrintable(QString("cones %1, expected %2").arg(v).arg(expected)));
             }
+            // Within the near box (D = 4) only the 256 directions'
+            // discretisation stays: within 2 percent of the integral.
+            const double near = 1.0 - cornerOccluded(0.5 / 4.0, corner);
+            AmbientOcclusion nearCones(settingsFor(AoMode::Cones, 4.0));
+            nearCones.compute(t);
+            for (const Index3& f : faces)
+                QVERIFY2(std::abs(*nearCones.value(f, 2) - near) < 0.02,
+                         qPrintable(QString("cones %1, expected %2").arg(*nearCones.value(f, 2)).arg(near)));
         }
+    }
+
+    // The cone mode's near field is exact: with D inside its box (4 voxels
+    // in front of the face, 4.5 to each side of its centre), a face's value
+    // is the fraction of the 256 directions of AmbientOcclusion.h (r^2 =
+    // (i + 1/2) / 256, phi = i times the golden angle on Malley's disk)
+    // along which a ray from the face's centre travels D voxels without
+    // entering a solid voxel.
+    void conesNearFieldEqualsItsRays()
+    {
+        std::mt19937_64 rng(5);
+        const double d = 3.75;
+        for (int scene = 0; scene < 3; ++scene) {
+            Octree t(5);
+            std::uniform_int_distribution<std::int64_t> c(0, 31);
+            for (int i = 0; i < 2500; ++i)
+                t.setSolid(c(rng), c(rng), c(rng), true);
+            AmbientOcclusion ao(settingsFor(AoMode::Cones, d));
+            ao.compute(t);
+            const OctreeSnapshot snapshot(t);
+            OctreeSnapshot::Cursor cursor;
+            const double golden = std::numbers::pi * (3.0 - std::sqrt(5.0));
+            std::size_t checked = 0, partial = 0;
+            for (const auto& face : ao.faces()) {
+                if (checked++ % 7 != 0)
+                    continue; // a seventh of the faces is plenty
+                const Index3 v = face.voxel();
+                const int axis = face.face / 2, u = (axis + 1) % 3, w = (axis + 2) % 3;
+                const double sign = face.face % 2 == 0 ? 1.0 : -1.0;
+                glm::dvec3 centre{double(v.x) + 0.5, double(v.y) + 0.5, double(v.z) + 0.5};
+                centre[axis] += 0.5 * sign;
+                int open = 0;
+                for (int i = 0; i < 256; ++i) {
+                    const double r2 = (i + 0.5) / 256.0, r = std::sqrt(r2), phi = golden * i;
+                    glm::dvec3 dir;
+                    dir[u] = r * std::cos(phi);
+                    dir[w] = r * std::sin(phi);
+                    dir[axis] = sign * std::sqrt(1.0 - r2);
+                    if (!Raycaster::castLocal(snapshot, LocalRay(centre, dir), d, cursor))
+                        ++open;
+                }
+                QCOMPARE(face.value, float(open) / 256.0f);
+                partial += open > 0 && open < 256;
+            }
+            QVERIFY(partial > 100); // the scenes do occlude
+        }
+    }
+
+    // Beyond the near box the cones march through the mip chain: a face on
+    // a floor under a ceiling 12 voxels up sees, within D = 32, only the
+    // directions with cos(theta) < 12 / 32, a cosine-weighted measure of
+    // (12 / 32)^2 = 0.141; a ceiling beyond D (here 8) is not seen at all.
+    void conesSeeAFarCeiling()
+    {
+        Octree t(6); // wide enough: a ray that meets the ceiling within D is within 30 voxels of the face
+        t.fillBox({{0, 0, 0}, {63, 7, 63}});   // floor, top at y = 8
+        t.fillBox({{0, 20, 0}, {63, 27, 63}}); // ceiling, bottom at y = 20
+        const double expected = std::pow(12.0 / 32.0, 2.0);
+        AmbientOcclusion rays(settingsFor(AoMode::Rays, 32, 256)), cones(settingsFor(AoMode::Cones, 32));
+        rays.compute(t);
+        cones.compute(t);
+        const double r = *rays.value({32, 7, 32}, 2), c = *cones.value({32, 7, 32}, 2);
+        qInfo("floor under a ceiling: rays %.3f, cones %.3f, integral %.3f", r, c, expected);
+        QVERIFY2(std::abs(r - expected) < 0.07, qPrintable(QString::number(r))); // 3 sigma for K = 256
+        // The mip chain's nodes (up to 8 voxels) read the ceiling from below
+        // it too, so the cones see it darker: measured 0.027 (3 cones), 0.062
+        // (6), between 0.02 and 0.06 for 1 to 24 cones.
+        QVERIFY2(c < expected && c > expected - 0.13, qPrintable(QString::number(c)));
+        AmbientOcclusion shortCones(settingsFor(AoMode::Cones, 8));
+        shortCones.compute(t);
+        QCOMPARE(*shortCones.value({32, 7, 32}, 2), 1.0f);
     }
 
     void incrementalUpdateEqualsFullRecompute_data()
@@ -410,8 +493,19 @@ private slots:
         QVERIFY(expectFormat({bytes.begin(), bytes.begin() + 10}, t));
         QVERIFY(expectFormat({bytes.begin(), bytes.end() - 4}, t));
         auto b = bytes;
-        b[0] = 2; // version
+        b[0] = 3; // version
         QVERIFY(expectFormat(b, t));
+        b[0] = 0;
+        QVERIFY(expectFormat(b, t));
+        // Version 1 cone values are stale (an older algorithm): refused, and
+        // not current; the same bytes as rays values are current.
+        b[0] = 1;
+        QVERIFY(AmbientOcclusion::isCurrent(bytes));
+        QVERIFY(!AmbientOcclusion::isCurrent(b));
+        QVERIFY(expectFormat(b, t));
+        b[4] = std::uint8_t(AoMode::Rays);
+        QVERIFY(AmbientOcclusion::isCurrent(b));
+        QCOMPARE(AmbientOcclusion::decode(b, t).faces().size(), ao.faceCount());
         b = bytes;
         b[4] = 7; // mode
         QVERIFY(expectFormat(b, t));

@@ -309,6 +309,29 @@ private slots:
         QVERIFY(p.grid.tree() == sampleProject(6).grid.tree());
     }
 
+    // AOCC version 1 cone values came from an older algorithm: such a file
+    // loads without AO (to be computed again); version 1 sky and rays
+    // values are still current and load as they are.
+    void staleConeAoIsDropped_data()
+    {
+        QTest::addColumn<int>("mode");
+        for (AoMode m : {AoMode::Sky, AoMode::Rays, AoMode::Cones})
+            QTest::newRow(modeName(m)) << int(m);
+    }
+    void staleConeAoIsDropped()
+    {
+        QFETCH(int, mode);
+        const Project p = sampleProjectWithAo(AoMode(mode));
+        auto aocc = p.ao->encode();
+        QCOMPARE(int(aocc[0]), 2); // the current version
+        aocc[0] = 1;
+        const Project back = ProjectFile::decode(withLastPayload(ProjectFile::encode(p), aocc));
+        QVERIFY(back.grid.tree() == p.grid.tree());
+        QCOMPARE(back.ao.has_value(), AoMode(mode) != AoMode::Cones);
+        if (back.ao)
+            QVERIFY(std::ranges::equal(back.ao->faces(), p.ao->faces()));
+    }
+
     void corruptAoSectionIsAFormatError()
     {
         const Project p = sampleProjectWithAo();

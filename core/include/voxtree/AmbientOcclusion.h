@@ -15,13 +15,24 @@
 //   estimate of (1/pi) * integral of visibility * cos(theta), with standard
 //   error sqrt(a (1 - a) / K) or less (the samples are stratified in
 //   cos^2 theta). With a large K this is the reference.
-// - Cones: C cones of equal cosine-weighted measure (a Fibonacci spiral on
-//   Malley's disk), each marched through the octree's levels as a mip chain:
-//   a sample at distance t reads the solid fraction of the node whose size
-//   matches the cone's width there (OctreeSnapshot::density), shrunk until
-//   the node lies wholly in front of the face's plane (what is behind the
+// - Cones: exact near, cones far. Near field: the face's centre against the
+//   solid voxels within 4 voxels (a box 4 voxels deep in front of the face,
+//   4.5 to each side of its centre), along 256 fixed directions (a Fibonacci
+//   spiral on Malley's disk: r^2 = (i + 1/2) / 256, phi = i times the golden
+//   angle; each 1/256 of the cosine-weighted hemisphere): exactly what 256
+//   rays of length D would see inside the box (a fixed stencil of direction
+//   masks per voxel offset, OR-ed over the solid ones). Far field: each of
+//   C cones of equal cosine-weighted measure (the same spiral with C points)
+//   owns the directions nearest its axis; a cone they all leave open
+//   marches from the box's edge to D through the tree's levels as a mip
+//   chain: a sample at distance t reads the solid fraction of the node whose
+//   size matches the cone's width there (OctreeSnapshot::density), moved to
+//   the first node wholly in front of the face's plane (what is behind the
 //   face can never occlude it, so a flat floor is exactly 1), and opacity
-//   accumulates front to back. Far cheaper than rays, approximate.
+//   accumulates front to back. A partly blocked cone's open directions count
+//   as open (its far samples would see the near surface again). The value is
+//   the open directions' share, each cone's weighted by its transmittance.
+//   With D <= 4 it equals those 256 rays exactly; beyond, approximate.
 // Determinism: every face's value depends only on the voxels, the settings
 // and the face (rays draw from a generator seeded by the seed and the face),
 // never on threads or on the order of computation; so update() after edits
@@ -54,7 +65,7 @@ struct AoSettings {
 
     AoMode mode = AoMode::Cones;
     int rays = 64;                ///< K (Rays mode), 1..kMaxRays
-    int cones = 6;                ///< C (Cones mode), 1..kMaxCones
+    int cones = 3;                ///< C (Cones mode), 1..kMaxCones: far-field cones
     double distance = 32.0;       ///< D in voxels, > 0; +infinity = to the grid's edge
     glm::dvec3 up{0.0, 1.0, 0.0}; ///< Sky mode's direction, nonzero and finite
     std::uint64_t seed = 1;       ///< Rays mode's generator seed
@@ -132,13 +143,22 @@ public:
     /// Inverse of encode() for the tree the values were computed for (the
     /// faces are the tree's exposed faces; only their values are stored).
     /// @throw Error(Format) naming the problem (bad size, version, settings,
-    /// or a face count that does not match the tree).
+    /// a face count that does not match the tree, or stale values: see
+    /// isCurrent()).
+    /// @note Sections of version 1 (sky and rays) decode as they are.
     static AmbientOcclusion decode(std::span<const std::uint8_t> bytes, const Octree& tree);
+    /// False for a section whose values an older algorithm computed (cone
+    /// values of version 1): well formed, but not what compute() gives now,
+    /// so ProjectFile drops it (the project loads without AO) instead of
+    /// decoding it. True for anything else, malformed sections included
+    /// (decode() says what is wrong with them).
+    static bool isCurrent(std::span<const std::uint8_t> bytes);
 
     friend bool operator==(const AmbientOcclusion&, const AmbientOcclusion&) = default;
 
 private:
-    void computeFaces(const OctreeSnapshot& snapshot, std::vector<Face>& faces, const ProgressFn& progress) const;
+    void computeFaces(const Octree& tree, const OctreeSnapshot& snapshot, std::vector<Face>& faces,
+                      const ProgressFn& progress) const;
 
     AoSettings mSettings;
     int mLevels = 0;

@@ -28,6 +28,9 @@
 //        faces themselves are not stored: they are derived from TREE). A
 //        reader refuses a section whose levels or face count do not match
 //        TREE; a reader that predates AOCC skips it (optional) and loses AO.
+//        Stale values (AmbientOcclusion::isCurrent: cone values of AOCC
+//        version 1, from an older algorithm) are dropped: the project loads
+//        without AO, to be computed again.
 //
 // Loading checks the size, the header, the table and each checksum before it
 // decodes anything, and decoding allocates at most a fixed multiple of the
