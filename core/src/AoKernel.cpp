@@ -267,15 +267,16 @@ double AoKernel::farField(const FaceFrame& f, const glm::dvec3& axis, double tan
         if (rho > 0.0) {
             // Opacity of the segment: (1 - rho)^(length / sqrt(s)). The
             // exponent length / s would spread the node's solid voxels
-            // evenly through it (a thin wall across the cone, density 1/s,
-            // would barely dim it), length alone would make each voxel
+            // evenly through it (a thin wall across the cone, of density
+            // its thickness / s, would barely dim it), length alone would make each voxel
             // along the path solid independently with probability rho (a
             // surface's own node, beside it, would darken it twice).
-            // Measured between the two: on the bunny at 256 the mean
-            // absolute error against the rays reference is 0.021 (s), 0.024
-            // (sqrt s) and 0.042 (1) with 6 cones, and a floor under a
-            // ceiling 12 voxels up (cosine integral 0.141) is 0.66 (s),
-            // 0.31 (sqrt s) and 0.18 (1).
+            // Measured between the two (with nodes up to 32 voxels, before
+            // kMaxFarLevel): on the bunny at 256 the mean absolute error
+            // against the rays reference is 0.021 (s), 0.024 (sqrt s) and
+            // 0.042 (1) with 6 cones, and a floor under a ceiling 12 voxels
+            // up (cosine integral 0.141) is 0.66 (s), 0.31 (sqrt s) and
+            // 0.18 (1).
             const double ratio = length / std::sqrt(double(s));
             transmit *= rho >= 1.0 ? 0.0 : powUnit(1.0 - rho, ratio);
             if (transmit <= 1.0 - kOpaque)
