@@ -236,6 +236,12 @@ private slots:
         QTest::newRow("sphere, 80 triangles") << 6 << 0.5;
         QTest::newRow("box thinner than a voxel") << 7 << 1.0;
         QTest::newRow("axis-aligned faces on planes") << 8 << 0.25;
+        // The rasterizer's ranges: ends exactly on voxel centres and planes,
+        // tiny triangles, and axes that do not vary along a row or column.
+        QTest::newRow("soup on a quarter-voxel lattice") << 9 << 0.5;
+        QTest::newRow("150 tiny triangles") << 10 << 0.5;
+        QTest::newRow("axis-parallel edges") << 11 << 1.0;
+        QTest::newRow("planes just off voxel corners") << 12 << 1.0;
     }
     void conservativeMatchesBruteForce()
     {
@@ -277,6 +283,47 @@ private slots:
         case 8:
             m = box({0.5, 0.25, 1.0}, {2.0, 1.75, 1.25});
             break;
+        case 9: {
+            // Every vertex a multiple of 1/8 m (a quarter of a 0.5 m voxel).
+            m = soup(30, 6.0, 9, 0.3, 3.0);
+            std::vector<glm::dvec3> v = m.vertices();
+            for (glm::dvec3& p : v)
+                p = glm::round(p * 8.0) / 8.0;
+            m = TriangleMesh(v, m.triangles());
+            break;
+        }
+        case 10:
+            m = soup(150, 7.0, 10, 0.05, 0.8);
+            break;
+        case 11: {
+            std::mt19937 rng(11);
+            std::uniform_real_distribution<double> pos(0.5, 6.5), len(0.2, 4.0);
+            std::vector<std::array<glm::dvec3, 3>> ts;
+            for (int i = 0; i < 24; ++i) {
+                // Right triangles with two legs along axes (i % 3, (i + 1) % 3), some on half-voxel planes.
+                const glm::dvec3 a{i % 4 == 0 ? 2.5 : pos(rng), pos(rng), i % 5 == 0 ? 3.0 : pos(rng)};
+                glm::dvec3 b = a, c = a;
+                b[i % 3] += len(rng);
+                c[(i + 1) % 3] += i % 2 ? len(rng) : -len(rng);
+                c[(i + 2) % 3] += i % 3 == 0 ? 0.0 : 0.37 * len(rng);
+                ts.push_back({a, b, c});
+            }
+            m = triangles(ts);
+            break;
+        }
+        case 12: {
+            // Slanted planes 3e-7 voxels beyond a voxel corner or edge (and
+            // just inside): the near misses must stay out, the near hits in.
+            std::vector<std::array<glm::dvec3, 3>> ts;
+            for (double off : {3e-7, -3e-7}) {
+                const double d = 3.0 + off;
+                ts.push_back({{{d, 0.2, 0.3}, {0.1, d, 0.4}, {0.2, 0.3, d}}});
+                ts.push_back({{{6.0 + d, 4.0, 0.0}, {4.0, 4.0 + d, 1.5}, {4.0, 4.0, 0.0}}});
+                ts.push_back({{{1.0, 7.0 + off, 2.0}, {5.0, 7.0 + off, 2.0}, {3.0, 9.0, 2.0 + 2.0 * (1.0 + off)}}});
+            }
+            m = triangles(ts);
+            break;
+        }
         }
         const Voxelizer::Result r = Voxelizer::voxelize(m, opts(Voxelizer::Mode::Conservative, size));
         QVERIFY(r.grid.tree().validate());
