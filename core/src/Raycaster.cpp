@@ -163,10 +163,14 @@ std::optional<LocalRayHit> traverseWide(const OctreeSnapshot& snap, const LocalR
     const std::int64_t size = snap.size();
     double o[3], inv[3];
     int step[3];
+    // The direction's signs change from ray to ray, so nothing below
+    // branches on them: up[a] is 1 moving up, 0 otherwise (also parallel).
+    std::int64_t up[3];
     for (int a = 0; a < 3; ++a) {
         o[a] = ray.origin()[a];
         inv[a] = ray.inverse(a);
         step[a] = ray.step(a);
+        up[a] = step[a] > 0 ? 1 : 0;
     }
     const auto cross = [&](int a, std::int64_t b) { return (double(b) - o[a]) * inv[a]; };
     std::uint64_t visited = 0;
@@ -187,8 +191,9 @@ std::optional<LocalRayHit> traverseWide(const OctreeSnapshot& snap, const LocalR
             continue;
         }
         const double t0 = cross(a, 0), t1 = cross(a, size);
-        tEnter = std::max(tEnter, step[a] > 0 ? t0 : t1);
-        tExit = std::min(tExit, step[a] > 0 ? t1 : t0);
+        // Times grow along the ray: the smaller of the two is the entry.
+        tEnter = std::max(tEnter, std::min(t0, t1));
+        tExit = std::min(tExit, std::max(t0, t1));
     }
     double t = std::max(tEnter, 0.0);
     if (!(t < tExit) || t > maxT)
@@ -223,9 +228,10 @@ std::optional<LocalRayHit> traverseWide(const OctreeSnapshot& snap, const LocalR
             const double exits[4] = {nodeExit[a], c1, c2, c3};
             // Moving up the planes come in the order c1, c2, c3; moving down
             // c3, c2, c1, and cell g exits at its min plane.
-            const int g = step[a] > 0 ? crossed : 3 - crossed;
+            // (3 - crossed == crossed ^ 3 for crossed in 0..3.)
+            const std::int64_t g = crossed ^ (3 - 3 * up[a]);
             f.cell[a] = base[a] + g * s;
-            f.tMax[a] = exits[step[a] > 0 ? (g + 1) & 3 : g];
+            f.tMax[a] = exits[(g + up[a]) & 3];
         }
     };
     // The hit in the solid cell [cell, cell + s) per axis, entered at t.
@@ -294,7 +300,7 @@ std::optional<LocalRayHit> traverseWide(const OctreeSnapshot& snap, const LocalR
             const auto leave = [&](int a) {
                 const std::int64_t before = g.cell[a], after = before + step[a] * s;
                 g.cell[a] = after;
-                g.tMax[a] = cross(a, step[a] > 0 ? after + s : after);
+                g.tMax[a] = cross(a, after + up[a] * s);
                 return before ^ after;
             };
             // The first axis to leave (selected without a branch: which one

@@ -31,8 +31,11 @@
 //   one GridFrame::localIndex() names, unless the origin is on a face and the
 //   ray leaves through it; the world entry point lies exactly on the entered
 //   face's plane.
-// Cost: O(nodes crossed), each step a resumed descent (the path of the
-// previous step is kept).
+// Cost: O(nodes crossed). On a snapshot the DDA walks its 64-tree ray
+// index (OctreeSnapshot::WideNode): it keeps the current cell and its exit
+// times at every level of the path, so a step is a comparison of three times,
+// one crossing and a bit test, and entering a node 3 crossings per axis. On
+// the live tree each step is a probe resumed from the cursor's path.
 
 #include <voxtree/GridFrame.h>
 #include <voxtree/LocalRay.h>
@@ -78,14 +81,16 @@ public:
 
     /// The traversal itself, in local units, on any snapshot: the first solid
     /// voxel with entry time t <= maxT (maxT >= 0, may be infinite). When
-    /// `steps` is given it receives the number of nodes visited (empty nodes
-    /// skipped plus the voxel hit), for tests and benchmarks.
+    /// `steps` is given it receives the number of nodes visited (empty cells
+    /// of the ray index skipped plus the voxel hit), for tests and benchmarks.
+    /// @note The traversal keeps its path on the stack: `cursor` is not used
+    /// (kept so that callers holding one per thread need not change).
     static std::optional<LocalRayHit> castLocal(const OctreeSnapshot& snapshot, const LocalRay& ray, double maxT,
                                                 OctreeSnapshot::Cursor& cursor, std::uint64_t* steps = nullptr);
     /// The same traversal on the live tree (Octree::probe): bitwise the same
     /// hit as on a snapshot of it, with no snapshot to build, at some cost
     /// per step (the tree's cursor checks for edits, and the snapshot's
-    /// dense top table skips more empty space). For a few rays between
+    /// ray index takes cheaper steps). For a few rays between
     /// edits (picking in an editor).
     static std::optional<LocalRayHit> castLocal(const Octree& tree, const LocalRay& ray, double maxT,
                                                 Octree::Cursor& cursor, std::uint64_t* steps = nullptr);
