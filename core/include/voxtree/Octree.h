@@ -81,7 +81,7 @@ public:
     /// holds), the path from the root to it, so that a descent resumes from
     /// the deepest shared node, and, once the cursor has needed more than
     /// kArmAfter descents, a direct-mapped cache of the kCacheSize bricks it
-    /// reached last (48 KiB, allocated then), so that a scan alternating
+    /// reached last (64 KiB, allocated then), so that a scan alternating
     /// between many places (the two sides of a shell, the 32 bricks of a
     /// row) finds them again in one step. Any structural edit made without
     /// this cursor invalidates all of it, which the cursor notices and
