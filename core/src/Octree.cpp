@@ -305,9 +305,10 @@ bool Octree::cachedUniform(Cursor& c, std::uint32_t x, std::uint32_t y, std::uin
 
 void Octree::forgetUniforms(Cursor& c)
 {
-    // Stamps older than the cursor's never match again; at the wrap, clear them.
+    // Stamps older than the cursor's never match again; when the stamp
+    // wraps around, every entry goes (bricks too: they are only missed).
     if (c.mCache && ++c.mUniformStamp == 0)
-        c.mCache->stamp.fill(~std::uint32_t{0});
+        c.mCache->key.fill(kNoBrick);
 }
 
 void Octree::forgetBricksNear(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z)
