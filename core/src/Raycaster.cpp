@@ -19,6 +19,24 @@ void checkMaxDistance(double maxDistance)
                     "ray max distance " + std::to_string(maxDistance) + " must be zero or positive");
 }
 
+/// The hit in voxel w entered at time t, with the face it entered through:
+/// the smallest axis whose entry time is t (the documented tie rule); no
+/// normal when the ray starts inside (t = 0). `cross(a, b)` is the time the
+/// ray crosses plane b of axis a.
+template <class Cross> LocalRayHit enteredHit(const std::int64_t w[3], const int step[3], double t, const Cross& cross)
+{
+    LocalRayHit hit{{w[0], w[1], w[2]}, glm::ivec3(0), t};
+    if (t > 0.0) {
+        for (int a = 0; a < 3; ++a)
+            if (step[a] != 0 && cross(a, step[a] > 0 ? w[a] : w[a] + 1) == t) {
+                hit.normal[a] = -step[a];
+                break;
+            }
+        VOXTREE_ASSERT(hit.normal != glm::ivec3(0));
+    }
+    return hit;
+}
+
 /// The traversal, on anything that answers probe(cursor, x, y, z) with
 /// {solid, level} (OctreeSnapshot, Octree). The hit depends only on which
 /// voxels are solid (every step is exact), so both give bitwise the same
@@ -73,17 +91,7 @@ std::optional<LocalRayHit> traverse(const Source& snap, const LocalRay& ray, dou
         ++visited;
         const auto p = snap.probe(cursor, std::uint32_t(v[0]), std::uint32_t(v[1]), std::uint32_t(v[2]));
         if (p.solid) {
-            LocalRayHit hit{{v[0], v[1], v[2]}, glm::ivec3(0), t};
-            if (t > 0.0) {
-                // The face entered: the smallest axis whose entry time is t.
-                for (int a = 0; a < 3; ++a)
-                    if (step[a] != 0 && cross(a, step[a] > 0 ? v[a] : v[a] + 1) == t) {
-                        hit.normal[a] = -step[a];
-                        break;
-                    }
-                VOXTREE_ASSERT(hit.normal != glm::ivec3(0));
-            }
-            return done(hit);
+            return done(enteredHit(v, step, t, cross));
         }
         // Leave the empty node of level p.level containing v, at the
         // earliest of its exit planes; the tied axes step out of it.
@@ -239,17 +247,7 @@ std::optional<LocalRayHit> traverseWide(const OctreeSnapshot& snap, const LocalR
         std::int64_t w[3];
         for (int a = 0; a < 3; ++a)
             w[a] = s == 1 ? cell[a] : step[a] == 0 ? fixed[a] : ray.voxelAfter(a, t, cell[a], cell[a] + s - 1);
-        LocalRayHit hit{{w[0], w[1], w[2]}, glm::ivec3(0), t};
-        if (t > 0.0) {
-            // The face entered: the smallest axis whose entry time is t.
-            for (int a = 0; a < 3; ++a)
-                if (step[a] != 0 && cross(a, step[a] > 0 ? w[a] : w[a] + 1) == t) {
-                    hit.normal[a] = -step[a];
-                    break;
-                }
-            VOXTREE_ASSERT(hit.normal != glm::ivec3(0));
-        }
-        return done(hit);
+        return done(enteredHit(w, step, t, cross));
     };
 
     {
