@@ -17,6 +17,8 @@ set -euo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
+# shellcheck source=trade-common.sh
+. "$here/trade-common.sh"
 bin="${VOXTREE_BENCH_AO_BIN:-}"
 resolution=256
 reps=3
@@ -40,21 +42,12 @@ while [ $# -gt 0 ]; do
     *) echo "unknown argument $1" >&2; exit 2 ;;
   esac
 done
-if [ -z "$bin" ]; then
-  for candidate in "$root"/build-h/bench "$root"/build-bench/bench "$root"/build/bench; do
-    if [ -x "$candidate/voxtree-bench-ao" ]; then bin="$candidate/voxtree-bench-ao"; break; fi
-  done
-fi
-if [ -z "$bin" ] || [ ! -x "$bin" ]; then
-  echo "voxtree-bench-ao not found; build it (ninja voxtree-bench-ao) or pass --bin" >&2
-  exit 1
-fi
+bin="$(find_bench_bin voxtree-bench-ao "$bin")"
 
 mkdir -p "$out"
 csv="$out/ao-trade.csv"
 {
-  echo "# $(date -u +%Y-%m-%d) commit $(git -C "$root" rev-parse --short HEAD 2>/dev/null || echo unknown)," \
-       "$(nproc) cores, load average $(cut -d' ' -f1-3 /proc/loadavg)"
+  csv_header
   "$bin" --mesh "$root/resources/meshes/bunny.obj" --resolution "$resolution" --reference 1024 \
     --distance "$distance" --threads "$threads" --repetitions "$reps" --rays "$rays" --cones "$cones" --csv
 } | sed "s|$root/||g" > "$csv.tmp"

@@ -15,6 +15,8 @@ set -euo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
+# shellcheck source=trade-common.sh
+. "$here/trade-common.sh"
 bin="${VOXTREE_TRADE_BIN:-}"
 reps=5
 resolutions="64,100,128,256,512,1024"
@@ -32,21 +34,12 @@ while [ $# -gt 0 ]; do
     *) echo "unknown argument $1" >&2; exit 2 ;;
   esac
 done
-if [ -z "$bin" ]; then
-  for candidate in "$root"/build-h/bench "$root"/build-bench/bench "$root"/build/bench; do
-    if [ -x "$candidate/voxtree-voxelize-trade" ]; then bin="$candidate/voxtree-voxelize-trade"; break; fi
-  done
-fi
-if [ -z "$bin" ] || [ ! -x "$bin" ]; then
-  echo "voxtree-voxelize-trade not found; build it (ninja voxtree-voxelize-trade) or pass --bin" >&2
-  exit 1
-fi
+bin="$(find_bench_bin voxtree-voxelize-trade "$bin")"
 
 mkdir -p "$out"
 csv="$out/voxelize-trade.csv"
 {
-  echo "# $(date -u +%Y-%m-%d) commit $(git -C "$root" rev-parse --short HEAD 2>/dev/null || echo unknown)," \
-       "$(nproc) cores, load average $(cut -d' ' -f1-3 /proc/loadavg)"
+  csv_header
   "$bin" --resolutions "$resolutions" --repetitions "$reps" --threads "$threads"
 } | sed "s|$root/||g" > "$csv.tmp"
 mv "$csv.tmp" "$csv"
