@@ -62,16 +62,10 @@ void TestSaveOpen::paintOneVoxel(MainWindow& window, Index3 v)
     auto* paint = window.findChild<QAction*>(QStringLiteral("toolPaint"));
     QVERIFY(paint);
     paint->trigger();
-    const GridFrame& frame = window.document().grid().frame();
-    const glm::dvec3 target = frame.voxelMin(v) + glm::dvec3(0.5, 0.0, 0.5) * frame.voxelSize();
-    CameraState camera;
-    camera.focalPoint = target;
-    camera.position = target + glm::dvec3(0.0, 1.0, 0.0);
-    camera.viewUp = {0.0, 0.0, 1.0};
-    window.view().setCamera(camera);
-    const std::optional<QPointF> p = window.view().project(target);
-    QVERIFY(p);
-    QTest::mouseClick(&window.view(), Qt::LeftButton, {}, p->toPoint());
+    // The floor under v is the top face of the (outside) voxel below it.
+    const QPoint p = test::lookDownOnTopFace(window, v - Index3{0, 1, 0});
+    QVERIFY(p != QPoint(-1, -1));
+    QTest::mouseClick(&window.view(), Qt::LeftButton, {}, p);
     QVERIFY(window.document().tree().isSolid(v.x, v.y, v.z));
 }
 
