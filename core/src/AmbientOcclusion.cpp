@@ -408,55 +408,87 @@ void AmbientOcclusion::compute(const Octree& tree, const ProgressFn& progress)
 
 void AmbientOcclusion::update(const Octree& tree, std::span<const Box> edited, const ProgressFn& progress)
 {
-    if (mLevels == 0) {
-        compute(tree, progress);
-        return;
-    }
-    if (mLevels != tree.levels())
+    apply(recompute(mSettings, mLevels, tree, edited, progress));
+}
+
+AmbientOcclusion::Update AmbientOcclusion::recompute(const AoSettings& settings, int levels, const Octree& tree,
+                                                     std::span<const Box> edited, const ProgressFn& progress)
+{
+    if (levels != 0 && levels != tree.levels())
         throw Error(Error::Kind::InvalidArgument, "ambient occlusion: the values were computed for a tree of " +
-                                                      std::to_string(mLevels) + " levels, not " +
+                                                      std::to_string(levels) + " levels, not " +
                                                       std::to_string(tree.levels()) + "; compute them again");
-    const std::int64_t r = influenceRadius();
-    if (r == std::numeric_limits<std::int64_t>::max()) {
-        compute(tree, progress);
-        return;
-    }
-    // The region whose faces may change, clipped to the grid.
-    std::vector<Box> region;
-    Box hull{{tree.size(), tree.size(), tree.size()}, {-1, -1, -1}};
-    for (const Box& e : edited) {
-        if (e.empty())
-            continue;
-        const Box grown = intersect(tree.bounds(),
-                                    {{e.min.x - r, e.min.y - r, e.min.z - r}, {e.max.x + r, e.max.y + r, e.max.z + r}});
-        if (grown.empty())
-            continue;
-        region.push_back(grown);
-        hull = {
-            {std::min(hull.min.x, grown.min.x), std::min(hull.min.y, grown.min.y), std::min(hull.min.z, grown.min.z)},
-            {std::max(hull.max.x, grown.max.x), std::max(hull.max.y, grown.max.y), std::max(hull.max.z, grown.max.z)}};
-    }
-    if (region.empty()) {
-        if (progress && !progress(1.0))
-            throw Error(Error::Kind::Cancelled, "ambient occlusion cancelled; the previous values are kept");
-        return;
+    const AmbientOcclusion basis(settings); // validates; its values stay empty
+    Update u;
+    u.settings = settings;
+    u.levels = tree.levels();
+    const std::int64_t r = basis.influenceRadius();
+    if (levels == 0 || r == std::numeric_limits<std::int64_t>::max()) {
+        u.whole = true;
+        u.region = {tree.bounds()};
+        u.hull = tree.bounds();
+    } else {
+        // The region whose faces may change, clipped to the grid.
+        u.hull = {{tree.size(), tree.size(), tree.size()}, {-1, -1, -1}};
+        for (const Box& e : edited) {
+            if (e.empty())
+                continue;
+            const Box grown = intersect(
+                tree.bounds(), {{e.min.x - r, e.min.y - r, e.min.z - r}, {e.max.x + r, e.max.y + r, e.max.z + r}});
+            if (grown.empty())
+                continue;
+            u.region.push_back(grown);
+            u.hull = {{std::min(u.hull.min.x, grown.min.x), std::min(u.hull.min.y, grown.min.y),
+                       std::min(u.hull.min.z, grown.min.z)},
+                      {std::max(u.hull.max.x, grown.max.x), std::max(u.hull.max.y, grown.max.y),
+                       std::max(u.hull.max.z, grown.max.z)}};
+        }
+        if (u.region.empty()) {
+            if (progress && !progress(1.0))
+                throw Error(Error::Kind::Cancelled, "ambient occlusion cancelled; the previous values are kept");
+            return u;
+        }
     }
     const OctreeSnapshot snapshot(tree);
-    std::vector<Face> fresh;
-    FaceCollector(tree, snapshot, region, fresh).run();
-    computeFaces(tree, snapshot, fresh, progress);
+    FaceCollector(tree, snapshot, u.region, u.faces).run();
+    VOXTREE_ASSERT(std::is_sorted(u.faces.begin(), u.faces.end(), faceLess));
+    basis.computeFaces(tree, snapshot, u.faces, progress);
+    return u;
+}
+
+void AmbientOcclusion::apply(Update u)
+{
+    AoSettings how = u.settings; // the thread count changes no value
+    how.threads = mSettings.threads;
+    if (!(how == mSettings))
+        throw Error(Error::Kind::InvalidArgument,
+                    "ambient occlusion: the update was computed with other settings than the values'");
+    if (u.whole) {
+        mFaces = std::move(u.faces);
+        mLevels = u.levels;
+        return;
+    }
+    if (mLevels == 0)
+        throw Error(Error::Kind::InvalidArgument,
+                    "ambient occlusion: a partial update of values never computed; compute them first");
+    if (u.levels != mLevels)
+        throw Error(Error::Kind::InvalidArgument, "ambient occlusion: the update is for a tree of " +
+                                                      std::to_string(u.levels) + " levels, the values for " +
+                                                      std::to_string(mLevels));
+    if (u.region.empty())
+        return;
     std::vector<Face> merged;
-    merged.reserve(mFaces.size() + fresh.size());
+    merged.reserve(mFaces.size() + u.faces.size());
     std::size_t j = 0;
     for (const Face& f : mFaces) {
         const Index3 v = f.voxel();
-        if (hull.contains(v) && inAny(region, v))
+        if (u.hull.contains(v) && inAny(u.region, v))
             continue; // recomputed (or gone)
-        while (j < fresh.size() && faceLess(fresh[j], f))
-            merged.push_back(fresh[j++]);
+        while (j < u.faces.size() && faceLess(u.faces[j], f))
+            merged.push_back(u.faces[j++]);
         merged.push_back(f);
     }
-    merged.insert(merged.end(), fresh.begin() + std::ptrdiff_t(j), fresh.end());
+    merged.insert(merged.end(), u.faces.begin() + std::ptrdiff_t(j), u.faces.end());
     VOXTREE_ASSERT(std::is_sorted(merged.begin(), merged.end(), faceLess));
     mFaces = std::move(merged);
 }

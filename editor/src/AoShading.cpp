@@ -25,13 +25,14 @@ AoShading::AoShading(Document& document, VoxelScene& scene, QWidget* window)
     connect(mAction, &QAction::toggled, this, &AoShading::toggled);
     mFlushTimer.setSingleShot(true);
     mFlushTimer.setInterval(0);
-    connect(&mFlushTimer, &QTimer::timeout, this, &AoShading::flush);
+    connect(&mFlushTimer, &QTimer::timeout, this, &AoShading::startUpdate);
 }
 
 AoShading::~AoShading()
 {
     ++mJob; // a task ending in its destructor changes nothing
     delete mTask.data();
+    delete mUpdate.data();
 }
 
 const AmbientOcclusion* AoShading::shown() const
@@ -44,9 +45,14 @@ BackgroundTask* AoShading::task() const
     return mTask.data();
 }
 
+BackgroundTask* AoShading::updateTask() const
+{
+    return mUpdate.data();
+}
+
 bool AoShading::upToDate() const
 {
-    return shown() && !mTask && mPending.empty();
+    return shown() && !mTask && !mUpdate && mPending.empty();
 }
 
 void AoShading::toggled(bool on)
@@ -68,6 +74,7 @@ void AoShading::startCompute()
     ++mJob;
     if (mTask)
         mTask->cancel(); // its result belongs to an older job: dropped
+    dropUpdate();
     mPending.clear();
     mFlushTimer.stop();
     const int job = mJob;
@@ -83,12 +90,9 @@ void AoShading::startCompute()
                 return;
             mTask = nullptr;
             mDocument.setAo(std::move(*ao));
-            if (!mPending.empty()) { // edits made while it ran
-                mDocument.updateAo(mPending);
-                mPending.clear();
-            }
             mScene.rebuildAll(mDocument.grid(), shown());
             emit shadingChanged();
+            startUpdate(); // edits made while it ran
         },
         [this, job](const QString& reason, bool cancelled) {
             if (job != mJob)
@@ -104,6 +108,7 @@ void AoShading::turnOff(const QString& why)
     if (mTask)
         mTask->cancel(); // it ends on its own; its result is dropped
     mTask = nullptr;
+    dropUpdate();
     // The AO stays in the project (it is saved) while it matches the tree:
     // it does unless edits are waiting for their update.
     if (!mPending.empty())
@@ -135,14 +140,74 @@ void AoShading::voxelsChanged(const std::vector<Index3>& voxels)
         box.max = {std::max(box.max.x, v.x), std::max(box.max.y, v.y), std::max(box.max.z, v.z)};
     }
     mPending.push_back(box);
-    if (!mTask)
-        mFlushTimer.start();
+    if (!mTask && !mUpdate)
+        mFlushTimer.start(); // else the running job starts the update when it ends
+}
+
+void AoShading::dropUpdate()
+{
+    if (mUpdate)
+        mUpdate->cancel(); // it ends on its own; its result is dropped (the caller bumped mJob)
+    mUpdate = nullptr;
+    mInFlight = 0;
+}
+
+void AoShading::startUpdate()
+{
+    if (mTask || mUpdate || !mDocument.ao() || mPending.empty())
+        return;
+    const int job = mJob;
+    // The worker reads copies: the tree changes with every edit of the
+    // stroke while it runs, and the Document's AO stays shown.
+    auto tree = std::make_shared<const Octree>(mDocument.tree());
+    auto boxes = std::make_shared<const std::vector<Box>>(mPending);
+    auto result = std::make_shared<AmbientOcclusion::Update>();
+    const AoSettings settings = mDocument.ao()->settings();
+    const int levels = mDocument.ao()->levels();
+    mInFlight = mPending.size();
+    mUpdateClock.start();
+    mUpdate = BackgroundTask::startWithoutDialog(
+        this,
+        [tree, boxes, result, settings, levels](const ProgressFn& progress) {
+            *result = AmbientOcclusion::recompute(settings, levels, *tree, *boxes, progress);
+        },
+        [this, job, boxes, result] {
+            if (job != mJob)
+                return;
+            mUpdate = nullptr;
+            if (!mDocument.ao())
+                return; // dropped meanwhile (every way to drop it also bumps mJob)
+            try {
+                mDocument.applyAoUpdate(std::move(*result));
+            } catch (const std::exception& e) {
+                turnOff(tr("Ambient occlusion dropped: %1").arg(QString::fromUtf8(e.what())));
+                return;
+            }
+            mPending.erase(mPending.begin(), mPending.begin() + std::ptrdiff_t(mInFlight));
+            mInFlight = 0;
+            mScene.updateNear(mDocument.grid(), *boxes, mDocument.ao()->influenceRadius(), shown());
+            emit message(tr("Ambient occlusion updated in %1 ms").arg(mUpdateClock.elapsed()));
+            emit shadingChanged();
+            startUpdate(); // the edits made while it ran
+        },
+        [this, job](const QString& reason, bool cancelled) {
+            if (job != mJob)
+                return;
+            mUpdate = nullptr;
+            turnOff(cancelled ? tr("Ambient occlusion update cancelled.")
+                              : tr("Ambient occlusion dropped: %1").arg(reason));
+        });
 }
 
 void AoShading::flush()
 {
     if (mTask || !mDocument.ao() || mPending.empty())
         return;
+    if (mUpdate) {
+        ++mJob; // its result is dropped: everything pending is applied here
+        dropUpdate();
+    }
+    mFlushTimer.stop();
     QElapsedTimer clock;
     clock.start();
     try {
@@ -163,6 +228,7 @@ void AoShading::documentReplaced()
     if (mTask)
         mTask->cancel(); // computed for the scene replaced
     mTask = nullptr;
+    dropUpdate();
     mPending.clear();
     mFlushTimer.stop();
     if (mAction->isChecked() && !mDocument.ao())

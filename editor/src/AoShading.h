@@ -10,21 +10,30 @@
 // never touched. Off: drops the Document's AO and rebuilds plain.
 // Edits while on: every voxelsChanged batch adds its bounding box to the
 // pending boxes and starts a 0 ms timer, so a burst of edits (a stroke's
-// moves, an undo) is one AmbientOcclusion::update (exact: equal to a full
-// compute) followed by rebuilding the chunks within influenceRadius() of
-// the boxes. It runs synchronously (see editor/README.md for the figures).
-// Edits made while the first compute runs are kept pending and applied to
-// its result. A new document drops the AO, and recomputes it when on.
+// moves, an undo) becomes one update: AmbientOcclusion::recompute of a copy
+// of the tree for the pending boxes, on a worker thread without a dialog
+// (the window keeps painting), then, back on the GUI thread,
+// Document::applyAoUpdate and rebuilding the chunks within
+// influenceRadius() of those boxes. Edits made meanwhile stay pending and
+// start the next update when it ends, so the AO catches up with a stroke
+// (each update is exact for the tree it copied; until it lands, faces of
+// new voxels are drawn unoccluded). Edits made while the first compute
+// runs are kept pending and updated the same way after it. flush() (before
+// a save) drops a running update and brings the AO up to date
+// synchronously. A new document drops the AO, and recomputes it when on.
 //
 // Invariant: whenever upToDate(), Document::ao() equals
-// AmbientOcclusion::compute(document.tree()) and the scene shows it.
+// AmbientOcclusion::compute(document.tree()) and the scene shows it. The
+// first mInFlight pending boxes are those the running update covers.
 
 #include <voxtree/AmbientOcclusion.h>
 
+#include <QElapsedTimer>
 #include <QObject>
 #include <QPointer>
 #include <QTimer>
 
+#include <cstddef>
 #include <vector>
 
 class QAction;
@@ -49,6 +58,8 @@ public:
     const AmbientOcclusion* shown() const;
     /// The running computation, or null.
     BackgroundTask* task() const;
+    /// The running update after edits (no dialog), or null.
+    BackgroundTask* updateTask() const;
     /// On, computed, and no edit waiting for its update.
     bool upToDate() const;
 
@@ -58,8 +69,9 @@ public:
     /// is shown with it; without, AO is computed when shading is on.
     void documentReplaced();
 
-    /// Applies the AO update of edits still waiting for the coalescing
-    /// timer now (before a save: the saved AO must match the voxels).
+    /// Brings the AO up to date now, on this thread, for every edit not
+    /// yet in it (a running update is dropped): before a save, the saved
+    /// AO must match the voxels.
     void flush();
 
 signals:
@@ -71,6 +83,8 @@ signals:
 private:
     void toggled(bool on);
     void startCompute();
+    void startUpdate();
+    void dropUpdate();
     void turnOff(const QString& why);
 
     Document& mDocument;
@@ -79,6 +93,9 @@ private:
     QAction* mAction;
     QPointer<BackgroundTask> mTask;
     std::vector<Box> mPending; ///< edits the Document's AO (or the running job) has not seen
+    QPointer<BackgroundTask> mUpdate;
+    std::size_t mInFlight = 0; ///< pending boxes the running update covers (the first ones)
+    QElapsedTimer mUpdateClock;
     QTimer mFlushTimer;
     int mJob = 0; ///< bumped by every start, off and new document: a task's result counts only for its own job
 };

@@ -18,20 +18,28 @@ constexpr int kPollMs = 30;
 
 BackgroundTask* BackgroundTask::start(QWidget* parent, const QString& label, Work work, Done done, Failed failed)
 {
-    return new BackgroundTask(parent, label, std::move(work), std::move(done), std::move(failed));
+    return new BackgroundTask(parent, parent, label, std::move(work), std::move(done), std::move(failed));
 }
 
-BackgroundTask::BackgroundTask(QWidget* parent, const QString& label, Work work, Done done, Failed failed)
+BackgroundTask* BackgroundTask::startWithoutDialog(QObject* parent, Work work, Done done, Failed failed)
+{
+    return new BackgroundTask(parent, nullptr, {}, std::move(work), std::move(done), std::move(failed));
+}
+
+BackgroundTask::BackgroundTask(QObject* parent, QWidget* dialogParent, const QString& label, Work work, Done done,
+                               Failed failed)
     : QObject(parent), mWork(std::move(work)), mDone(std::move(done)), mFailed(std::move(failed))
 {
-    mDialog = new QProgressDialog(label, tr("Cancel"), 0, kSteps, parent);
-    mDialog->setObjectName(QStringLiteral("progressDialog"));
-    mDialog->setWindowModality(Qt::WindowModal);
-    mDialog->setMinimumDuration(kShowDelayMs);
-    mDialog->setAutoClose(false);
-    mDialog->setAutoReset(false);
-    mDialog->setValue(0);
-    connect(mDialog, &QProgressDialog::canceled, this, &BackgroundTask::cancel);
+    if (dialogParent) {
+        mDialog = new QProgressDialog(label, tr("Cancel"), 0, kSteps, dialogParent);
+        mDialog->setObjectName(QStringLiteral("progressDialog"));
+        mDialog->setWindowModality(Qt::WindowModal);
+        mDialog->setMinimumDuration(kShowDelayMs);
+        mDialog->setAutoClose(false);
+        mDialog->setAutoReset(false);
+        mDialog->setValue(0);
+        connect(mDialog, &QProgressDialog::canceled, this, &BackgroundTask::cancel);
+    }
 
     mThread = QThread::create([this] {
         const ProgressFn progress = [this](double f) {

@@ -3,7 +3,8 @@
 // run off the GUI thread, so the window keeps drawing and answering while
 // it works. The job gets a voxtree::ProgressFn: the fractions it reports
 // drive a progress dialog (objectName "progressDialog", window-modal, shown
-// after kShowDelayMs so quick jobs do not flash one), and its Cancel button
+// after kShowDelayMs so quick jobs do not flash one; startWithoutDialog has
+// none), and its Cancel button
 // (or cancel()) makes the ProgressFn return false, so the core stops at its
 // next safe point with Error(Cancelled), leaving its inputs as they were.
 //
@@ -49,6 +50,10 @@ public:
     /// Starts `work` now. `label` is the dialog's text ("Voxelizing
     /// bunny.obj..."); the dialog is window-modal to `parent`.
     static BackgroundTask* start(QWidget* parent, const QString& label, Work work, Done done, Failed failed);
+    /// The same without a dialog, for short jobs the window must not wait
+    /// for (an AO update while painting): cancel() is then the only way to
+    /// stop it, and the caller says what is going on.
+    static BackgroundTask* startWithoutDialog(QObject* parent, Work work, Done done, Failed failed);
 
     ~BackgroundTask() override;
 
@@ -65,7 +70,8 @@ signals:
     void ended(bool succeeded);
 
 private:
-    BackgroundTask(QWidget* parent, const QString& label, Work work, Done done, Failed failed);
+    /// `dialogParent` null: no dialog.
+    BackgroundTask(QObject* parent, QWidget* dialogParent, const QString& label, Work work, Done done, Failed failed);
     void poll();
     void finish();
 

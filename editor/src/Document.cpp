@@ -95,6 +95,12 @@ void Document::setAo(std::optional<AmbientOcclusion> ao)
     mProject.ao = std::move(ao);
 }
 
+void Document::applyAoUpdate(AmbientOcclusion::Update update)
+{
+    if (mProject.ao)
+        mProject.ao->apply(std::move(update));
+}
+
 void Document::updateAo(std::span<const Box> edited)
 {
     if (mProject.ao)

@@ -87,8 +87,10 @@ public:
     /// The ambient occlusion of the voxel faces (Project::ao: saved with the
     /// project, and read from it). Invariant: when set, it equals
     /// AmbientOcclusion::compute on tree() except right after an edit, until
-    /// AoShading either updates it (updateAo with the edited boxes, while
-    /// shading is on, coalesced) or drops it (shading off). A loaded or
+    /// AoShading either updates it (an AmbientOcclusion::Update computed on
+    /// a worker thread for a copy of the tree, then applyAoUpdate; or
+    /// updateAo with the edited boxes, while shading is on, coalesced) or
+    /// drops it (shading off). A loaded or
     /// swapped-in project keeps the AO it holds, which matches its tree.
     const std::optional<AmbientOcclusion>& ao() const { return mProject.ao; }
     /// Sets (or, with nullopt, drops) the AO; the caller computed it for tree().
@@ -96,6 +98,9 @@ public:
     /// AmbientOcclusion::update on tree() for edits confined to `edited`
     /// (no-op without AO). Same exceptions as AmbientOcclusion::update.
     void updateAo(std::span<const Box> edited);
+    /// AmbientOcclusion::apply (no-op without AO): the AO then describes
+    /// the tree the update was computed for. Same exceptions.
+    void applyAoUpdate(AmbientOcclusion::Update update);
 
     /// The first solid voxel along a world ray (the core's exact ray cast,
     /// through the live octree, so an edit costs the next pick nothing),

@@ -5,7 +5,8 @@
 // - the scene update after one paint click in that scene (1M+ solid
 //   voxels): the edit through Document::apply, then VoxelScene::update of
 //   the touched chunks (excluding GPU time), and separately the cost the
-//   next pick pays for the ray caster's snapshot of the edited tree.
+//   next pick pays for the ray caster's snapshot of the edited tree;
+// - the AO update after that click, the GUI thread's part and the worker's.
 // Counters: solid voxels, faces, triangles drawn per solid voxel.
 //
 // Needs a QApplication for the VtkView the scene lives in; nothing is shown
@@ -22,6 +23,7 @@
 
 #include <QApplication>
 
+#include <chrono>
 #include <cstdlib>
 #include <memory>
 
@@ -151,11 +153,60 @@ void BM_PickAfterEdit(benchmark::State& state)
     state.counters["solid_voxels"] = double(document.tree().solidVoxelCount());
 }
 
+/// The AO update after one paint click with View > AO Shading on (cones,
+/// default settings), split as AoShading runs it: the GUI thread copies
+/// the tree and later applies the Update and rebuilds the chunks near the
+/// click (`gui_ms`); the worker thread computes it (`worker_ms`, what the
+/// window no longer waits for). The time per iteration is the sum.
+void BM_AoUpdateAfterClick(benchmark::State& state)
+{
+    const VoxelGrid& grid = bunnyGrid(int(state.range(0)));
+    Project project;
+    project.grid = grid;
+    Document document;
+    document.replace(std::move(project), QString(), QStringLiteral("bench"));
+    AmbientOcclusion ao;
+    ao.compute(document.tree());
+    document.setAo(std::move(ao));
+    VtkView view;
+    VoxelScene scene(view);
+    scene.rebuildAll(document.grid(), &*document.ao());
+    const Index3 v = paintTarget(document.tree());
+    bool solid = true;
+    double gui = 0.0, worker = 0.0;
+    using Clock = std::chrono::steady_clock;
+    const auto ms = [](Clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); };
+    for (auto _ : state) {
+        state.PauseTiming();
+        const VoxelChange change{v, solid};
+        document.apply({&change, 1});
+        scene.update(document.grid(), std::span<const Index3>(&v, 1), &*document.ao());
+        solid = !solid;
+        const std::vector<Box> boxes{{v, v}};
+        state.ResumeTiming();
+        const auto t0 = Clock::now();
+        const Octree copy = document.tree();
+        const auto t1 = Clock::now();
+        AmbientOcclusion::Update u =
+            AmbientOcclusion::recompute(document.ao()->settings(), document.ao()->levels(), copy, boxes);
+        const auto t2 = Clock::now();
+        document.applyAoUpdate(std::move(u));
+        scene.updateNear(document.grid(), boxes, document.ao()->influenceRadius(), &*document.ao());
+        const auto t3 = Clock::now();
+        gui += ms(t1 - t0) + ms(t3 - t2);
+        worker += ms(t2 - t1);
+    }
+    state.counters["gui_ms"] = gui / double(state.iterations());
+    state.counters["worker_ms"] = worker / double(state.iterations());
+    state.counters["faces"] = double(document.ao()->faceCount());
+}
+
 } // namespace
 
 BENCHMARK(BM_ChunkMesherFullBuild)->Arg(256)->Arg(512)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SceneRebuildAll)->Arg(256)->Arg(512)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PaintClickUpdate)->Arg(512)->Arg(1024)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_AoUpdateAfterClick)->Arg(256)->Arg(512)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PickAfterEdit)->Arg(512)->Arg(1024)->Unit(benchmark::kMillisecond);
 
 int main(int argc, char** argv)

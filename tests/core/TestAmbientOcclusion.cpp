@@ -359,6 +359,85 @@ private slots:
         QVERIFY(incremental == before);
     }
 
+    void updatesComputedApartChainToTheFullResult_data() { incrementalUpdateEqualsFullRecompute_data(); }
+    void updatesComputedApartChainToTheFullResult()
+    {
+        // The editor's order: an Update is computed from a copy of the tree
+        // while more edits land; it is applied, then the next one (for the
+        // edits made meanwhile, on the newer tree) is.
+        QFETCH(int, mode);
+        QFETCH(double, distance);
+        std::mt19937_64 rng(std::uint64_t(mode) * 13 + 3);
+        Octree t = randomScene(6, rng);
+        AmbientOcclusion shown(settingsFor(AoMode(mode), distance, 6));
+        shown.compute(t);
+        std::uniform_int_distribution<std::int64_t> c(0, t.size() - 1);
+        const auto editSome = [&](std::vector<Box>& edited) {
+            for (int e = 1 + int(rng() % 3); e > 0; --e) {
+                const Index3 lo{c(rng), c(rng), c(rng)};
+                const Box b{lo,
+                            {std::min(t.size() - 1, lo.x + std::int64_t(rng() % 4)),
+                             std::min(t.size() - 1, lo.y + std::int64_t(rng() % 4)),
+                             std::min(t.size() - 1, lo.z + std::int64_t(rng() % 4))}};
+                t.fillBox(b, rng() % 2 == 0);
+                edited.push_back(b);
+            }
+        };
+        std::vector<Box> first;
+        editSome(first);
+        for (int round = 0; round < 4; ++round) {
+            const Octree copy = t;
+            AmbientOcclusion::Update u = AmbientOcclusion::recompute(shown.settings(), shown.levels(), copy, first);
+            std::vector<Box> meanwhile;
+            editSome(meanwhile); // the tree moves on; `shown` is still readable
+            QVERIFY(!u.whole || !std::isfinite(distance));
+            shown.apply(std::move(u));
+            AmbientOcclusion atCopy(shown.settings());
+            atCopy.compute(copy);
+            QVERIFY2(shown == atCopy, qPrintable(QString("round %1, first update").arg(round)));
+            first = meanwhile;
+        }
+        shown.apply(AmbientOcclusion::recompute(shown.settings(), shown.levels(), t, first));
+        AmbientOcclusion full(shown.settings());
+        full.compute(t);
+        QVERIFY(shown == full);
+    }
+
+    void applyRefusesAnUpdateOfOtherValues()
+    {
+        std::mt19937_64 rng(21);
+        const Octree t = randomScene(5, rng);
+        AmbientOcclusion ao(settingsFor(AoMode::Sky, 6.0));
+        const Box edit{{1, 1, 1}, {3, 3, 3}};
+        // Never computed: a recompute for levels 0 is whole and equals compute().
+        AmbientOcclusion::Update whole = AmbientOcclusion::recompute(ao.settings(), 0, t, {&edit, 1});
+        QVERIFY(whole.whole);
+        AmbientOcclusion fresh(ao.settings());
+        fresh.apply(std::move(whole));
+        ao.compute(t);
+        QVERIFY(fresh == ao);
+        // A partial update of values never computed, other settings, other levels.
+        AmbientOcclusion empty(ao.settings());
+        QVERIFY_THROWS_EXCEPTION(Error,
+                                 empty.apply(AmbientOcclusion::recompute(ao.settings(), t.levels(), t, {&edit, 1})));
+        QCOMPARE(empty.faceCount(), std::size_t(0));
+        const AmbientOcclusion before = ao;
+        QVERIFY_THROWS_EXCEPTION(
+            Error, ao.apply(AmbientOcclusion::recompute(settingsFor(AoMode::Sky, 7.0), t.levels(), t, {&edit, 1})));
+        QVERIFY(ao == before);
+        const Octree deeper(6);
+        QVERIFY_THROWS_EXCEPTION(Error, AmbientOcclusion::recompute(ao.settings(), t.levels(), deeper, {&edit, 1}));
+        AmbientOcclusion::Update other =
+            AmbientOcclusion::recompute(ao.settings(), deeper.levels(), deeper, {&edit, 1});
+        QVERIFY_THROWS_EXCEPTION(Error, ao.apply(std::move(other)));
+        QVERIFY(ao == before);
+        // The thread count is how, not what: an update computed on one thread applies.
+        AoSettings oneThread = ao.settings();
+        oneThread.threads = 1;
+        ao.apply(AmbientOcclusion::recompute(oneThread, t.levels(), t, {&edit, 1}));
+        QVERIFY(ao == before); // the tree did not change, so neither do the values
+    }
+
     void influenceRadiusBoundsEveryChange_data()
     {
         QTest::addColumn<int>("mode");

@@ -3,7 +3,9 @@
 // brighter, and off restores the frame exactly; the AO the scene draws is
 // AmbientOcclusion::compute of the document's tree, face for face; after a
 // paint click and after its undo the AO is again exactly compute's (the
-// undo gives back the AO from before the click); Cancel leaves the toggle
+// undo gives back the AO from before the click); the update after an edit
+// runs on a worker while the window keeps control, edits made meanwhile are
+// caught up, and a save in between saves the exact AO; Cancel leaves the toggle
 // off and the scene plain; a new document gets its own AO.
 #include "EditorTestSupport.h"
 
@@ -55,6 +57,8 @@ private slots:
     void shadingDarkensOccludedFacesAndOffRestores();
     void shownAoIsTheComputedAo();
     void paintAndUndoKeepTheAoExact();
+    void updatesRunBesideTheWindowAndCatchUp();
+    void saveDuringAnUpdateSavesTheExactAo();
     void cancelLeavesTheToggleOff();
     void newDocumentGetsItsOwnAo();
     void aoIsSavedAndReopenedWithTheProject();
@@ -68,6 +72,16 @@ private:
         return toggle()->isChecked() && QTest::qWaitFor([&] { return mWindow->aoShading().upToDate(); }, kAoTimeoutMs);
     }
     void checkSceneShowsComputedAo();
+    /// Event loop passes, one at a time, until the update after an edit has
+    /// started. Its end reaches the GUI thread as a queued event, so it
+    /// cannot also have ended within the same pass: right after this the
+    /// update is running on its worker and the window has control.
+    bool passUntilAnUpdateRuns()
+    {
+        for (int pass = 0; pass < 1000000 && !mWindow->aoShading().updateTask(); ++pass)
+            QCoreApplication::processEvents();
+        return mWindow->aoShading().updateTask() != nullptr;
+    }
 
     std::unique_ptr<MainWindow> mWindow;
 };
@@ -156,6 +170,44 @@ void TestAoShading::paintAndUndoKeepTheAoExact()
 
     mWindow->undoStack().redo();
     QTRY_VERIFY_WITH_TIMEOUT(mWindow->aoShading().upToDate(), kAoTimeoutMs);
+    checkSceneShowsComputedAo();
+}
+
+void TestAoShading::updatesRunBesideTheWindowAndCatchUp()
+{
+    QVERIFY(turnOnAndWait());
+    Document& doc = mWindow->document();
+    const std::vector<VoxelChange> first{{{3, 60, 3}, true}, {{4, 60, 3}, true}};
+    QCOMPARE(doc.apply(first), first.size());
+    QVERIFY(!mWindow->aoShading().upToDate());
+    QVERIFY(passUntilAnUpdateRuns());
+    QVERIFY(!mWindow->aoShading().task()); // no dialog, no modal job: the window keeps answering
+    QVERIFY(mWindow->aoShading().shown()); // the AO from before the edit is still drawn
+
+    // Edits while it runs: they wait for it and get an update of their own.
+    const std::vector<VoxelChange> second{{kChimneyTop + Index3{0, 1, 0}, true}, {{80, 50, 40}, false}};
+    QCOMPARE(doc.apply(second), second.size());
+    QVERIFY(mWindow->aoShading().updateTask());
+    QTRY_VERIFY_WITH_TIMEOUT(mWindow->aoShading().upToDate(), kAoTimeoutMs);
+    QVERIFY(*doc.ao() == computed(doc.tree()));
+    checkSceneShowsComputedAo();
+}
+
+void TestAoShading::saveDuringAnUpdateSavesTheExactAo()
+{
+    QTemporaryDir dir;
+    const QString path = dir.filePath(QStringLiteral("edited.vxt"));
+    QVERIFY(turnOnAndWait());
+    const std::vector<VoxelChange> edit{{kChimneyTop + Index3{0, 1, 0}, true}};
+    QCOMPARE(mWindow->document().apply(edit), edit.size());
+    QVERIFY(passUntilAnUpdateRuns());
+    QVERIFY(mWindow->saveTo(path)); // drops the running update and updates in place
+    const Project saved = ProjectFile::load(path.toStdString());
+    QVERIFY(saved.ao.has_value());
+    QVERIFY(*saved.ao == computed(saved.grid.tree()));
+    QVERIFY(saved.grid.tree().isSolid(kChimneyTop.x, kChimneyTop.y + 1, kChimneyTop.z));
+    QTRY_VERIFY_WITH_TIMEOUT(mWindow->aoShading().upToDate(), kAoTimeoutMs);
+    QVERIFY(*mWindow->document().ao() == *saved.ao);
     checkSceneShowsComputedAo();
 }
 

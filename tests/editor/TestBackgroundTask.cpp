@@ -1,6 +1,7 @@
 // BackgroundTask: the job runs off the GUI thread, reports progress, and
 // ends in exactly one of done/failed on the GUI thread; Cancel wins even
-// when it comes after the job's last check.
+// when it comes after the job's last check; without a dialog it runs and
+// cancels the same.
 #include <BackgroundTask.h>
 
 #include <voxtree/Error.h>
@@ -108,6 +109,40 @@ private slots:
         task->cancel();
         QTRY_COMPARE(done + cancelledCount, 1);
         QCOMPARE(cancelledCount, 1);
+    }
+
+    void withoutADialogItRunsAndCancelsTheSame()
+    {
+        QObject owner;
+        std::atomic<Qt::HANDLE> workThread{nullptr};
+        int done = 0, cancelledCount = 0;
+        BackgroundTask* quick = BackgroundTask::startWithoutDialog(
+            &owner,
+            [&](const ProgressFn& progress) {
+                workThread = QThread::currentThreadId();
+                QVERIFY(progress(1.0));
+            },
+            [&] { ++done; }, [&](const QString&, bool) { ++cancelledCount; });
+        QVERIFY(quick->dialog() == nullptr);
+        QTRY_COMPARE(done + cancelledCount, 1);
+        QCOMPARE(done, 1);
+        QVERIFY(workThread.load() != QThread::currentThreadId());
+
+        std::atomic<bool> started{false};
+        BackgroundTask* endless = BackgroundTask::startWithoutDialog(
+            &owner,
+            [&](const ProgressFn& progress) {
+                started = true;
+                while (progress(0.5))
+                    QThread::yieldCurrentThread();
+                throw Error(Error::Kind::Cancelled, "cancelled");
+            },
+            [&] { ++done; }, [&](const QString& r, bool c) { cancelledCount += (c && r.isEmpty()) ? 1 : 0; });
+        QTRY_VERIFY(started.load());
+        QVERIFY(endless->dialog() == nullptr);
+        endless->cancel();
+        QTRY_COMPARE(cancelledCount, 1);
+        QCOMPARE(done, 1);
     }
 
     void destroyingTheParentJoinsARunningWorker()

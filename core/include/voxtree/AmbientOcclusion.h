@@ -39,6 +39,8 @@
 // equals compute(), bit for bit.
 // Thread safety: compute() and update() use AoSettings::threads threads
 // internally; the object itself must not be used concurrently with them.
+// recompute() touches no object: it may run on one thread while another
+// reads (or apply()s to) the values.
 
 #include <voxtree/Coord.h>
 #include <voxtree/Progress.h>
@@ -117,6 +119,33 @@ public:
     /// @throw Error(InvalidArgument) when the values were computed for a
     /// tree of other levels; Error(Cancelled) as compute().
     void update(const Octree& tree, std::span<const Box> edited, const ProgressFn& progress = {});
+
+    /// update() in two halves, for callers that compute on a worker thread
+    /// while the values stay readable (the editor): recompute() reads only
+    /// the settings, the levels and the tree, never the values; apply()
+    /// splices its faces in. a.update(t, e) equals
+    /// a.apply(recompute(a.settings(), a.levels(), t, e)) bit for bit, and
+    /// so does a chain: an Update for the edits up to some tree, applied,
+    /// then one for the edits after it, gives compute() of the last tree.
+    struct Update {
+        AoSettings settings;
+        int levels = 0;          ///< the tree's
+        bool whole = false;      ///< every face recomputed (nothing computed before, or D infinite)
+        std::vector<Box> region; ///< faces of voxels in these boxes were recomputed (when not whole)
+        Box hull;                ///< the region's bounding box
+        std::vector<Face> faces; ///< the region's exposed faces with their values, in the canonical order
+    };
+    /// `levels` is that of the values the update is for (levels(); 0 when
+    /// never computed: the update is then whole).
+    /// @throw Error(InvalidArgument) for bad settings, or when `levels` is
+    /// not 0 and not the tree's; Error(Cancelled) when `progress` returns
+    /// false.
+    static Update recompute(const AoSettings& settings, int levels, const Octree& tree, std::span<const Box> edited,
+                            const ProgressFn& progress = {});
+    /// @throw Error(InvalidArgument) when `update` was computed with other
+    /// settings, for values of other levels, or is a partial update of
+    /// values never computed; the values are then as they were.
+    void apply(Update update);
     /// Faces whose voxel is farther than this (Chebyshev distance, voxels)
     /// from every edited voxel keep their exposure and value; max() when D
     /// is infinite.
