@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <bit>
 #include <cmath>
 #include <cstring>
 #include <exception>
@@ -39,6 +40,42 @@ bool overlapsAny(std::span<const Box> regions, const Box& b)
         if (overlaps(r, b))
             return true;
     return false;
+}
+
+std::uint64_t keyOf(Index3 v)
+{
+    return mortonKey(std::uint32_t(v.x), std::uint32_t(v.y), std::uint32_t(v.z));
+}
+
+/// Inclusive ranges of Morton keys, ascending and disjoint, that together
+/// hold every voxel of `box` (and some outside it): the box split along the
+/// octree's node boundaries, a few levels deep, so the ranges skip most of
+/// what lies between its corners in Morton order. Morton keys grow with
+/// each coordinate, so a piece inside one node has its keys between its
+/// corners' keys.
+void keyRanges(const Box& box, int depth, std::vector<std::pair<std::uint64_t, std::uint64_t>>& out)
+{
+    const std::uint64_t differ = std::uint64_t(box.min.x ^ box.max.x) | std::uint64_t(box.min.y ^ box.max.y) |
+                                 std::uint64_t(box.min.z ^ box.max.z);
+    if (depth == 0 || differ == 0) {
+        out.emplace_back(keyOf(box.min), keyOf(box.max));
+        return;
+    }
+    // The smallest node holding the box has children of size `half`: split
+    // at their boundary along each axis the box crosses; children in Morton
+    // order (x fastest).
+    const std::int64_t half = std::int64_t(1) << (63 - std::countl_zero(differ));
+    const auto split = [half](std::int64_t lo, std::int64_t hi) {
+        const std::int64_t mid = (hi / half) * half; // the boundary inside [lo, hi], if any
+        return mid > lo ? std::array<std::pair<std::int64_t, std::int64_t>, 2>{{{lo, mid - 1}, {mid, hi}}}
+                        : std::array<std::pair<std::int64_t, std::int64_t>, 2>{{{lo, hi}, {1, 0}}};
+    };
+    const auto xs = split(box.min.x, box.max.x), ys = split(box.min.y, box.max.y), zs = split(box.min.z, box.max.z);
+    for (const auto& z : zs)
+        for (const auto& y : ys)
+            for (const auto& x : xs)
+                if (x.first <= x.second && y.first <= y.second && z.first <= z.second)
+                    keyRanges({{x.first, y.first, z.first}, {x.second, y.second, z.second}}, depth - 1, out);
 }
 
 Box spanning(Index3 a, Index3 b)
@@ -477,20 +514,45 @@ void AmbientOcclusion::apply(Update u)
                                                       std::to_string(mLevels));
     if (u.region.empty())
         return;
-    std::vector<Face> merged;
-    merged.reserve(mFaces.size() + u.faces.size());
-    std::size_t j = 0;
-    for (const Face& f : mFaces) {
-        const Index3 v = f.voxel();
-        if (u.hull.contains(v) && inAny(u.region, v))
-            continue; // recomputed (or gone)
-        while (j < u.faces.size() && faceLess(u.faces[j], f))
-            merged.push_back(u.faces[j++]);
-        merged.push_back(f);
+    // Only faces whose keys lie in the hull's key ranges can be in the
+    // region; the rest stay where they are. The span from the first range
+    // to the last is rebuilt beside and put back in place (one move of
+    // what follows it), so a small edit costs a few binary searches and
+    // that span, not a pass over every face.
+    std::vector<std::pair<std::uint64_t, std::uint64_t>> ranges;
+    keyRanges(u.hull, 3, ranges);
+    VOXTREE_ASSERT(std::is_sorted(ranges.begin(), ranges.end()));
+    const auto keyBelow = [](const Face& f, std::uint64_t k) { return f.key < k; };
+    const auto keyAbove = [](std::uint64_t k, const Face& f) { return k < f.key; };
+    const auto first = std::lower_bound(mFaces.begin(), mFaces.end(), ranges.front().first, keyBelow);
+    std::vector<Face> middle;
+    middle.reserve(u.faces.size() + 64);
+    auto pos = first;
+    auto fresh = u.faces.cbegin();
+    for (const auto& [lo, hi] : ranges) {
+        const auto a = std::lower_bound(pos, mFaces.end(), lo, keyBelow);
+        middle.insert(middle.end(), pos, a); // between two ranges: outside the hull
+        const auto b = std::upper_bound(a, mFaces.end(), hi, keyAbove);
+        for (auto it = a; it != b; ++it) {
+            const Index3 v = it->voxel();
+            if (u.hull.contains(v) && inAny(u.region, v))
+                continue; // recomputed (or gone)
+            for (; fresh != u.faces.cend() && faceLess(*fresh, *it); ++fresh)
+                middle.push_back(*fresh);
+            middle.push_back(*it);
+        }
+        for (; fresh != u.faces.cend() && fresh->key <= hi; ++fresh)
+            middle.push_back(*fresh);
+        pos = b;
     }
-    merged.insert(merged.end(), u.faces.begin() + std::ptrdiff_t(j), u.faces.end());
-    VOXTREE_ASSERT(std::is_sorted(merged.begin(), merged.end(), faceLess));
-    mFaces = std::move(merged);
+    VOXTREE_ASSERT(fresh == u.faces.cend()); // every region voxel's key is in a range
+    const auto begin = std::size_t(first - mFaces.begin()), end = std::size_t(pos - mFaces.begin());
+    if (middle.size() > end - begin)
+        mFaces.insert(mFaces.begin() + std::ptrdiff_t(end), middle.size() - (end - begin), Face{});
+    else
+        mFaces.erase(mFaces.begin() + std::ptrdiff_t(begin + middle.size()), mFaces.begin() + std::ptrdiff_t(end));
+    std::copy(middle.begin(), middle.end(), mFaces.begin() + std::ptrdiff_t(begin));
+    VOXTREE_ASSERT(std::is_sorted(mFaces.begin(), mFaces.end(), faceLess));
 }
 
 std::optional<float> AmbientOcclusion::value(Index3 v, int face) const

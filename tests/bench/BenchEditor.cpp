@@ -173,7 +173,7 @@ void BM_AoUpdateAfterClick(benchmark::State& state)
     scene.rebuildAll(document.grid(), &*document.ao());
     const Index3 v = paintTarget(document.tree());
     bool solid = true;
-    double gui = 0.0, worker = 0.0;
+    double copying = 0.0, worker = 0.0, applying = 0.0, rebuilding = 0.0;
     using Clock = std::chrono::steady_clock;
     const auto ms = [](Clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); };
     for (auto _ : state) {
@@ -191,13 +191,20 @@ void BM_AoUpdateAfterClick(benchmark::State& state)
             AmbientOcclusion::recompute(document.ao()->settings(), document.ao()->levels(), copy, boxes);
         const auto t2 = Clock::now();
         document.applyAoUpdate(std::move(u));
-        scene.updateNear(document.grid(), boxes, document.ao()->influenceRadius(), &*document.ao());
         const auto t3 = Clock::now();
-        gui += ms(t1 - t0) + ms(t3 - t2);
+        scene.updateNear(document.grid(), boxes, document.ao()->influenceRadius(), &*document.ao());
+        const auto t4 = Clock::now();
+        copying += ms(t1 - t0);
         worker += ms(t2 - t1);
+        applying += ms(t3 - t2);
+        rebuilding += ms(t4 - t3);
     }
-    state.counters["gui_ms"] = gui / double(state.iterations());
-    state.counters["worker_ms"] = worker / double(state.iterations());
+    const double n = double(state.iterations());
+    state.counters["gui_ms"] = (copying + applying + rebuilding) / n;
+    state.counters["copy_ms"] = copying / n;
+    state.counters["apply_ms"] = applying / n;
+    state.counters["chunks_ms"] = rebuilding / n;
+    state.counters["worker_ms"] = worker / n;
     state.counters["faces"] = double(document.ao()->faceCount());
 }
 

@@ -403,6 +403,38 @@ private slots:
         QVERIFY(shown == full);
     }
 
+    void smallEditsAcrossNodeBoundariesUpdateExactly()
+    {
+        // apply() looks only at the faces in the key ranges of the edit's
+        // hull, split along node boundaries: edits straddling the big
+        // boundaries (the centre, quarters) and at the grid's faces, in
+        // every combination of axes, against a full computation.
+        std::mt19937_64 rng(77);
+        Octree t = randomScene(8, rng);
+        AmbientOcclusion ao(settingsFor(AoMode::Sky, 3.0));
+        ao.compute(t);
+        const std::int64_t n = t.size();
+        const std::array<std::int64_t, 5> at{0, n / 4, n / 2, 3 * n / 4, n - 2};
+        int checked = 0;
+        for (std::int64_t x : at)
+            for (std::int64_t y : at)
+                for (std::int64_t z : {at[0], at[2], at[4]}) {
+                    const Box edit{{std::max<std::int64_t>(0, x - 1), std::max<std::int64_t>(0, y - 1),
+                                    std::max<std::int64_t>(0, z - 1)},
+                                   {x, y, z}};
+                    t.fillBox(edit, (x + y + z) % 3 != 0);
+                    ao.update(t, {&edit, 1});
+                    if (++checked % 15 == 0 || x == n / 2) {
+                        AmbientOcclusion full(ao.settings());
+                        full.compute(t);
+                        QVERIFY2(ao == full, qPrintable(QString("edit at %1 %2 %3").arg(x).arg(y).arg(z)));
+                    }
+                }
+        AmbientOcclusion full(ao.settings());
+        full.compute(t);
+        QVERIFY(ao == full);
+    }
+
     void applyRefusesAnUpdateOfOtherValues()
     {
         std::mt19937_64 rng(21);
