@@ -15,6 +15,10 @@
 
 namespace voxtree::editor {
 
+namespace {
+constexpr int kUpdatePollMs = 250;
+} // namespace
+
 AoShading::AoShading(Document& document, VoxelScene& scene, QWidget* window)
     : QObject(window), mDocument(document), mScene(scene), mWindow(window),
       mAction(new QAction(tr("&AO Shading"), window))
@@ -26,6 +30,11 @@ AoShading::AoShading(Document& document, VoxelScene& scene, QWidget* window)
     mFlushTimer.setSingleShot(true);
     mFlushTimer.setInterval(0);
     connect(&mFlushTimer, &QTimer::timeout, this, &AoShading::startUpdate);
+    mUpdatePoll.setInterval(kUpdatePollMs);
+    connect(&mUpdatePoll, &QTimer::timeout, this, [this] {
+        if (mUpdate)
+            emit message(tr("Updating ambient occlusion... %1%").arg(int(mUpdate->fraction() * 100.0)));
+    });
 }
 
 AoShading::~AoShading()
@@ -150,6 +159,7 @@ void AoShading::dropUpdate()
         mUpdate->cancel(); // it ends on its own; its result is dropped (the caller bumped mJob)
     mUpdate = nullptr;
     mInFlight = 0;
+    mUpdatePoll.stop();
 }
 
 void AoShading::startUpdate()
@@ -166,6 +176,8 @@ void AoShading::startUpdate()
     const int levels = mDocument.ao()->levels();
     mInFlight = mPending.size();
     mUpdateClock.start();
+    mUpdatePoll.start();
+    emit message(tr("Updating ambient occlusion..."));
     mUpdate = BackgroundTask::startWithoutDialog(
         this,
         [tree, boxes, result, settings, levels](const ProgressFn& progress) {
@@ -175,6 +187,7 @@ void AoShading::startUpdate()
             if (job != mJob)
                 return;
             mUpdate = nullptr;
+            mUpdatePoll.stop();
             if (!mDocument.ao())
                 return; // dropped meanwhile (every way to drop it also bumps mJob)
             try {
@@ -193,7 +206,7 @@ void AoShading::startUpdate()
         [this, job](const QString& reason, bool cancelled) {
             if (job != mJob)
                 return;
-            mUpdate = nullptr;
+            dropUpdate();
             turnOff(cancelled ? tr("Ambient occlusion update cancelled.")
                               : tr("Ambient occlusion dropped: %1").arg(reason));
         });

@@ -17,7 +17,9 @@
 // influenceRadius() of those boxes. Edits made meanwhile stay pending and
 // start the next update when it ends, so the AO catches up with a stroke
 // (each update is exact for the tree it copied; until it lands, faces of
-// new voxels are drawn unoccluded). Edits made while the first compute
+// new voxels are drawn unoccluded, the status bar says "Updating ambient
+// occlusion..." with its progress, and turning shading off cancels it).
+// Edits made while the first compute
 // runs are kept pending and updated the same way after it. flush() (before
 // a save) drops a running update and brings the AO up to date
 // synchronously. A new document drops the AO, and recomputes it when on.
@@ -96,6 +98,7 @@ private:
     QPointer<BackgroundTask> mUpdate;
     std::size_t mInFlight = 0; ///< pending boxes the running update covers (the first ones)
     QElapsedTimer mUpdateClock;
+    QTimer mUpdatePoll; ///< while an update runs: its progress in the status bar
     QTimer mFlushTimer;
     int mJob = 0; ///< bumped by every start, off and new document: a task's result counts only for its own job
 };

@@ -183,6 +183,7 @@ void TestAoShading::updatesRunBesideTheWindowAndCatchUp()
     QVERIFY(passUntilAnUpdateRuns());
     QVERIFY(!mWindow->aoShading().task()); // no dialog, no modal job: the window keeps answering
     QVERIFY(mWindow->aoShading().shown()); // the AO from before the edit is still drawn
+    QVERIFY(mWindow->statusBar()->currentMessage().startsWith(QStringLiteral("Updating ambient occlusion")));
 
     // Edits while it runs: they wait for it and get an update of their own.
     const std::vector<VoxelChange> second{{kChimneyTop + Index3{0, 1, 0}, true}, {{80, 50, 40}, false}};
@@ -190,7 +191,22 @@ void TestAoShading::updatesRunBesideTheWindowAndCatchUp()
     QVERIFY(mWindow->aoShading().updateTask());
     QTRY_VERIFY_WITH_TIMEOUT(mWindow->aoShading().upToDate(), kAoTimeoutMs);
     QVERIFY(*doc.ao() == computed(doc.tree()));
+    QVERIFY(mWindow->statusBar()->currentMessage().startsWith(QStringLiteral("Ambient occlusion updated in")));
     checkSceneShowsComputedAo();
+
+    // Turning shading off while an update runs cancels it: the AO, stale
+    // now, is dropped rather than saved.
+    const std::vector<VoxelChange> third{{{5, 60, 3}, true}};
+    QCOMPARE(doc.apply(third), third.size());
+    QVERIFY(passUntilAnUpdateRuns());
+    QPointer<BackgroundTask> running = mWindow->aoShading().updateTask();
+    toggle()->trigger();
+    QVERIFY(!toggle()->isChecked());
+    QVERIFY(!mWindow->aoShading().updateTask());
+    QVERIFY(!doc.ao());
+    QTRY_VERIFY(running.isNull()); // it ended (and deleted itself) without touching anything
+    QVERIFY(!doc.ao());
+    QVERIFY(!mWindow->scene().shaded());
 }
 
 void TestAoShading::saveDuringAnUpdateSavesTheExactAo()
