@@ -44,6 +44,14 @@ const VoxelGrid& bunnyGrid(int resolution)
     return *g;
 }
 
+/// The document holds the bunny at `resolution`, as if opened.
+void openBunny(Document& document, int resolution)
+{
+    Project project;
+    project.grid = bunnyGrid(resolution);
+    document.replace(std::move(project), QString(), QStringLiteral("bench"));
+}
+
 std::vector<Index3> chunksOf(const Octree& tree)
 {
     std::vector<Index3> chunks;
@@ -105,11 +113,8 @@ void BM_SceneRebuildAll(benchmark::State& state)
 /// polydata), as MainWindow runs them.
 void BM_PaintClickUpdate(benchmark::State& state)
 {
-    const VoxelGrid& grid = bunnyGrid(int(state.range(0)));
-    Project project;
-    project.grid = grid;
     Document document;
-    document.replace(std::move(project), QString(), QStringLiteral("bench"));
+    openBunny(document, int(state.range(0)));
     VtkView view;
     VoxelScene scene(view);
     scene.rebuildAll(document.grid());
@@ -132,11 +137,8 @@ void BM_PaintClickUpdate(benchmark::State& state)
 /// snapshot of the edited tree (what a hover or the next stroke step pays).
 void BM_PickAfterEdit(benchmark::State& state)
 {
-    const VoxelGrid& grid = bunnyGrid(int(state.range(0)));
-    Project project;
-    project.grid = grid;
     Document document;
-    document.replace(std::move(project), QString(), QStringLiteral("bench"));
+    openBunny(document, int(state.range(0)));
     const Index3 v = paintTarget(document.tree());
     const GridFrame& frame = document.grid().frame();
     const glm::dvec3 target = frame.voxelCentre(v);
@@ -160,11 +162,8 @@ void BM_PickAfterEdit(benchmark::State& state)
 /// window no longer waits for). The time per iteration is the sum.
 void BM_AoUpdateAfterClick(benchmark::State& state)
 {
-    const VoxelGrid& grid = bunnyGrid(int(state.range(0)));
-    Project project;
-    project.grid = grid;
     Document document;
-    document.replace(std::move(project), QString(), QStringLiteral("bench"));
+    openBunny(document, int(state.range(0)));
     AmbientOcclusion ao;
     ao.compute(document.tree());
     document.setAo(std::move(ao));

@@ -51,6 +51,20 @@ std::vector<std::tuple<std::uint64_t, int>> bruteFaces(const Octree& t)
     return out;
 }
 
+/// Fills or clears (at random) a box of 1 to `extent` voxels per side at a
+/// random place in `t` (clipped to the grid) and returns it.
+Box editRandomBox(Octree& t, std::mt19937_64& rng, int extent)
+{
+    std::uniform_int_distribution<std::int64_t> c(0, t.size() - 1);
+    const Index3 lo{c(rng), c(rng), c(rng)};
+    const Box b{lo,
+                {std::min(t.size() - 1, lo.x + std::int64_t(rng() % std::uint64_t(extent))),
+                 std::min(t.size() - 1, lo.y + std::int64_t(rng() % std::uint64_t(extent))),
+                 std::min(t.size() - 1, lo.z + std::int64_t(rng() % std::uint64_t(extent)))}};
+    t.fillBox(b, rng() % 2 == 0);
+    return b;
+}
+
 Octree randomScene(int levels, std::mt19937_64& rng)
 {
     Octree t(levels);
@@ -338,13 +352,7 @@ private slots:
                     t.setSolid(v.x, v.y, v.z, !t.isSolid(v.x, v.y, v.z));
                     edited.push_back({v, v});
                 } else {
-                    const Index3 lo{c(rng), c(rng), c(rng)};
-                    const Box b{lo,
-                                {std::min(t.size() - 1, lo.x + std::int64_t(rng() % 6)),
-                                 std::min(t.size() - 1, lo.y + std::int64_t(rng() % 6)),
-                                 std::min(t.size() - 1, lo.z + std::int64_t(rng() % 6))}};
-                    t.fillBox(b, rng() % 2 == 0);
-                    edited.push_back(b);
+                    edited.push_back(editRandomBox(t, rng, 6));
                 }
             }
             incremental.update(t, edited);
@@ -371,17 +379,9 @@ private slots:
         Octree t = randomScene(6, rng);
         AmbientOcclusion shown(settingsFor(AoMode(mode), distance, 6));
         shown.compute(t);
-        std::uniform_int_distribution<std::int64_t> c(0, t.size() - 1);
         const auto editSome = [&](std::vector<Box>& edited) {
-            for (int e = 1 + int(rng() % 3); e > 0; --e) {
-                const Index3 lo{c(rng), c(rng), c(rng)};
-                const Box b{lo,
-                            {std::min(t.size() - 1, lo.x + std::int64_t(rng() % 4)),
-                             std::min(t.size() - 1, lo.y + std::int64_t(rng() % 4)),
-                             std::min(t.size() - 1, lo.z + std::int64_t(rng() % 4))}};
-                t.fillBox(b, rng() % 2 == 0);
-                edited.push_back(b);
-            }
+            for (int e = 1 + int(rng() % 3); e > 0; --e)
+                edited.push_back(editRandomBox(t, rng, 4));
         };
         std::vector<Box> first;
         editSome(first);
