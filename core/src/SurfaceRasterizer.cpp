@@ -3,7 +3,14 @@
 #include <glm/geometric.hpp>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdlib>
+
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#define VOXTREE_SMALL_BOX_AVX512 1
+#endif
 
 namespace voxtree {
 
@@ -175,6 +182,12 @@ void SurfaceRasterizer::rasterize(const TriangleVoxelTest& t, BrickMap& out) con
     std::int64_t lo[3], hi[3];
     if (!clippedBounds(t, lo, hi))
         return;
+#ifdef VOXTREE_SMALL_BOX_AVX512
+    if (hi[0] - lo[0] < kSmallBox && hi[1] - lo[1] < kSmallBox && hi[2] - lo[2] < kSmallBox && smallBoxEnabled()) {
+        smallBox(t, lo, hi, out);
+        return;
+    }
+#endif
     const glm::dvec3 an = glm::abs(t.normal());
     if (an.x >= an.y && an.x >= an.z)
         sweep<0>(t, lo, hi, out);
@@ -266,6 +279,171 @@ void SurfaceRasterizer::sweep(const TriangleVoxelTest& t, const std::int64_t lo[
         }
     }
 }
+
+bool SurfaceRasterizer::smallBoxEnabled()
+{
+#ifdef VOXTREE_SMALL_BOX_AVX512
+    static const bool enabled = [] {
+        const char* off = std::getenv("VOXTREE_NO_AVX512");
+        __builtin_cpu_init();
+        return __builtin_cpu_supports("avx512f") && !(off && *off && *off != '0');
+    }();
+    return enabled;
+#else
+    return false;
+#endif
+}
+
+#ifdef VOXTREE_SMALL_BOX_AVX512
+
+namespace {
+
+/// Lanes 0..7 of one row of voxels along an axis, for smallBox.
+using Lanes = __m512d;
+
+/// Voxels of one row passing one separating axis, as 8 lane bits: d_j are
+/// the three vertices' values of the axis (TriangleVoxelTest computes the
+/// same doubles), and the test fails when all three exceed rad or all
+/// three are below -rad (for finite values the same as its min > rad ||
+/// max < -rad).
+__attribute__((target("avx512f"))) inline unsigned passes(Lanes d0, Lanes d1, Lanes d2, Lanes rad, Lanes negRad)
+{
+    const __mmask8 le = _mm512_cmp_pd_mask(d0, rad, _CMP_LE_OQ) | _mm512_cmp_pd_mask(d1, rad, _CMP_LE_OQ) |
+                        _mm512_cmp_pd_mask(d2, rad, _CMP_LE_OQ);
+    const __mmask8 ge = _mm512_cmp_pd_mask(d0, negRad, _CMP_GE_OQ) | _mm512_cmp_pd_mask(d1, negRad, _CMP_GE_OQ) |
+                        _mm512_cmp_pd_mask(d2, negRad, _CMP_GE_OQ);
+    return unsigned(le & ge);
+}
+
+/// passesEdgeAxes<Axis> for every voxel of the box, by rows: rows[row]
+/// holds the bits of the lanes that pass the three edge axes, with
+/// LanesOnU choosing which of the two coordinates the axes depend on runs
+/// along the lanes (u = Axis + 1, v = Axis + 2, mod 3). r[k][j] holds
+/// vertex_j[k] - centre_k for the voxels along axis k.
+template <int Axis, bool LanesOnU>
+__attribute__((target("avx512f"))) void edgeRows(const TriangleVoxelTest& t, const Lanes (&r)[3][3], const int n[3],
+                                                 unsigned rows[8])
+{
+    constexpr int u = (Axis + 1) % 3, v = (Axis + 2) % 3;
+    constexpr int laneAxis = LanesOnU ? u : v, rowAxis = LanesOnU ? v : u;
+    for (int row = 0; row < 8; ++row)
+        rows[row] = row < n[rowAxis] ? (1u << n[laneAxis]) - 1 : 0u;
+    for (int i = 0; i < 3; ++i) {
+        const glm::dvec3& e = t.edge(i);
+        const double rad = 0.5 * (std::abs(e[v]) + std::abs(e[u]));
+        // d_j = e[v] * (vertex_j - centre)[u] - e[u] * (vertex_j - centre)[v].
+        const Lanes fu = _mm512_set1_pd(e[v]), fv = _mm512_set1_pd(e[u]);
+        const Lanes pu[3] = {_mm512_mul_pd(fu, r[u][0]), _mm512_mul_pd(fu, r[u][1]), _mm512_mul_pd(fu, r[u][2])};
+        const Lanes pv[3] = {_mm512_mul_pd(fv, r[v][0]), _mm512_mul_pd(fv, r[v][1]), _mm512_mul_pd(fv, r[v][2])};
+        alignas(64) double rowValue[3][8];
+        for (int j = 0; j < 3; ++j)
+            _mm512_store_pd(rowValue[j], LanesOnU ? pv[j] : pu[j]);
+        const Lanes vRad = _mm512_set1_pd(rad), vNeg = _mm512_set1_pd(-rad);
+        for (int row = 0; row < n[rowAxis]; ++row) {
+            Lanes d[3];
+            for (int j = 0; j < 3; ++j) {
+                const Lanes other = _mm512_set1_pd(rowValue[j][row]);
+                d[j] = LanesOnU ? _mm512_sub_pd(pu[j], other) : _mm512_sub_pd(other, pv[j]);
+            }
+            rows[row] &= passes(d[0], d[1], d[2], vRad, vNeg);
+        }
+    }
+}
+
+/// The 4 bits z = 0..3 of brick column (0, 0) for each 4-bit pattern.
+constexpr std::uint64_t columnBits(unsigned nibble)
+{
+    std::uint64_t m = 0;
+    for (unsigned z = 0; z < 4; ++z)
+        if (nibble >> z & 1u)
+            m |= std::uint64_t{1} << (16 * z);
+    return m;
+}
+constexpr std::uint64_t kColumnBits[16] = {columnBits(0),  columnBits(1),  columnBits(2),  columnBits(3),
+                                           columnBits(4),  columnBits(5),  columnBits(6),  columnBits(7),
+                                           columnBits(8),  columnBits(9),  columnBits(10), columnBits(11),
+                                           columnBits(12), columnBits(13), columnBits(14), columnBits(15)};
+
+} // namespace
+
+__attribute__((target("avx512f"))) void SurfaceRasterizer::smallBox(const TriangleVoxelTest& t,
+                                                                    const std::int64_t lo[3], const std::int64_t hi[3],
+                                                                    BrickMap& out) const
+{
+    // r[k][j], lane i: vertex_j[k] - (lo[k] + i + 1/2), as TriangleVoxelTest::relative computes it
+    // (lo[k] + i and the half are exact in double).
+    int n[3];
+    Lanes r[3][3];
+    const Lanes iota = _mm512_set_pd(7, 6, 5, 4, 3, 2, 1, 0), half = _mm512_set1_pd(0.5);
+    for (int k = 0; k < 3; ++k) {
+        n[k] = int(hi[k] - lo[k] + 1);
+        const Lanes c = _mm512_add_pd(_mm512_add_pd(_mm512_set1_pd(double(lo[k])), iota), half);
+        for (int j = 0; j < 3; ++j)
+            r[k][j] = _mm512_sub_pd(_mm512_set1_pd(t.vertex(j)[k]), c);
+    }
+    // Edge axes: of x per y (lanes z), of y per x (lanes z), of z per x (lanes y).
+    unsigned xRows[8], yRows[8], zRows[8];
+    edgeRows<0, false>(t, r, n, xRows); // u = y (rows), v = z (lanes)
+    edgeRows<1, true>(t, r, n, yRows);  // u = z (lanes), v = x (rows)
+    edgeRows<2, false>(t, r, n, zRows); // u = x (rows), v = y (lanes)
+    // The plane: d_j = (n.x * r_x + n.y * r_y) + n.z * r_z.
+    const glm::dvec3& nrm = t.normal();
+    alignas(64) double px[3][8], py[3][8];
+    Lanes pz[3];
+    for (int j = 0; j < 3; ++j) {
+        _mm512_store_pd(px[j], _mm512_mul_pd(_mm512_set1_pd(nrm.x), r[0][j]));
+        _mm512_store_pd(py[j], _mm512_mul_pd(_mm512_set1_pd(nrm.y), r[1][j]));
+        pz[j] = _mm512_mul_pd(_mm512_set1_pd(nrm.z), r[2][j]);
+    }
+    const Lanes vRad = _mm512_set1_pd(t.planeRadius()), vNeg = _mm512_set1_pd(-t.planeRadius());
+    // The bricks touched (at most 3 per axis), their Morton key parts.
+    constexpr int kBricks = (kSmallBox + 6) / 4;
+    const std::int64_t b0[3] = {lo[0] >> 2, lo[1] >> 2, lo[2] >> 2};
+    std::uint64_t masks[kBricks][kBricks][kBricks] = {};
+    const unsigned zShift = unsigned(lo[2] & 3);
+    for (int x = 0; x < n[0]; ++x) {
+        const std::int64_t gx = lo[0] + x;
+        for (unsigned ys = zRows[x]; ys; ys &= ys - 1) {
+            const int y = std::countr_zero(ys);
+            const unsigned zs = xRows[y] & yRows[x];
+            if (!zs)
+                continue;
+            const Lanes s[3] = {_mm512_set1_pd(px[0][x] + py[0][y]), _mm512_set1_pd(px[1][x] + py[1][y]),
+                                _mm512_set1_pd(px[2][x] + py[2][y])};
+            unsigned z = zs & passes(_mm512_add_pd(s[0], pz[0]), _mm512_add_pd(s[1], pz[1]), _mm512_add_pd(s[2], pz[2]),
+                                     vRad, vNeg);
+            const std::int64_t gy = lo[1] + y;
+            if (mThin) {
+                for (unsigned bits = z; bits; bits &= bits - 1) {
+                    const int iz = std::countr_zero(bits);
+                    const glm::dvec3 c{double(gx) + 0.5, double(gy) + 0.5, double(lo[2] + iz) + 0.5};
+                    if (!accept(t, t.relative(c)))
+                        z &= ~(1u << iz);
+                }
+            }
+            // Lane iz is voxel z = lo + iz: bit (lo & 3) + iz of the bricks' columns from b0.
+            z <<= zShift;
+            const unsigned shift = brickBit(std::uint32_t(gx), std::uint32_t(gy), 0);
+            std::uint64_t(&col)[kBricks] = masks[(gx >> 2) - b0[0]][(gy >> 2) - b0[1]];
+            for (int k = 0; k < kBricks; ++k)
+                col[k] |= kColumnBits[(z >> (4 * k)) & 15u] << shift;
+        }
+    }
+    std::uint64_t key[3][kBricks];
+    for (int k = 0; k < 3; ++k)
+        for (int i = 0; i < kBricks; ++i)
+            key[k][i] =
+                BrickMap::mortonBrick(k == 0 ? std::uint32_t(b0[0] + i) : 0, k == 1 ? std::uint32_t(b0[1] + i) : 0,
+                                      k == 2 ? std::uint32_t(b0[2] + i) : 0);
+    const int nb[3] = {int((hi[0] >> 2) - b0[0] + 1), int((hi[1] >> 2) - b0[1] + 1), int((hi[2] >> 2) - b0[2] + 1)};
+    for (int i = 0; i < nb[0]; ++i)
+        for (int j = 0; j < nb[1]; ++j)
+            for (int k = 0; k < nb[2]; ++k)
+                if (masks[i][j][k])
+                    out.orInto(key[0][i] | key[1][j] | key[2][k], masks[i][j][k]);
+}
+
+#endif
 
 void SurfaceRasterizer::rasterizeBruteForce(const TriangleVoxelTest& t, BrickMap& out) const
 {

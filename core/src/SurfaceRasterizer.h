@@ -21,6 +21,14 @@ namespace voxtree {
 
 class SurfaceRasterizer {
 public:
+    /// Triangles whose clipped bounds span at most kSmallBox voxels on
+    /// every axis take smallBox when the CPU has AVX-512 (and the
+    /// environment variable VOXTREE_NO_AVX512 is unset or 0): every voxel
+    /// of the box through the same exact expressions, 8 voxels of a row at
+    /// a time, the rows' results as bit masks written brick by brick.
+    static constexpr int kSmallBox = 8;
+    static bool smallBoxEnabled();
+
     /// `clip` limits the voxels written (local indices, inclusive), e.g. the
     /// grid's bounds.
     SurfaceRasterizer(bool thin, const Box& clip) : mThin(thin), mClip(clip) {}
@@ -39,6 +47,7 @@ public:
     static void range(double a, double b, std::int64_t clipLo, std::int64_t clipHi, std::int64_t& lo, std::int64_t& hi);
 
 private:
+    void smallBox(const TriangleVoxelTest& t, const std::int64_t lo[3], const std::int64_t hi[3], BrickMap& out) const;
     template <int W>
     void sweep(const TriangleVoxelTest& t, const std::int64_t lo[3], const std::int64_t hi[3], BrickMap& out) const;
     bool accept(const TriangleVoxelTest& t, const TriangleVoxelTest::Relative& r) const

@@ -37,6 +37,8 @@ public:
     const glm::dvec3& edge(int i) const { return mE[i]; }
     /// (b - a) x (c - b); zero for a degenerate triangle.
     const glm::dvec3& normal() const { return mN; }
+    /// Half the L1 norm of normal(): the plane axis' reach of the voxel box.
+    double planeRadius() const { return mPlaneRadius; }
 
     Relative relative(const glm::dvec3& centre) const { return {{mV[0] - centre, mV[1] - centre, mV[2] - centre}}; }
 
