@@ -9,6 +9,13 @@ foreach(t TestTriangleMesh TestTriangleVoxelTest TestMeshImporter TestPolygonTri
     target_compile_definitions(${t} PRIVATE VOXTREE_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data")
   endif()
 endforeach()
+# The voxelizer once more without its AVX-512 small-triangle path, as CPUs
+# without AVX-512 run it.
+if(TARGET TestVoxelizer)
+  add_test(NAME core.TestVoxelizerNoAvx512 COMMAND TestVoxelizer)
+  set_tests_properties(core.TestVoxelizerNoAvx512 PROPERTIES LABELS core TIMEOUT 300
+                                                             ENVIRONMENT VOXTREE_NO_AVX512=1)
+endif()
 # Ray casting and ambient occlusion (issue 4).
 foreach(t TestLocalRay TestOctreeSnapshot TestRaycaster TestAmbientOcclusion)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${t}.cpp)

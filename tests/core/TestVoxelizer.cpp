@@ -242,6 +242,12 @@ private slots:
         QTest::newRow("150 tiny triangles") << 10 << 0.5;
         QTest::newRow("axis-parallel edges") << 11 << 1.0;
         QTest::newRow("planes just off voxel corners") << 12 << 1.0;
+        // Triangles spanning 1 to 10 voxels (both sides of the small-box
+        // path's 8), at 0.5 m, tiny (2^-20 m) and huge (2^10 m) voxels.
+        QTest::newRow("spans of 1 to 10 voxels") << 13 << 0.5;
+        QTest::newRow("spans of 1 to 10 voxels, 2^-20 m") << 13 << 0x1p-20;
+        QTest::newRow("spans of 1 to 10 voxels, 2^10 m") << 13 << 1024.0;
+        QTest::newRow("small triangles on the half-voxel lattice") << 14 << 0.5;
     }
     void conservativeMatchesBruteForce()
     {
@@ -320,6 +326,39 @@ private slots:
                 ts.push_back({{{d, 0.2, 0.3}, {0.1, d, 0.4}, {0.2, 0.3, d}}});
                 ts.push_back({{{6.0 + d, 4.0, 0.0}, {4.0, 4.0 + d, 1.5}, {4.0, 4.0, 0.0}}});
                 ts.push_back({{{1.0, 7.0 + off, 2.0}, {5.0, 7.0 + off, 2.0}, {3.0, 9.0, 2.0 + 2.0 * (1.0 + off)}}});
+            }
+            m = triangles(ts);
+            break;
+        }
+        case 13: {
+            // In voxel units: for each span s, triangles whose bounds cover
+            // about s voxels per axis, then scaled to the voxel size.
+            std::mt19937 rng(13);
+            std::uniform_real_distribution<double> pos(0.0, 12.0), unit(0.0, 1.0);
+            std::vector<std::array<glm::dvec3, 3>> ts;
+            for (int span = 1; span <= 10; ++span)
+                for (int i = 0; i < 6; ++i) {
+                    const glm::dvec3 a{pos(rng), pos(rng), pos(rng)};
+                    const double w = span - 0.999 * unit(rng);
+                    const glm::dvec3 b = a + glm::dvec3(w, w * unit(rng), -w * unit(rng));
+                    const glm::dvec3 c = a + glm::dvec3(-w * unit(rng), w, w * unit(rng));
+                    ts.push_back({a * size, b * size, c * size});
+                }
+            m = triangles(ts);
+            break;
+        }
+        case 14: {
+            // Vertices on multiples of half a voxel: faces, edges and
+            // vertices on voxel planes and through voxel centres.
+            std::mt19937 rng(14);
+            std::uniform_int_distribution<int> pos(0, 20), step(-6, 6);
+            std::vector<std::array<glm::dvec3, 3>> ts;
+            for (int i = 0; i < 60; ++i) {
+                const glm::dvec3 a{pos(rng) * 0.25, pos(rng) * 0.25, pos(rng) * 0.25};
+                const glm::dvec3 b = a + glm::dvec3(step(rng), step(rng), i % 3 == 0 ? 0 : step(rng)) * 0.25;
+                const glm::dvec3 c = a + glm::dvec3(step(rng), i % 4 == 0 ? 0 : step(rng), step(rng)) * 0.25;
+                if (glm::cross(b - a, c - a) != glm::dvec3(0.0))
+                    ts.push_back({a, b, c});
             }
             m = triangles(ts);
             break;
