@@ -21,13 +21,8 @@ namespace {
 /// 2^23), far below the distance between voxel centres.
 constexpr double kIndexMargin = 1e-6;
 
-std::int64_t clampIndex(double v)
-{
-    // Local coordinates are within a few 2^21; clamp anything wild.
-    return std::int64_t(std::clamp(v, -4e15, 4e15));
-}
-
-/// floor and ceil of a clamped value, without the libm rounding sequence.
+/// floor and ceil of a value clamped to +-4e15 (local coordinates are
+/// within a few 2^21; anything wild is clamped), without the libm calls.
 std::int64_t floorIndex(double v)
 {
     v = std::clamp(v, -4e15, 4e15);
@@ -159,8 +154,9 @@ void SurfaceRasterizer::range(double a, double b, std::int64_t clipLo, std::int6
                               std::int64_t& hi)
 {
     // Voxel i = [i, i+1] meets [a, b] iff i <= b and i + 1 >= a.
-    lo = std::max(clampIndex(std::ceil(a)) - 1, clipLo);
-    hi = std::min(clampIndex(std::floor(b)), clipHi);
+    // ceilIndex / floorIndex: clampIndex(std::ceil(a)), clampIndex(std::floor(b)) without the libm calls.
+    lo = std::max(ceilIndex(a) - 1, clipLo);
+    hi = std::min(floorIndex(b), clipHi);
 }
 
 bool SurfaceRasterizer::clippedBounds(const TriangleVoxelTest& t, std::int64_t lo[3], std::int64_t hi[3]) const

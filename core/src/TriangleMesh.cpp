@@ -85,10 +85,19 @@ void TriangleMesh::addTriangle(std::uint32_t a, std::uint32_t b, std::uint32_t c
 
 TriangleMesh::Bounds TriangleMesh::bounds() const
 {
+    // Bounds::include without its empty() test per vertex: the same
+    // glm::min / glm::max sequence from the first vertex on.
     Bounds b;
+    if (mTriangles.empty())
+        return b;
+    glm::dvec3 lo = mVertices[mTriangles[0][0]], hi = lo;
     for (const Triangle& t : mTriangles)
-        for (std::uint32_t v : t)
-            b.include(mVertices[v]);
+        for (std::uint32_t v : t) {
+            lo = glm::min(lo, mVertices[v]);
+            hi = glm::max(hi, mVertices[v]);
+        }
+    b.min = lo;
+    b.max = hi;
     return b;
 }
 
