@@ -6,6 +6,7 @@
 #include <bit>
 #include <cmath>
 #include <cstdlib>
+#include <optional>
 
 #if defined(__x86_64__) && defined(__GNUC__)
 #include <immintrin.h>
@@ -346,6 +347,52 @@ __attribute__((target("avx512f"))) void edgeRows(const TriangleVoxelTest& t, con
     }
 }
 
+/// The 23 axes of TriangleVoxelTest::overlapsDiamond (and one zero axis,
+/// which always passes) in three groups of 8 lanes, with their radii.
+struct DiamondAxes {
+    alignas(64) double a[3][24];
+    alignas(64) double rad[24];
+
+    DiamondAxes(const TriangleVoxelTest& t, double margin)
+    {
+        glm::dvec3 axes[24];
+        int k = 0;
+        axes[k++] = t.normal();
+        for (const auto& f : TriangleVoxelTest::kDiamondFaces)
+            axes[k++] = {f[0], f[1], f[2]};
+        for (int i = 0; i < 3; ++i)
+            for (const auto& d : TriangleVoxelTest::kDiamondEdges)
+                axes[k++] = glm::cross(t.edge(i), glm::dvec3(d[0], d[1], d[2]));
+        axes[k++] = glm::dvec3(0.0);
+        for (k = 0; k < 24; ++k) {
+            const glm::dvec3& x = axes[k];
+            const double inf = std::max({std::abs(x.x), std::abs(x.y), std::abs(x.z)});
+            rad[k] = 0.5 * inf + margin * (std::abs(x.x) + std::abs(x.y) + std::abs(x.z));
+            for (int c = 0; c < 3; ++c)
+                a[c][k] = x[c];
+        }
+    }
+
+    /// overlapsDiamond(r, margin): d_j = glm::dot(axis, r.p[j]), i.e.
+    /// (a.x * p.x + a.y * p.y) + a.z * p.z, for all axes at once.
+    __attribute__((target("avx512f"))) bool passes(const TriangleVoxelTest::Relative& r) const
+    {
+        unsigned all = 0xFFFFFFu, bits = 0;
+        for (int g = 0; g < 3; ++g) {
+            const Lanes ax = _mm512_load_pd(a[0] + 8 * g), ay = _mm512_load_pd(a[1] + 8 * g),
+                        az = _mm512_load_pd(a[2] + 8 * g);
+            Lanes d[3];
+            for (int j = 0; j < 3; ++j)
+                d[j] = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(ax, _mm512_set1_pd(r.p[j].x)),
+                                                   _mm512_mul_pd(ay, _mm512_set1_pd(r.p[j].y))),
+                                     _mm512_mul_pd(az, _mm512_set1_pd(r.p[j].z)));
+            const Lanes vr = _mm512_load_pd(rad + 8 * g);
+            bits |= voxtree::passes(d[0], d[1], d[2], vr, _mm512_sub_pd(_mm512_setzero_pd(), vr)) << (8 * g);
+        }
+        return bits == all;
+    }
+};
+
 /// The 4 bits z = 0..3 of brick column (0, 0) for each 4-bit pattern.
 constexpr std::uint64_t columnBits(unsigned nibble)
 {
@@ -392,6 +439,10 @@ __attribute__((target("avx512f"))) void SurfaceRasterizer::smallBox(const Triang
         pz[j] = _mm512_mul_pd(_mm512_set1_pd(nrm.z), r[2][j]);
     }
     const Lanes vRad = _mm512_set1_pd(t.planeRadius()), vNeg = _mm512_set1_pd(-t.planeRadius());
+    std::optional<DiamondAxes> diamondAxes;
+    if (mThin)
+        diamondAxes.emplace(t, kDiamondMargin);
+    const DiamondAxes* diamond = diamondAxes ? &*diamondAxes : nullptr;
     // The bricks touched (at most 3 per axis), their Morton key parts.
     constexpr int kBricks = (kSmallBox + 6) / 4;
     const std::int64_t b0[3] = {lo[0] >> 2, lo[1] >> 2, lo[2] >> 2};
@@ -409,11 +460,11 @@ __attribute__((target("avx512f"))) void SurfaceRasterizer::smallBox(const Triang
             unsigned z = zs & passes(_mm512_add_pd(s[0], pz[0]), _mm512_add_pd(s[1], pz[1]), _mm512_add_pd(s[2], pz[2]),
                                      vRad, vNeg);
             const std::int64_t gy = lo[1] + y;
-            if (mThin) {
+            if (diamond) {
                 for (unsigned bits = z; bits; bits &= bits - 1) {
                     const int iz = std::countr_zero(bits);
                     const glm::dvec3 c{double(gx) + 0.5, double(gy) + 0.5, double(lo[2] + iz) + 0.5};
-                    if (!accept(t, t.relative(c)))
+                    if (!diamond->passes(t.relative(c)))
                         z &= ~(1u << iz);
                 }
             }

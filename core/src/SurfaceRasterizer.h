@@ -50,9 +50,11 @@ private:
     void smallBox(const TriangleVoxelTest& t, const std::int64_t lo[3], const std::int64_t hi[3], BrickMap& out) const;
     template <int W>
     void sweep(const TriangleVoxelTest& t, const std::int64_t lo[3], const std::int64_t hi[3], BrickMap& out) const;
+    /// Thin mode's slack on the diamond test, voxel units.
+    static constexpr double kDiamondMargin = 1e-9;
     bool accept(const TriangleVoxelTest& t, const TriangleVoxelTest::Relative& r) const
     {
-        return !mThin || t.overlapsDiamond(r);
+        return !mThin || t.overlapsDiamond(r, kDiamondMargin);
     }
 
     bool mThin;

@@ -3,6 +3,7 @@
 // mode without 6-connected leaks, solid volume convergence and the inside
 // methods, budgets, progress, cancel and threads.
 #include <voxtree/Error.h>
+#include <voxtree/TriangleVoxelTest.h>
 #include <voxtree/Voxelizer.h>
 
 #include <QtTest>
@@ -11,6 +12,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include <array>
+#include <cfloat>
 #include <cmath>
 #include <deque>
 #include <map>
@@ -158,6 +160,46 @@ VoxelSet referenceConservative(const TriangleMesh& m, double s)
                     }
                 }
             }
+    return out;
+}
+
+/// Thin mode by its definition: every voxel of each triangle's bounds
+/// whose box the triangle meets and whose diamond it meets (1e-9 voxels of
+/// slack), with the vertices in `r`'s local voxel units as the Voxelizer
+/// puts them (a coordinate within 4 ulps of a voxel plane put on it).
+VoxelSet referenceThin(const TriangleMesh& m, const Voxelizer::Result& r)
+{
+    const GridFrame& f = r.grid.frame();
+    const double s = f.voxelSize();
+    const glm::dvec3 o = f.originWorld();
+    const std::int64_t og[3] = {f.origin().x, f.origin().y, f.origin().z};
+    const auto local = [&](const glm::dvec3& p) {
+        glm::dvec3 l;
+        for (int k = 0; k < 3; ++k) {
+            const double q = p[k] / s, n = std::nearbyint(q);
+            l[k] = std::abs(q - n) <= 4.0 * DBL_EPSILON * std::max(1.0, std::abs(q)) && std::abs(n) < 0x1p52
+                       ? double(std::int64_t(n) - og[k])
+                       : (p[k] - o[k]) / s;
+        }
+        return l;
+    };
+    VoxelSet out;
+    for (const auto& tri : m.triangles()) {
+        const TriangleVoxelTest t(local(m.vertices()[tri[0]]), local(m.vertices()[tri[1]]),
+                                  local(m.vertices()[tri[2]]));
+        std::int64_t lo[3], hi[3];
+        for (int k = 0; k < 3; ++k) {
+            lo[k] = std::int64_t(std::ceil(std::min({t.vertex(0)[k], t.vertex(1)[k], t.vertex(2)[k]}))) - 1;
+            hi[k] = std::int64_t(std::floor(std::max({t.vertex(0)[k], t.vertex(1)[k], t.vertex(2)[k]})));
+        }
+        for (std::int64_t z = lo[2]; z <= hi[2]; ++z)
+            for (std::int64_t y = lo[1]; y <= hi[1]; ++y)
+                for (std::int64_t x = lo[0]; x <= hi[0]; ++x) {
+                    const glm::dvec3 c{double(x) + 0.5, double(y) + 0.5, double(z) + 0.5};
+                    if (t.overlapsBox(c) && t.overlapsDiamond(t.relative(c), 1e-9))
+                        out.insert(f.toGlobal({x, y, z}));
+                }
+    }
     return out;
 }
 
@@ -467,6 +509,58 @@ private slots:
         for (const Index3& p : a)
             moved.insert(p + Index3{1000000000, -1000000000, 1000000000});
         QVERIFY(moved == b);
+    }
+
+    void thinMatchesDefinition_data()
+    {
+        QTest::addColumn<int>("kind");
+        QTest::newRow("sphere of 1280 small triangles") << 0;
+        QTest::newRow("spans of 1 to 12 voxels") << 1;
+        QTest::newRow("half-voxel lattice") << 2;
+        QTest::newRow("far from the origin") << 3;
+    }
+    void thinMatchesDefinition()
+    {
+        // Small triangles take the AVX-512 path (where the CPU has it),
+        // larger ones the range sweep; both must be the definition.
+        QFETCH(int, kind);
+        TriangleMesh m;
+        double size = 0.5;
+        if (kind == 0) {
+            m = sphere(3, 9.3, {10.1, 9.7, 10.3});
+        } else if (kind == 1) {
+            std::mt19937 rng(21);
+            std::uniform_real_distribution<double> pos(0.0, 12.0), unit(0.0, 1.0);
+            std::vector<std::array<glm::dvec3, 3>> ts;
+            for (int span = 1; span <= 12; ++span)
+                for (int i = 0; i < 5; ++i) {
+                    const glm::dvec3 a{pos(rng), pos(rng), pos(rng)};
+                    const double w = 0.5 * (span - 0.999 * unit(rng));
+                    ts.push_back({a, a + glm::dvec3(w, w * unit(rng), -w * unit(rng)),
+                                  a + glm::dvec3(-w * unit(rng), w, w * unit(rng))});
+                }
+            m = triangles(ts);
+        } else if (kind == 2) {
+            std::mt19937 rng(22);
+            std::uniform_int_distribution<int> pos(0, 20), step(-6, 6);
+            std::vector<std::array<glm::dvec3, 3>> ts;
+            for (int i = 0; i < 60; ++i) {
+                const glm::dvec3 a{pos(rng) * 0.25, pos(rng) * 0.25, pos(rng) * 0.25};
+                ts.push_back({a, a + glm::dvec3(step(rng), step(rng), i % 3 == 0 ? 0 : step(rng)) * 0.25,
+                              a + glm::dvec3(step(rng), i % 4 == 0 ? 0 : step(rng), step(rng)) * 0.25});
+            }
+            m = triangles(ts);
+        } else {
+            m = sphere(2, 0.0071, {1e6 + 0.00123, -1e6 + 0.00456, 1e6 - 0.00789});
+            size = 0.001;
+        }
+        const Voxelizer::Result r = Voxelizer::voxelize(m, opts(Voxelizer::Mode::Thin, size));
+        QVERIFY(r.grid.tree().validate());
+        const VoxelSet mine = globalVoxels(r);
+        const VoxelSet ref = referenceThin(m, r);
+        QVERIFY(!ref.empty());
+        QCOMPARE(mine.size(), ref.size());
+        QVERIFY(mine == ref);
     }
 
     void thinHasNoSixConnectedLeaks_data()

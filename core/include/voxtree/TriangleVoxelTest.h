@@ -108,17 +108,20 @@ public:
         };
         if (!axisPasses(mN))
             return false;
-        static constexpr double kFace[4][3] = {{1, 1, 1}, {1, 1, -1}, {1, -1, 1}, {-1, 1, 1}};
-        for (const auto& f : kFace)
+        for (const auto& f : kDiamondFaces)
             if (!axisPasses({f[0], f[1], f[2]}))
                 return false;
-        static constexpr double kEdge[6][3] = {{1, 1, 0}, {1, -1, 0}, {1, 0, 1}, {1, 0, -1}, {0, 1, 1}, {0, 1, -1}};
         for (const glm::dvec3& e : mE)
-            for (const auto& d : kEdge)
+            for (const auto& d : kDiamondEdges)
                 if (!axisPasses(glm::cross(e, glm::dvec3(d[0], d[1], d[2]))))
                     return false;
         return true;
     }
+
+    /// overlapsDiamond's axes besides the normal: the octahedron's face
+    /// normals, and its edge directions (crossed with each triangle edge).
+    static constexpr double kDiamondFaces[4][3] = {{1, 1, 1}, {1, 1, -1}, {1, -1, 1}, {-1, 1, 1}};
+    static constexpr double kDiamondEdges[6][3] = {{1, 1, 0}, {1, -1, 0}, {1, 0, 1}, {1, 0, -1}, {0, 1, 1}, {0, 1, -1}};
 
 private:
     glm::dvec3 mV[3];
