@@ -194,108 +194,11 @@ void SurfaceRasterizer::rasterize(const TriangleVoxelTest& t, BrickMap& out) con
         sweep<2>(t, lo, hi, out);
 }
 
-template <int W>
-void SurfaceRasterizer::sweep(const TriangleVoxelTest& t, const std::int64_t lo[3], const std::int64_t hi[3],
-                              BrickMap& out) const
-{
-    // Rows along u, columns along v within a row, voxels along W (the axis
-    // of the normal's largest component) within a column.
-    constexpr int u = (W + 1) % 3, v = (W + 2) % 3;
-    const glm::dvec3& n = t.normal();
-    const double radius = 0.5 * (std::abs(n.x) + std::abs(n.y) + std::abs(n.z));
-    // Centres relative to the box corner `o` (exact: small half-integers).
-    const glm::dvec3 o{double(lo[0]), double(lo[1]), double(lo[2])};
-    const glm::dvec3 p[3] = {t.vertex(0) - o, t.vertex(1) - o, t.vertex(2) - o};
-    double extent = 0.0;
-    for (int k = 0; k < 3; ++k)
-        extent = std::max(extent, std::max({p[0][k], p[1][k], p[2][k]}) - std::min({p[0][k], p[1][k], p[2][k]}));
-    extent += 2.0; // every centre tested is within one voxel of the bounds
-    // The ten axes other than the box normals as linear forms, each along
-    // the line where it varies: the three edge axes of W (independent of
-    // the centre's W) along a row, the plane and the edge axes of u and v
-    // along a column. The v ones do not depend on the column, so their
-    // range is computed once per row.
-    LineAxis col[3], inU[3], inV[3];
-    for (int i = 0; i < 3; ++i) {
-        const glm::dvec3& e = t.edge(i);
-        col[i] = LineAxis::along(LinearAxis::edge<W>(e, p, extent), v);
-        inU[i] = LineAxis::along(LinearAxis::edge<u>(e, p, extent), W);
-        inV[i] = LineAxis::along(LinearAxis::edge<v>(e, p, extent), W);
-    }
-    const LineAxis plane = LineAxis::along(LinearAxis::make(n, radius, p, extent), W);
-    glm::dvec3 c;
-    for (std::int64_t a = lo[u]; a <= hi[u]; ++a) {
-        c[u] = double(a) + 0.5;
-        const double cu = c[u] - o[u];
-        LineRange row, inRow;
-        for (int i = 0; i < 3; ++i) {
-            col[i].narrow(col[i].axis.a[u] * cu, row);
-            inV[i].narrow(inV[i].axis.a[u] * cu, inRow);
-        }
-        if (row.fail || inRow.fail)
-            continue;
-        std::int64_t b0, b1, sb0, sb1;
-        row.may(lo[v], hi[v], b0, b1);
-        row.sure(lo[v], hi[v], sb0, sb1);
-        const double planeU = plane.axis.a[u] * cu;
-        for (std::int64_t b = b0; b <= b1; ++b) {
-            c[v] = double(b) + 0.5;
-            const double cv = c[v] - o[v];
-            if (b < sb0 || b > sb1) {
-                // Near an edge of the projection along W: the exact edge
-                // axes of W decide the whole column.
-                c[W] = double(lo[W]) + 0.5;
-                if (!t.passesEdgeAxes<W>(t.relative(c)))
-                    continue;
-            }
-            LineRange column = inRow;
-            plane.narrow(planeU + plane.axis.a[v] * cv, column);
-            for (int i = 0; i < 3; ++i)
-                inU[i].narrow(inU[i].axis.a[v] * cv, column);
-            if (column.fail)
-                continue;
-            std::int64_t k0, k1, sk0, sk1;
-            column.may(lo[W], hi[W], k0, k1);
-            column.sure(lo[W], hi[W], sk0, sk1);
-            std::int64_t idx[3];
-            idx[u] = a;
-            idx[v] = b;
-            for (std::int64_t k = k0; k <= k1; ++k) {
-                const bool sure = k >= sk0 && k <= sk1;
-                if (!sure || mThin) {
-                    c[W] = double(k) + 0.5;
-                    const TriangleVoxelTest::Relative r = t.relative(c);
-                    if (!sure && !(t.passesPlane(r) && t.passesEdgeAxes<u>(r) && t.passesEdgeAxes<v>(r)))
-                        continue;
-                    if (!accept(t, r))
-                        continue;
-                }
-                idx[W] = k;
-                out.set(std::uint32_t(idx[0]), std::uint32_t(idx[1]), std::uint32_t(idx[2]));
-            }
-        }
-    }
-}
-
-bool SurfaceRasterizer::smallBoxEnabled()
-{
-#ifdef VOXTREE_SMALL_BOX_AVX512
-    static const bool enabled = [] {
-        const char* off = std::getenv("VOXTREE_NO_AVX512");
-        __builtin_cpu_init();
-        return __builtin_cpu_supports("avx512f") && !(off && *off && *off != '0');
-    }();
-    return enabled;
-#else
-    return false;
-#endif
-}
-
 #ifdef VOXTREE_SMALL_BOX_AVX512
 
 namespace {
 
-/// Lanes 0..7 of one row of voxels along an axis, for smallBox.
+/// 8 doubles: 8 voxels of a row (smallBox) or 8 separating axes (DiamondAxes).
 using Lanes = __m512d;
 
 /// Voxels of one row passing one separating axis, as 8 lane bits: d_j are
@@ -310,41 +213,6 @@ __attribute__((target("avx512f"))) inline unsigned passes(Lanes d0, Lanes d1, La
     const __mmask8 ge = _mm512_cmp_pd_mask(d0, negRad, _CMP_GE_OQ) | _mm512_cmp_pd_mask(d1, negRad, _CMP_GE_OQ) |
                         _mm512_cmp_pd_mask(d2, negRad, _CMP_GE_OQ);
     return unsigned(le & ge);
-}
-
-/// passesEdgeAxes<Axis> for every voxel of the box, by rows: rows[row]
-/// holds the bits of the lanes that pass the three edge axes, with
-/// LanesOnU choosing which of the two coordinates the axes depend on runs
-/// along the lanes (u = Axis + 1, v = Axis + 2, mod 3). r[k][j] holds
-/// vertex_j[k] - centre_k for the voxels along axis k.
-template <int Axis, bool LanesOnU>
-__attribute__((target("avx512f"))) void edgeRows(const TriangleVoxelTest& t, const Lanes (&r)[3][3], const int n[3],
-                                                 unsigned rows[8])
-{
-    constexpr int u = (Axis + 1) % 3, v = (Axis + 2) % 3;
-    constexpr int laneAxis = LanesOnU ? u : v, rowAxis = LanesOnU ? v : u;
-    for (int row = 0; row < 8; ++row)
-        rows[row] = row < n[rowAxis] ? (1u << n[laneAxis]) - 1 : 0u;
-    for (int i = 0; i < 3; ++i) {
-        const glm::dvec3& e = t.edge(i);
-        const double rad = 0.5 * (std::abs(e[v]) + std::abs(e[u]));
-        // d_j = e[v] * (vertex_j - centre)[u] - e[u] * (vertex_j - centre)[v].
-        const Lanes fu = _mm512_set1_pd(e[v]), fv = _mm512_set1_pd(e[u]);
-        const Lanes pu[3] = {_mm512_mul_pd(fu, r[u][0]), _mm512_mul_pd(fu, r[u][1]), _mm512_mul_pd(fu, r[u][2])};
-        const Lanes pv[3] = {_mm512_mul_pd(fv, r[v][0]), _mm512_mul_pd(fv, r[v][1]), _mm512_mul_pd(fv, r[v][2])};
-        alignas(64) double rowValue[3][8];
-        for (int j = 0; j < 3; ++j)
-            _mm512_store_pd(rowValue[j], LanesOnU ? pv[j] : pu[j]);
-        const Lanes vRad = _mm512_set1_pd(rad), vNeg = _mm512_set1_pd(-rad);
-        for (int row = 0; row < n[rowAxis]; ++row) {
-            Lanes d[3];
-            for (int j = 0; j < 3; ++j) {
-                const Lanes other = _mm512_set1_pd(rowValue[j][row]);
-                d[j] = LanesOnU ? _mm512_sub_pd(pu[j], other) : _mm512_sub_pd(other, pv[j]);
-            }
-            rows[row] &= passes(d[0], d[1], d[2], vRad, vNeg);
-        }
-    }
 }
 
 /// The 23 axes of TriangleVoxelTest::overlapsDiamond (and one zero axis,
@@ -392,6 +260,154 @@ struct DiamondAxes {
         return bits == all;
     }
 };
+
+} // namespace
+
+#endif
+
+template <int W>
+void SurfaceRasterizer::sweep(const TriangleVoxelTest& t, const std::int64_t lo[3], const std::int64_t hi[3],
+                              BrickMap& out) const
+{
+    // Rows along u, columns along v within a row, voxels along W (the axis
+    // of the normal's largest component) within a column.
+    constexpr int u = (W + 1) % 3, v = (W + 2) % 3;
+    const glm::dvec3& n = t.normal();
+    const double radius = 0.5 * (std::abs(n.x) + std::abs(n.y) + std::abs(n.z));
+    // Centres relative to the box corner `o` (exact: small half-integers).
+    const glm::dvec3 o{double(lo[0]), double(lo[1]), double(lo[2])};
+    const glm::dvec3 p[3] = {t.vertex(0) - o, t.vertex(1) - o, t.vertex(2) - o};
+    double extent = 0.0;
+    for (int k = 0; k < 3; ++k)
+        extent = std::max(extent, std::max({p[0][k], p[1][k], p[2][k]}) - std::min({p[0][k], p[1][k], p[2][k]}));
+    extent += 2.0; // every centre tested is within one voxel of the bounds
+    // The ten axes other than the box normals as linear forms, each along
+    // the line where it varies: the three edge axes of W (independent of
+    // the centre's W) along a row, the plane and the edge axes of u and v
+    // along a column. The v ones do not depend on the column, so their
+    // range is computed once per row.
+    LineAxis col[3], inU[3], inV[3];
+    for (int i = 0; i < 3; ++i) {
+        const glm::dvec3& e = t.edge(i);
+        col[i] = LineAxis::along(LinearAxis::edge<W>(e, p, extent), v);
+        inU[i] = LineAxis::along(LinearAxis::edge<u>(e, p, extent), W);
+        inV[i] = LineAxis::along(LinearAxis::edge<v>(e, p, extent), W);
+    }
+    const LineAxis plane = LineAxis::along(LinearAxis::make(n, radius, p, extent), W);
+#ifdef VOXTREE_SMALL_BOX_AVX512
+    std::optional<DiamondAxes> wide;
+    if (mThin && smallBoxEnabled())
+        wide.emplace(t, kDiamondMargin);
+    const auto thinPasses = [&](const TriangleVoxelTest::Relative& r) { return wide ? wide->passes(r) : accept(t, r); };
+#else
+    const auto thinPasses = [&](const TriangleVoxelTest::Relative& r) { return accept(t, r); };
+#endif
+    glm::dvec3 c;
+    for (std::int64_t a = lo[u]; a <= hi[u]; ++a) {
+        c[u] = double(a) + 0.5;
+        const double cu = c[u] - o[u];
+        LineRange row, inRow;
+        for (int i = 0; i < 3; ++i) {
+            col[i].narrow(col[i].axis.a[u] * cu, row);
+            inV[i].narrow(inV[i].axis.a[u] * cu, inRow);
+        }
+        if (row.fail || inRow.fail)
+            continue;
+        std::int64_t b0, b1, sb0, sb1;
+        row.may(lo[v], hi[v], b0, b1);
+        row.sure(lo[v], hi[v], sb0, sb1);
+        const double planeU = plane.axis.a[u] * cu;
+        for (std::int64_t b = b0; b <= b1; ++b) {
+            c[v] = double(b) + 0.5;
+            const double cv = c[v] - o[v];
+            if (b < sb0 || b > sb1) {
+                // Near an edge of the projection along W: the exact edge
+                // axes of W decide the whole column.
+                c[W] = double(lo[W]) + 0.5;
+                if (!t.passesEdgeAxes<W>(t.relative(c)))
+                    continue;
+            }
+            LineRange column = inRow;
+            plane.narrow(planeU + plane.axis.a[v] * cv, column);
+            for (int i = 0; i < 3; ++i)
+                inU[i].narrow(inU[i].axis.a[v] * cv, column);
+            if (column.fail)
+                continue;
+            std::int64_t k0, k1, sk0, sk1;
+            column.may(lo[W], hi[W], k0, k1);
+            column.sure(lo[W], hi[W], sk0, sk1);
+            std::int64_t idx[3];
+            idx[u] = a;
+            idx[v] = b;
+            for (std::int64_t k = k0; k <= k1; ++k) {
+                const bool sure = k >= sk0 && k <= sk1;
+                if (!sure || mThin) {
+                    c[W] = double(k) + 0.5;
+                    const TriangleVoxelTest::Relative r = t.relative(c);
+                    if (!sure && !(t.passesPlane(r) && t.passesEdgeAxes<u>(r) && t.passesEdgeAxes<v>(r)))
+                        continue;
+                    if (!thinPasses(r))
+                        continue;
+                }
+                idx[W] = k;
+                out.set(std::uint32_t(idx[0]), std::uint32_t(idx[1]), std::uint32_t(idx[2]));
+            }
+        }
+    }
+}
+
+bool SurfaceRasterizer::smallBoxEnabled()
+{
+#ifdef VOXTREE_SMALL_BOX_AVX512
+    static const bool enabled = [] {
+        const char* off = std::getenv("VOXTREE_NO_AVX512");
+        __builtin_cpu_init();
+        return __builtin_cpu_supports("avx512f") && !(off && *off && *off != '0');
+    }();
+    return enabled;
+#else
+    return false;
+#endif
+}
+
+#ifdef VOXTREE_SMALL_BOX_AVX512
+
+namespace {
+
+/// passesEdgeAxes<Axis> for every voxel of the box, by rows: rows[row]
+/// holds the bits of the lanes that pass the three edge axes, with
+/// LanesOnU choosing which of the two coordinates the axes depend on runs
+/// along the lanes (u = Axis + 1, v = Axis + 2, mod 3). r[k][j] holds
+/// vertex_j[k] - centre_k for the voxels along axis k.
+template <int Axis, bool LanesOnU>
+__attribute__((target("avx512f"))) void edgeRows(const TriangleVoxelTest& t, const Lanes (&r)[3][3], const int n[3],
+                                                 unsigned rows[8])
+{
+    constexpr int u = (Axis + 1) % 3, v = (Axis + 2) % 3;
+    constexpr int laneAxis = LanesOnU ? u : v, rowAxis = LanesOnU ? v : u;
+    for (int row = 0; row < 8; ++row)
+        rows[row] = row < n[rowAxis] ? (1u << n[laneAxis]) - 1 : 0u;
+    for (int i = 0; i < 3; ++i) {
+        const glm::dvec3& e = t.edge(i);
+        const double rad = 0.5 * (std::abs(e[v]) + std::abs(e[u]));
+        // d_j = e[v] * (vertex_j - centre)[u] - e[u] * (vertex_j - centre)[v].
+        const Lanes fu = _mm512_set1_pd(e[v]), fv = _mm512_set1_pd(e[u]);
+        const Lanes pu[3] = {_mm512_mul_pd(fu, r[u][0]), _mm512_mul_pd(fu, r[u][1]), _mm512_mul_pd(fu, r[u][2])};
+        const Lanes pv[3] = {_mm512_mul_pd(fv, r[v][0]), _mm512_mul_pd(fv, r[v][1]), _mm512_mul_pd(fv, r[v][2])};
+        alignas(64) double rowValue[3][8];
+        for (int j = 0; j < 3; ++j)
+            _mm512_store_pd(rowValue[j], LanesOnU ? pv[j] : pu[j]);
+        const Lanes vRad = _mm512_set1_pd(rad), vNeg = _mm512_set1_pd(-rad);
+        for (int row = 0; row < n[rowAxis]; ++row) {
+            Lanes d[3];
+            for (int j = 0; j < 3; ++j) {
+                const Lanes other = _mm512_set1_pd(rowValue[j][row]);
+                d[j] = LanesOnU ? _mm512_sub_pd(pu[j], other) : _mm512_sub_pd(other, pv[j]);
+            }
+            rows[row] &= passes(d[0], d[1], d[2], vRad, vNeg);
+        }
+    }
+}
 
 /// The 4 bits z = 0..3 of brick column (0, 0) for each 4-bit pattern.
 constexpr std::uint64_t columnBits(unsigned nibble)
