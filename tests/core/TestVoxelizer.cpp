@@ -798,6 +798,32 @@ private slots:
         // Faces at 0.5 on three sides: voxels 0 on those sides, clipped elsewhere.
         QCOMPARE(shell.tree().solidVoxelCount(), std::uint64_t(16 * 16 * 16 - 15 * 15 * 15));
     }
+
+    void voxelizeIntoClipsSmallTriangles_data()
+    {
+        QTest::addColumn<int>("mode");
+        QTest::newRow("conservative") << int(Voxelizer::Mode::Conservative);
+        QTest::newRow("thin") << int(Voxelizer::Mode::Thin);
+    }
+    void voxelizeIntoClipsSmallTriangles()
+    {
+        // 1280 triangles about 1.4 voxels across, cut by all six faces of
+        // a 16^3 grid: the grid gets exactly the full result's voxels inside it.
+        QFETCH(int, mode);
+        const TriangleMesh m = sphere(3, 9.3, {8.2, 7.9, 8.1});
+        VoxelGrid target(4, GridFrame(1.0, {0, 0, 0}));
+        Voxelizer::voxelizeInto(target, m, opts(Voxelizer::Mode(mode), 1.0));
+        const VoxelSet all = globalVoxels(Voxelizer::voxelize(m, opts(Voxelizer::Mode(mode), 1.0)));
+        VoxelSet inside, got;
+        for (const Index3& p : all)
+            if (p.x >= 0 && p.y >= 0 && p.z >= 0 && p.x < 16 && p.y < 16 && p.z < 16)
+                inside.insert(p);
+        target.tree().forEachVoxel([&](std::int64_t x, std::int64_t y, std::int64_t z) { got.insert({x, y, z}); });
+        QVERIFY(!inside.empty());
+        QVERIFY(inside.size() < all.size());
+        QCOMPARE(got.size(), inside.size());
+        QVERIFY(got == inside);
+    }
 };
 
 QTEST_GUILESS_MAIN(TestVoxelizer)
