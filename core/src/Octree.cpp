@@ -226,6 +226,7 @@ Octree::Cursor& Octree::Cursor::operator=(const Cursor& other)
         mKnown = other.mKnown;
         mIdx = other.mIdx;
         mCache = nullptr; // the copy keeps its own storage, disarmed
+        mCacheFirst = nullptr;
         mDescents = 0;
     }
     return *this;
@@ -240,6 +241,7 @@ void Octree::prepare(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t 
         c.mKnown = mTop;
         c.mIdx[std::size_t(mTop)] = 0;
         c.mCache = nullptr;
+        c.mCacheFirst = nullptr;
         c.mDescents = 0;
     } else {
         const std::uint32_t diff = (x ^ c.mX) | (y ^ c.mY) | (z ^ c.mZ);
@@ -252,10 +254,9 @@ void Octree::prepare(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t 
     if (!c.mCache && ++c.mDescents >= Cursor::kArmAfter && mLevels >= kBrickLevel) {
         if (!c.mCacheStore)
             c.mCacheStore = std::make_unique<Cursor::BrickCache>();
-        c.mCacheStore->key.fill(kNoBrick);
+        c.mCacheStore->entry.fill({kNoBrick, 0, 0});
         c.mCache = c.mCacheStore.get();
         c.mUniformStamp = 0;
-        c.mCache->stamp.fill(0);
     }
 }
 
@@ -263,29 +264,14 @@ void Octree::standOnSlowBrick(Cursor& c, std::uint32_t x, std::uint32_t y, std::
 {
     std::uint64_t* w = const_cast<std::uint64_t*>(pool(kBrickLevel).data()) + idx;
     standOnBrick(c, x, y, z, w);
-    if (mLevels < kBrickLevel)
+    if (mLevels < kBrickLevel) {
         c.mNodeBrick = nullptr; // the brick reaches outside the grid: edits take the slow path, which checks
-    if (c.mCache) {
-        const std::size_t slot = brickSlot(x >> 2, y >> 2, z >> 2);
-        c.mCache->key[slot] = brickKey(x, y, z);
-        c.mCache->idx[slot] = idx;
+        c.mCacheFirst = nullptr;
     }
-}
-
-void Octree::standOnUniform(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z, int level, bool solid,
-                            bool remember)
-{
-    c.mNodeX = x;
-    c.mNodeY = y;
-    c.mNodeZ = z;
-    c.mNodeLevel = level;
-    c.mNodeWord = solid ? &kAllSolid : &kNoneSolid;
-    c.mNodeBrick = nullptr;
-    if (remember && c.mCache) {
-        const std::size_t slot = brickSlot(x >> 2, y >> 2, z >> 2);
-        c.mCache->key[slot] = brickKey(x, y, z);
-        c.mCache->idx[slot] = Cursor::kUniformTag | (solid ? 32u : 0u) | std::uint32_t(level);
-        c.mCache->stamp[slot] = c.mUniformStamp;
+    if (c.mCache) {
+        Cursor::CacheEntry& e = c.mCache->entry[brickSlot(x >> 2, y >> 2, z >> 2)];
+        e.key = brickKey(x, y, z);
+        e.idx = idx;
     }
 }
 
@@ -293,13 +279,11 @@ bool Octree::cachedUniform(Cursor& c, std::uint32_t x, std::uint32_t y, std::uin
 {
     if (!c.mCache)
         return false;
-    const std::size_t slot = brickSlot(x >> 2, y >> 2, z >> 2);
-    const std::uint32_t idx = c.mCache->idx[slot];
-    if (c.mCache->key[slot] != brickKey(x, y, z) || idx < Cursor::kUniformTag ||
-        c.mCache->stamp[slot] != c.mUniformStamp)
+    const Cursor::CacheEntry& e = c.mCache->entry[brickSlot(x >> 2, y >> 2, z >> 2)];
+    if (e.key != brickKey(x, y, z) || e.idx < Cursor::kUniformTag || e.stamp != c.mUniformStamp)
         return false;
-    solid = (idx & 32u) != 0;
-    standOnUniform(c, x, y, z, int(idx & 31u), solid, false);
+    solid = (e.idx & 32u) != 0;
+    standOnUniform(c, x, y, z, int(e.idx & 31u), solid, false);
     return true;
 }
 
@@ -308,21 +292,33 @@ void Octree::forgetUniforms(Cursor& c)
     // Stamps older than the cursor's never match again; when the stamp
     // wraps around, every entry goes (bricks too: they are only missed).
     if (c.mCache && ++c.mUniformStamp == 0)
-        c.mCache->key.fill(kNoBrick);
+        c.mCache->entry.fill({kNoBrick, 0, 0});
 }
 
-void Octree::forgetBricksNear(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z)
+void Octree::refreshBricksNear(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z) const
 {
     // Bricks move or vanish only when the children block of their level-3
-    // parent is reallocated: drop the 8 bricks of the level-3 node around (x, y, z).
+    // parent is reallocated, and the cursor's edit reallocated at most the
+    // one around (x, y, z): re-point the entries of its 8 bricks at their
+    // new places, and drop those no longer stored.
     if (!c.mCache)
         return;
+    const bool stored = c.mValid <= 3; // the level-3 node is still on the cursor's path
+    const std::uint64_t r = stored ? pool(3)[c.mIdx[3]] : 0;
+    const unsigned cm = childMaskOf(r);
+    std::uint32_t next = firstChildOf(r);
     const std::uint32_t bx = (x >> 2) & ~1u, by = (y >> 2) & ~1u, bz = (z >> 2) & ~1u;
     for (unsigned i = 0; i < 8; ++i) {
         const std::uint32_t cx = bx | (i & 1u), cy = by | ((i >> 1) & 1u), cz = bz | (i >> 2);
-        const std::size_t slot = brickSlot(cx, cy, cz);
-        if (c.mCache->key[slot] == brickKey(cx << 2, cy << 2, cz << 2))
-            c.mCache->key[slot] = kNoBrick;
+        Cursor::CacheEntry& e = c.mCache->entry[brickSlot(cx, cy, cz)];
+        const bool here = (cm >> i) & 1u;
+        if (e.key == brickKey(cx << 2, cy << 2, cz << 2)) {
+            if (here)
+                e.idx = next;
+            else
+                e.key = kNoBrick;
+        }
+        next += here ? 1u : 0u;
     }
 }
 
@@ -587,7 +583,7 @@ void Octree::setSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_
             collapseOrPrune(c, kBrickLevel, after == kAllBits);
     }
     if (mGeneration != generationBefore) {
-        forgetBricksNear(c, ux, uy, uz);
+        refreshBricksNear(c, ux, uy, uz);
         forgetUniforms(c);
     }
     if (c.mValid == kBrickLevel)

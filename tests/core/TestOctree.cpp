@@ -5,6 +5,7 @@
 
 #include <QTest>
 
+#include <array>
 #include <map>
 #include <numeric>
 #include <random>
@@ -681,6 +682,39 @@ private slots:
         }
         QVERIFY(t.empty());
         QCOMPARE(t.bytes(), std::size_t(8)); // the root alone
+    }
+
+    void cachedAnswersKeepProbesExact()
+    {
+        // One cursor alternating between far-apart partial bricks answers
+        // from its brick cache without moving (isSolid); probe and brickBits
+        // through the same cursor must still name the voxel's own brick, as
+        // a fresh cursor does. Near both ends of the deepest grid too.
+        for (int levels : {5, 10, kMaxLevels}) {
+            Octree t(levels);
+            const std::int64_t n = t.size();
+            const std::array<Index3, 4> places{Index3{0, 0, 0}, Index3{n - 16, n - 16, n - 16}, Index3{n / 2, 4, n - 8},
+                                               Index3{8, n / 2 + 4, 12}};
+            for (const Index3& p : places)
+                for (std::int64_t i = 0; i < 4; ++i)
+                    t.setSolid(p.x + i, p.y + (i & 1), p.z, true); // partial bricks
+            Octree::Cursor c;
+            for (int round = 0; round < 100; ++round) // arms the cache, then answers from it
+                for (const Index3& p : places) {
+                    QVERIFY(t.isSolid(c, p.x + round % 4, p.y + (round % 4 & 1), p.z));
+                    QVERIFY(!t.isSolid(c, p.x + 1, p.y + 3, p.z + 2));
+                }
+            for (int round = 0; round < 4; ++round)
+                for (const Index3& p : places) {
+                    const auto x = std::uint32_t(p.x + round), y = std::uint32_t(p.y + 2), z = std::uint32_t(p.z);
+                    QVERIFY(t.isSolid(c, x, y - 2 + (round & 1), z));
+                    Octree::Cursor fresh;
+                    QCOMPARE(t.brickBits(c, x, y, z), t.brickBits(fresh, x, y, z));
+                    const Octree::Probe a = t.probe(c, x, y, z), b = t.probe(fresh, x, y, z);
+                    QCOMPARE(a.solid, b.solid);
+                    QCOMPARE(a.level, b.level);
+                }
+        }
     }
 
     void cursorCachesAcrossCursors_data()

@@ -8,6 +8,8 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <new>
+#include <utility>
 #include <vector>
 
 namespace voxtree {
@@ -22,6 +24,13 @@ template <class T> struct PoolAllocator {
     T* allocate(std::size_t n) { return static_cast<T*>(allocateBytes(n * sizeof(T))); }
     void deallocate(T* p, std::size_t n) noexcept { deallocateBytes(p, n * sizeof(T)); }
     template <class U> bool operator==(const PoolAllocator<U>&) const noexcept { return true; }
+    /// Default-initialises (does not zero) the words a resize adds: allocate()
+    /// hands them out with unspecified contents anyway.
+    template <class U> void construct(U* p) noexcept { ::new (static_cast<void*>(p)) U; }
+    template <class U, class... Args> void construct(U* p, Args&&... args)
+    {
+        ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+    }
 
     static constexpr std::size_t kHugePage = std::size_t{2} << 20;
     static void* allocateBytes(std::size_t bytes);

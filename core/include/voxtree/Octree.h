@@ -133,48 +133,42 @@ public:
         /// stamp == mUniformStamp are uniform nodes the storage holds now).
         /// mCache is mCacheStore once armed, else null (a reset disarms it;
         /// it is cleared when armed again).
+        /// One entry is 16 bytes, so that a lookup touches one cache line.
+        struct CacheEntry {
+            std::uint64_t key;
+            std::uint32_t idx;
+            std::uint32_t stamp;
+        };
         struct BrickCache {
-            std::array<std::uint64_t, kCacheSize> key;
-            std::array<std::uint32_t, kCacheSize> idx;
-            std::array<std::uint32_t, kCacheSize> stamp;
+            std::array<CacheEntry, kCacheSize> entry;
         };
         static constexpr std::uint32_t kUniformTag = NodePool::kIndexLimit;
         std::uint32_t mUniformStamp = 0;
         std::unique_ptr<BrickCache> mCacheStore;
         BrickCache* mCache = nullptr;
+        /// mCache while the cursor stands on a partial brick, else null: the
+        /// hint that the cache is worth asking first (isSolidAt).
+        BrickCache* mCacheFirst = nullptr;
         std::uint32_t mDescents = 0; ///< descents since the last reset, until the cache is armed
     };
     bool isSolid(Cursor& cursor, std::int64_t x, std::int64_t y, std::int64_t z) const
     {
-        // Fast paths, inline: the voxel lies in the node the last access
-        // ended in, or in a brick the cursor's cache holds.
-        // (Generations are unique across all trees, so they also tell
-        // whether the cursor was last used on this tree.)
-        if (cursor.mGeneration == mGeneration) {
-            const std::uint64_t diff = (std::uint64_t(x) ^ cursor.mNodeX) | (std::uint64_t(y) ^ cursor.mNodeY) |
-                                       (std::uint64_t(z) ^ cursor.mNodeZ);
-            if ((diff >> cursor.mNodeLevel) == 0)
-                return (*cursor.mNodeWord >> brickBit(std::uint32_t(x), std::uint32_t(y), std::uint32_t(z))) & 1u;
-            if (cursor.mCache && inBounds(x, y, z))
-                if (std::uint64_t* w = cachedBrick(cursor, std::uint32_t(x), std::uint32_t(y), std::uint32_t(z)))
-                    return (*standOnBrick(cursor, x, y, z, w) >>
-                            brickBit(std::uint32_t(x), std::uint32_t(y), std::uint32_t(z))) &
-                           1u;
-            // (isSolidSlow looks for a uniform node in the cache first.)
-        }
-        return isSolidSlow(cursor, x, y, z);
+        return isSolidAt<false>(cursor, x, y, z);
     }
     void setSolid(Cursor& cursor, std::int64_t x, std::int64_t y, std::int64_t z, bool solid)
     {
+        // Fast paths, inline, as in isSolidAt: a partial brick the cache
+        // holds, or the brick the cursor stands on, that stays partial.
         if (cursor.mGeneration == mGeneration) {
-            const std::uint64_t diff = (std::uint64_t(x) ^ cursor.mNodeX) | (std::uint64_t(y) ^ cursor.mNodeY) |
-                                       (std::uint64_t(z) ^ cursor.mNodeZ);
             std::uint64_t* w = nullptr;
-            if ((diff >> kBrickLevel) == 0)
-                w = cursor.mNodeBrick; // null when the cursor is not on a partial brick
-            else if (cursor.mCache && inBounds(x, y, z))
-                if (std::uint64_t* b = cachedBrick(cursor, std::uint32_t(x), std::uint32_t(y), std::uint32_t(z)))
-                    w = standOnBrick(cursor, x, y, z, b);
+            if (cursor.mCache && inBounds(x, y, z))
+                w = cachedBrick(cursor, std::uint32_t(x), std::uint32_t(y), std::uint32_t(z));
+            if (!w) {
+                const std::uint64_t diff = (std::uint64_t(x) ^ cursor.mNodeX) | (std::uint64_t(y) ^ cursor.mNodeY) |
+                                           (std::uint64_t(z) ^ cursor.mNodeZ);
+                if ((diff >> kBrickLevel) == 0)
+                    w = cursor.mNodeBrick; // null when the cursor is not on a partial brick
+            }
             if (w) {
                 const std::uint64_t m = std::uint64_t{1}
                                         << brickBit(std::uint32_t(x), std::uint32_t(y), std::uint32_t(z));
@@ -207,7 +201,7 @@ public:
     Probe probe(Cursor& cursor, std::uint32_t x, std::uint32_t y, std::uint32_t z) const
     {
         VOXTREE_ASSERT(inBounds(x, y, z));
-        const bool solid = isSolid(cursor, x, y, z);
+        const bool solid = isSolidAt<true>(cursor, x, y, z);
         // isSolid left the cursor on the node that answered: a partial brick
         // (the voxel is known alone) or a uniform node.
         return {solid, onUniformNode(cursor) ? cursor.mNodeLevel : 0};
@@ -362,15 +356,61 @@ private:
     }
     static_assert(kMaxLevels - kBrickLevel < 20, "brick keys hold 20 bits per axis");
     static constexpr std::uint64_t kNoBrick = ~std::uint64_t{0};
+    /// isSolid's inline fast paths; with kStand, the cursor is left on the
+    /// node that answered (probe reads it), else the cursor's node may stay
+    /// where it was when a partial brick of the cache answers.
+    template <bool kStand> bool isSolidAt(Cursor& cursor, std::int64_t x, std::int64_t y, std::int64_t z) const
+    {
+        // (Generations are unique across all trees, so they also tell
+        // whether the cursor was last used on this tree.)
+        if (cursor.mGeneration == mGeneration) {
+            const auto ux = std::uint32_t(x), uy = std::uint32_t(y), uz = std::uint32_t(z);
+            const unsigned bit = brickBit(ux, uy, uz);
+            // While the cursor stands on a partial brick (scans of surfaces,
+            // where consecutive voxels alternate between bricks), the cache
+            // answers first: one well-predicted test instead of a node test
+            // that fails every other voxel.
+            if (cursor.mCacheFirst && inBounds(x, y, z))
+                if (std::uint64_t* w = cachedBrick(cursor, ux, uy, uz)) {
+                    if constexpr (kStand)
+                        standOnBrick(cursor, x, y, z, w);
+                    return (*w >> bit) & 1u;
+                }
+            // The node the last access ended in (a partial brick or a
+            // uniform node), then a brick or uniform node of the cache.
+            const std::uint64_t diff = (std::uint64_t(x) ^ cursor.mNodeX) | (std::uint64_t(y) ^ cursor.mNodeY) |
+                                       (std::uint64_t(z) ^ cursor.mNodeZ);
+            if ((diff >> cursor.mNodeLevel) == 0)
+                return (*cursor.mNodeWord >> bit) & 1u;
+            if (cursor.mCache && inBounds(x, y, z))
+                if (const std::uint64_t* w = cachedNode(cursor, ux, uy, uz))
+                    return (*w >> bit) & 1u;
+        }
+        return isSolidSlow(cursor, x, y, z);
+    }
     /// The partial brick holding (x, y, z) (inside the grid) when the
     /// cursor's armed cache holds it, else null.
     std::uint64_t* cachedBrick(const Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z) const
     {
-        const std::size_t slot = brickSlot(x >> 2, y >> 2, z >> 2);
-        const std::uint32_t idx = c.mCache->idx[slot];
-        if (c.mCache->key[slot] != brickKey(x, y, z) || idx >= Cursor::kUniformTag)
+        const Cursor::CacheEntry& e = c.mCache->entry[brickSlot(x >> 2, y >> 2, z >> 2)];
+        if (e.key != brickKey(x, y, z) || e.idx >= Cursor::kUniformTag)
             return nullptr;
-        return const_cast<std::uint64_t*>(pool(kBrickLevel).data()) + idx;
+        return const_cast<std::uint64_t*>(pool(kBrickLevel).data()) + e.idx;
+    }
+    /// When the cursor's armed cache holds the brick of (x, y, z) (inside
+    /// the grid), or a current uniform node holding it: makes that the
+    /// cursor's node and returns its word; else null.
+    const std::uint64_t* cachedNode(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z) const
+    {
+        const Cursor::CacheEntry& e = c.mCache->entry[brickSlot(x >> 2, y >> 2, z >> 2)];
+        if (e.key != brickKey(x, y, z))
+            return nullptr;
+        if (e.idx < Cursor::kUniformTag)
+            return standOnBrick(c, x, y, z, const_cast<std::uint64_t*>(pool(kBrickLevel).data()) + e.idx);
+        if (e.stamp != c.mUniformStamp)
+            return nullptr;
+        standOnUniform(c, x, y, z, int(e.idx & 31u), (e.idx & 32u) != 0, false);
+        return c.mNodeWord;
     }
     static bool cachedUniform(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z, bool& solid);
     static void forgetUniforms(Cursor& c);
@@ -383,12 +423,28 @@ private:
         c.mNodeLevel = kBrickLevel;
         c.mNodeWord = w;
         c.mNodeBrick = w;
+        c.mCacheFirst = c.mCache;
         return w;
     }
     void standOnSlowBrick(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z, std::uint32_t idx) const;
     static void standOnUniform(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z, int level, bool solid,
-                               bool remember);
-    static void forgetBricksNear(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z);
+                               bool remember)
+    {
+        c.mNodeX = x;
+        c.mNodeY = y;
+        c.mNodeZ = z;
+        c.mNodeLevel = level;
+        c.mNodeWord = solid ? &kAllSolid : &kNoneSolid;
+        c.mNodeBrick = nullptr;
+        c.mCacheFirst = nullptr;
+        if (remember && c.mCache) {
+            Cursor::CacheEntry& e = c.mCache->entry[brickSlot(x >> 2, y >> 2, z >> 2)];
+            e.key = brickKey(x, y, z);
+            e.idx = Cursor::kUniformTag | (solid ? 32u : 0u) | std::uint32_t(level);
+            e.stamp = c.mUniformStamp;
+        }
+    }
+    void refreshBricksNear(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z) const;
 
     NodePool& pool(int level) { return mPools[std::size_t(level)]; }
     const NodePool& pool(int level) const { return mPools[std::size_t(level)]; }
