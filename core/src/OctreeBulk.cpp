@@ -1,14 +1,16 @@
 // Octree::fromSortedBricks: a tree built bottom-up from bricks in Morton
-// order. One open node per storage level (the ancestors of the last brick)
-// collects its children; when the next brick leaves a node, the node is
-// packed into its parent (collapsing it if full), so every block of
-// children is written once, in order, and the result is canonical.
+// order (and Octree::setSolid(span), which sorts voxels into such bricks). One open node per storage level (the
+// ancestors of the last brick) collects its children; when the next brick leaves a node, the node is packed into its
+// parent (collapsing it if full), so every block of children is written once, in order, and the result is canonical.
 #include <voxtree/Error.h>
 #include <voxtree/Octree.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace voxtree {
 
@@ -16,7 +18,87 @@ namespace {
 
 constexpr std::uint64_t kAllBits = ~std::uint64_t{0};
 
+/// Brick bit (brickBit layout) of the voxel whose Morton key ends in these
+/// 6 bits (x0 y0 z0 x1 y1 z1 from the lowest).
+constexpr std::array<std::uint8_t, 64> kMortonToBrickBit = [] {
+    std::array<std::uint8_t, 64> t{};
+    for (unsigned m = 0; m < 64; ++m) {
+        const unsigned x = (m & 1u) | ((m >> 2) & 2u), y = ((m >> 1) & 1u) | ((m >> 3) & 2u),
+                       z = ((m >> 2) & 1u) | ((m >> 4) & 2u);
+        t[m] = std::uint8_t(brickBit(x, y, z));
+    }
+    return t;
+}();
+static_assert(kMortonToBrickBit[std::size_t(mortonKey(1, 2, 3))] == brickBit(1, 2, 3));
+static_assert(kMortonToBrickBit[std::size_t(mortonKey(3, 0, 2))] == brickBit(3, 0, 2));
+
+/// Sorts keys below 2^bits in place (least significant digit radix sort,
+/// 11-bit digits; `scratch` is resized to keys.size()).
+/// Scratch words: not zeroed, and on huge pages from 2 MiB on (NodePool.h).
+using Words = std::vector<std::uint64_t, PoolAllocator<std::uint64_t>>;
+
+void radixSort(Words& keys, Words& scratch, int bits)
+{
+    constexpr int kDigit = 11;
+    constexpr std::size_t kBuckets = std::size_t{1} << kDigit;
+    scratch.resize(keys.size());
+    std::vector<std::size_t> count(kBuckets);
+    for (int shift = 0; shift < bits; shift += kDigit) {
+        std::fill(count.begin(), count.end(), 0);
+        for (const std::uint64_t k : keys)
+            ++count[(k >> shift) & (kBuckets - 1)];
+        std::size_t sum = 0;
+        for (std::size_t& c : count)
+            sum += std::exchange(c, sum);
+        for (const std::uint64_t k : keys)
+            scratch[count[(k >> shift) & (kBuckets - 1)]++] = k;
+        keys.swap(scratch);
+    }
+}
+
 } // namespace
+
+void Octree::setSolid(std::span<const Index3> voxels)
+{
+    if (voxels.empty())
+        return;
+    Words keys(voxels.size()), scratch;
+    for (std::size_t i = 0; i < voxels.size(); ++i) {
+        const Index3 v = voxels[i];
+        if (!inBounds(v.x, v.y, v.z))
+            throw Error(Error::Kind::OutOfRange, "voxel (" + std::to_string(v.x) + ", " + std::to_string(v.y) + ", " +
+                                                     std::to_string(v.z) + ") is outside the grid [0, " +
+                                                     std::to_string(size()) + ") on each axis");
+        keys[i] = mortonKey(std::uint32_t(v.x), std::uint32_t(v.y), std::uint32_t(v.z));
+    }
+    radixSort(keys, scratch, 3 * mLevels);
+    std::size_t distinct = 0;
+    for (std::size_t i = 0; i < keys.size(); ++i)
+        distinct += i == 0 || (keys[i] >> 6) != (keys[i - 1] >> 6);
+    std::vector<Brick> bricks;
+    bricks.reserve(distinct);
+    for (const std::uint64_t k : keys) {
+        const std::uint64_t bit = std::uint64_t{1} << kMortonToBrickBit[k & 63u];
+        if (!bricks.empty() && bricks.back().key == k >> 6)
+            bricks.back().mask |= bit;
+        else
+            bricks.push_back({k >> 6, bit});
+    }
+    Words().swap(keys);
+    Words().swap(scratch);
+    Octree built = fromSortedBricks(mLevels, bricks);
+    std::vector<Brick>().swap(bricks);
+    if (empty()) {
+        // Nothing to merge with: take the built tree, keeping this tree's budget.
+        if (double(built.reservedBytes()) > double(mBudget))
+            overBudget(double(built.reservedBytes()), "setting these voxels");
+        const std::size_t budget = mBudget;
+        *this = std::move(built);
+        mBudget = budget;
+    } else {
+        merge(built);
+    }
+}
 
 Octree Octree::fromSortedBricks(int levels, std::span<const Brick> bricks)
 {

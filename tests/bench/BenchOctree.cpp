@@ -52,6 +52,10 @@
 // - clear: every voxel removed one by one in insert order (rebuilding the
 //   full structure before each pass is not timed); the result must be empty.
 //   Not measured for octomap: its deleteNode aborts (see OctoMapSystem).
+// - insert-batch (voxtree only): the same voxels in the same order through
+//   one Octree::setSolid(std::span<const voxtree::Index3>) call into an
+//   empty tree; converting the packed voxels to Index3 is timed too. Also
+//   reports bytes_per_voxel, which must equal insert's.
 // - pooled (voxtree only, random and shell): query passes, alternating, on
 //   a freshly built tree and on one that first had 90% of its voxels deleted
 //   (every one whose position in the insert order is not a multiple of 10)
@@ -574,6 +578,30 @@ template <class Sys> void benchClear(benchmark::State& state, WorkloadId id)
     }
 }
 
+void benchInsertBatch(benchmark::State& state, WorkloadId id)
+{
+    const Workload& w = workload(id);
+    std::unique_ptr<VoxtreeSystem> sys;
+    for (auto _ : state) {
+        state.PauseTiming();
+        sys.reset();
+        sys = std::make_unique<VoxtreeSystem>();
+        state.ResumeTiming();
+        std::vector<voxtree::Index3> voxels;
+        voxels.reserve(w.voxels.size());
+        for (const std::uint32_t p : w.voxels)
+            voxels.push_back({unpackX(p), unpackY(p), unpackZ(p)});
+        sys->tree.setSolid(voxels);
+        benchmark::ClobberMemory();
+    }
+    if (sys->tree.solidVoxelCount() != w.voxels.size()) {
+        state.SkipWithError("the batch insert did not set every voxel");
+        return;
+    }
+    setTimePerVoxel(state, w.voxels.size());
+    sys->memoryCounters(state, w.voxels.size());
+}
+
 /// CPU time of the calling thread, in seconds.
 double threadCpuSeconds()
 {
@@ -678,6 +706,10 @@ template <class... Systems> void registerAll()
         (registerOp<Systems>("query", &benchQuery<Systems>, id), ...);
         (registerOp<Systems>("iterate", &benchIterate<Systems>, id), ...);
         (registerOp<Systems>("clear", &benchClear<Systems>, id), ...);
+    }
+    for (const WorkloadId id : kWorkloads) {
+        const std::string name = std::string(workloadName(id)) + "/insert-batch/" + VoxtreeSystem::kName;
+        benchmark::RegisterBenchmark(name.c_str(), benchInsertBatch, id)->Iterations(3)->Unit(benchmark::kMillisecond);
     }
     for (const WorkloadId id : {WorkloadId::Random, WorkloadId::Shell}) {
         for (const bool shuffle : {false, true}) {

@@ -15,7 +15,7 @@ import sys
 
 SYSTEMS = ["bitset", "voxtree", "openvdb", "octomap"]
 WORKLOADS = ["random", "block", "block-aligned", "shell"]
-OPS = ["insert", "query", "iterate", "clear"]
+OPS = ["insert", "insert-batch", "query", "iterate", "clear"]  # insert-batch: voxtree only, against the bitset's insert
 BASELINE = "bitset"
 
 
@@ -116,7 +116,9 @@ def main(argv):
         if not any(k[0] == w for k in runs):
             continue
         for op in OPS:
-            base = stat(runs, (w, op, BASELINE), "time_per_voxel")
+            if not any(k[:2] == (w, op) for k in runs):
+                continue
+            base = stat(runs, (w, "insert" if op == "insert-batch" else op, BASELINE), "time_per_voxel")
             row = [w, f"{op} ns/voxel"]
             for s in systems:
                 key = (w, op, s)
@@ -191,6 +193,10 @@ def main(argv):
     v = t("random", "insert", "voxtree")
     goal("random 1M insert under 100 ns per voxel", None if v is None else v < 100,
          f"{fmt_num(v)} ns" if v is not None else "not measured")
+    v = t("random", "insert-batch", "voxtree")
+    if v is not None:
+        goal("random 1M batch insert, setSolid(span) (not the per-voxel goal), under 100 ns per voxel", v < 100,
+             f"{fmt_num(v)} ns")
     s = stat(runs, ("random", "insert", "voxtree"), "bytes_per_voxel")
     goal("random 1M at most 40 bytes per solid voxel", None if not s else s[0] <= 40,
          f"{fmt_num(s[0])} B/voxel (bytes())" if s else "not measured")

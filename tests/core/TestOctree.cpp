@@ -695,9 +695,12 @@ private slots:
             const std::int64_t n = t.size();
             const std::array<Index3, 4> places{Index3{0, 0, 0}, Index3{n - 16, n - 16, n - 16}, Index3{n / 2, 4, n - 8},
                                                Index3{8, n / 2 + 4, 12}};
-            for (const Index3& p : places)
+            for (std::size_t k = 0; k < places.size(); ++k) {
+                const Index3& p = places[k];
                 for (std::int64_t i = 0; i < 4; ++i)
-                    t.setSolid(p.x + i, p.y + (i & 1), p.z, true); // partial bricks
+                    t.setSolid(p.x + i, p.y + (i & 1), p.z, true);         // partial bricks,
+                t.setSolid(p.x + std::int64_t(k), p.y + 3, p.z + 3, true); // each its own
+            }
             Octree::Cursor c;
             for (int round = 0; round < 100; ++round) // arms the cache, then answers from it
                 for (const Index3& p : places) {

@@ -1,6 +1,7 @@
-// Tests for Octree::fromSortedBricks (voxtree/Octree.h): a tree built in
-// bulk from Morton-sorted bricks equals (==, same storage, same counts) the
-// tree setSolid builds from the same voxels, at every tree depth, with full
+// Tests for Octree::fromSortedBricks and the batch Octree::setSolid(span)
+// (voxtree/Octree.h): a tree built in bulk from Morton-sorted bricks, or
+// from voxels in any order, equals (==, same storage, same counts) the tree
+// setSolid builds from the same voxels, at every tree depth, with full
 // blocks collapsing and duplicates, empty masks and bad input handled.
 #include <voxtree/Error.h>
 #include <voxtree/Octree.h>
@@ -10,6 +11,9 @@
 #include <algorithm>
 #include <map>
 #include <random>
+#include <set>
+#include <tuple>
+#include <vector>
 
 using namespace voxtree;
 
@@ -162,6 +166,101 @@ private slots:
         const std::vector<Octree::Brick> once{{3, 0xFFu}, {9, kFull}};
         QVERIFY(Octree::fromSortedBricks(6, dup) == Octree::fromSortedBricks(6, once));
         checkSame(6, once);
+    }
+
+    void batchSetSolidMatchesAModel_data()
+    {
+        QTest::addColumn<int>("levels");
+        QTest::addColumn<int>("count");
+        QTest::addColumn<bool>("startFilled"); // the tree holds voxels (a full box, points) before the batch
+        for (int levels : {1, 2, 3, 6, 10, kMaxLevels})
+            for (bool filled : {false, true})
+                QTest::addRow("levels %d %s", levels, filled ? "into a filled tree" : "into an empty tree")
+                    << levels << 3000 << filled;
+    }
+
+    void batchSetSolidMatchesAModel()
+    {
+        // Random voxels with repeats, in random order, clustered so that
+        // bricks fill and nodes collapse, near the far corner of the grid
+        // too; checked against a std::set model and against the same voxels
+        // set one by one.
+        QFETCH(int, levels);
+        QFETCH(int, count);
+        QFETCH(bool, startFilled);
+        std::mt19937_64 rng(std::uint64_t(levels) * 131 + (startFilled ? 7 : 0));
+        Octree batch(levels), points(levels);
+        const std::int64_t n = batch.size();
+        std::set<std::tuple<std::int64_t, std::int64_t, std::int64_t>> model;
+        const auto axis = [&](std::int64_t centre) {
+            const std::int64_t span = std::min<std::int64_t>(n, 24);
+            return std::clamp<std::int64_t>(centre + std::int64_t(rng() % std::uint64_t(span)) - span / 2, 0, n - 1);
+        };
+        if (startFilled) {
+            const std::int64_t s = std::clamp<std::int64_t>(n / 4, 1, 8);
+            const Box box{{n - s, 0, n - s}, {n - 1, s - 1, n - 1}};
+            batch.fillBox(box);
+            points.fillBox(box);
+            for (std::int64_t z = box.min.z; z <= box.max.z; ++z)
+                for (std::int64_t y = box.min.y; y <= box.max.y; ++y)
+                    for (std::int64_t x = box.min.x; x <= box.max.x; ++x)
+                        model.insert({x, y, z});
+            batch.setSolid(1 % n, 0, 0, true);
+            points.setSolid(1 % n, 0, 0, true);
+            model.insert({1 % n, 0, 0});
+        }
+        std::vector<Index3> voxels;
+        const std::array<Index3, 3> centres{Index3{0, 0, 0}, Index3{n - 1, n - 1, n - 1}, Index3{n / 2, n / 3, n - 1}};
+        for (int i = 0; i < count; ++i) {
+            const Index3& c = centres[std::size_t(i) % centres.size()];
+            const Index3 v{axis(c.x), axis(c.y), axis(c.z)};
+            voxels.push_back(v);
+            if (i % 5 == 0)
+                voxels.push_back(v); // a repeat
+        }
+        std::shuffle(voxels.begin(), voxels.end(), rng);
+        batch.setSolid(voxels);
+        for (const Index3& v : voxels) {
+            points.setSolid(v.x, v.y, v.z, true);
+            model.insert({v.x, v.y, v.z});
+        }
+        QVERIFY(batch.validate());
+        QCOMPARE(batch.solidVoxelCount(), std::uint64_t(model.size()));
+        for (const auto& [x, y, z] : model)
+            if (!batch.isSolid(x, y, z))
+                QFAIL("a voxel of the model is empty in the tree");
+        QVERIFY(batch == points);
+        QCOMPARE(batch.nodesPerLevel(), points.nodesPerLevel());
+        QCOMPARE(batch.bytes(), points.bytes());
+        QCOMPARE(batch.encode(), points.encode());
+    }
+
+    void batchSetSolidRejectsOutsideVoxels()
+    {
+        // A voxel outside the grid anywhere in the batch: a clear error and
+        // nothing changed, also for a tree that held voxels; a budget too
+        // small for the batch is refused the same way.
+        for (const bool filled : {false, true}) {
+            Octree t(5);
+            if (filled)
+                t.fillBox({{0, 0, 0}, {9, 9, 9}});
+            const Octree before = t;
+            const std::vector<Index3> bad{{1, 2, 3}, {4, 5, 6}, {31, 31, 32}, {7, 7, 7}};
+            QVERIFY_THROWS_EXCEPTION(Error, t.setSolid(bad));
+            const std::vector<Index3> negative{{1, 2, 3}, {-1, 0, 0}};
+            QVERIFY_THROWS_EXCEPTION(Error, t.setSolid(negative));
+            QVERIFY(t == before);
+            QCOMPARE(t.bytes(), before.bytes());
+            t.setSolid(std::span<const Index3>{}); // empty: a no-op
+            QVERIFY(t == before);
+            std::vector<Index3> many;
+            for (std::int64_t i = 0; i < 32; ++i)
+                many.push_back({i, (i * 7) % 32, (i * 13) % 32});
+            t.setMemoryBudget(64);
+            QVERIFY_THROWS_EXCEPTION(Error, t.setSolid(many));
+            QVERIFY(t == before);
+            QCOMPARE(t.memoryBudget(), std::size_t(64));
+        }
     }
 
     void badInputThrows()

@@ -128,9 +128,10 @@ public:
         /// in idx, the brick's pool(2) index, or kUniformTag | solid << 5 |
         /// level for the uniform node of that level holding the brick.
         /// Valid under mGeneration like the path. The cursor's own
-        /// structural edits drop the brick entries of the level-3 node whose
-        /// children they moved, and every uniform entry (only entries with
-        /// stamp == mUniformStamp are uniform nodes the storage holds now).
+        /// structural edits re-point the brick entries of the level-3 node
+        /// whose children they moved (refreshBricksNear) and retire every
+        /// uniform entry (only entries with stamp == mUniformStamp are
+        /// uniform nodes the storage holds now).
         /// mCache is mCacheStore once armed, else null (a reset disarms it;
         /// it is cleared when armed again).
         /// One entry is 16 bytes, so that a lookup touches one cache line.
@@ -250,6 +251,16 @@ public:
     /// Error(OutOfRange) for a voxel outside the grid; Error(Budget) when
     /// the nodes may exceed the default memory budget.
     static Octree fromSortedBricks(int levels, std::span<const Brick> bricks);
+
+    /// Sets every voxel of `voxels` solid (repeats allowed, any order): the
+    /// batch form of setSolid for many scattered voxels (a point cloud).
+    /// Sorts their Morton keys (radix sort), builds the bricks bottom-up as
+    /// fromSortedBricks does and merges them in, so the result is == to the
+    /// tree setSolid gives voxel by voxel; extra memory about 32 bytes per
+    /// voxel while it runs. Cursors of this tree start over afterwards.
+    /// @throw Error(OutOfRange) naming the first voxel outside the grid, and
+    /// Error(Budget) as fromSortedBricks and merge do; the tree is unchanged.
+    void setSolid(std::span<const Index3> voxels);
 
     /// Union with `other`, voxel for voxel.
     /// @throw Error(InvalidArgument) when the levels differ.
