@@ -37,6 +37,56 @@ template <class Cross> LocalRayHit enteredHit(const std::int64_t w[3], const int
     return hit;
 }
 
+/// The ray's per-axis data in locals, shared by both traversals: cross() is
+/// LocalRay::crossing()'s formula operation for operation, so every time
+/// below is bitwise the one LocalRay (and the brute-force tests) compute.
+struct Axes {
+    double o[3], d[3], inv[3];
+    int step[3];
+    /// 1 moving up, 0 otherwise (also parallel): lets the wide traversal
+    /// avoid branching on the direction's signs, which change from ray to ray.
+    std::int64_t up[3];
+    /// floor(origin) on a parallel axis (the index the ray keeps), else 0.
+    std::int64_t fixed[3];
+
+    Axes() = default;
+    explicit Axes(const LocalRay& ray)
+    {
+        for (int a = 0; a < 3; ++a) {
+            o[a] = ray.origin()[a];
+            d[a] = ray.direction()[a];
+            inv[a] = ray.inverse(a);
+            step[a] = ray.step(a);
+            up[a] = step[a] > 0 ? 1 : 0;
+            fixed[a] = step[a] == 0 ? std::int64_t(std::floor(o[a])) : 0; // |o| <= kMaxOrigin
+        }
+    }
+    double cross(int a, std::int64_t b) const { return (double(b) - o[a]) * inv[a]; }
+
+    /// Clips the ray to the grid [0, size)^3: it is inside during
+    /// [t, tExit) from t = max(entry, 0). False when that is empty or
+    /// starts after maxT (no hit).
+    bool clip(std::int64_t size, double maxT, double& t, double& tExit) const
+    {
+        constexpr double kInf = std::numeric_limits<double>::infinity();
+        double tEnter = -kInf;
+        tExit = kInf;
+        for (int a = 0; a < 3; ++a) {
+            if (step[a] == 0) {
+                if (!(o[a] >= 0.0 && o[a] < double(size)))
+                    return false;
+                continue;
+            }
+            const double t0 = cross(a, 0), t1 = cross(a, size);
+            // Times grow along the ray: the smaller of the two is the entry.
+            tEnter = std::max(tEnter, std::min(t0, t1));
+            tExit = std::min(tExit, std::max(t0, t1));
+        }
+        t = std::max(tEnter, 0.0);
+        return t < tExit && t <= maxT;
+    }
+};
+
 /// The traversal, on anything that answers probe(cursor, x, y, z) with
 /// {solid, level} (OctreeSnapshot, Octree). The hit depends only on which
 /// voxels are solid (every step is exact), so both give bitwise the same
@@ -48,18 +98,11 @@ std::optional<LocalRayHit> traverse(const Source& snap, const LocalRay& ray, dou
     VOXTREE_ASSERT(maxT >= 0.0);
     constexpr double kInf = std::numeric_limits<double>::infinity();
     const std::int64_t size = snap.size();
-    // The ray's per-axis data in locals; cross() is LocalRay::crossing()'s
-    // formula operation for operation, so every time below is bitwise the
-    // one LocalRay (and the brute-force tests) compute.
-    double o[3], d[3], inv[3];
-    int step[3];
-    for (int a = 0; a < 3; ++a) {
-        o[a] = ray.origin()[a];
-        d[a] = ray.direction()[a];
-        inv[a] = ray.inverse(a);
-        step[a] = ray.step(a);
-    }
-    const auto cross = [&](int a, std::int64_t b) { return (double(b) - o[a]) * inv[a]; };
+    const Axes ax(ray);
+    const double* o = ax.o;
+    const double* d = ax.d;
+    const int* step = ax.step;
+    const auto cross = [&](int a, std::int64_t b) { return ax.cross(a, b); };
     std::uint64_t visited = 0;
     const auto done = [&](std::optional<LocalRayHit> r) {
         if (steps)
@@ -67,20 +110,8 @@ std::optional<LocalRayHit> traverse(const Source& snap, const LocalRay& ray, dou
         return r;
     };
 
-    // Clip to the grid: the ray is inside during [tEnter, tExit).
-    double tEnter = -kInf, tExit = kInf;
-    for (int a = 0; a < 3; ++a) {
-        if (step[a] == 0) {
-            if (!(o[a] >= 0.0 && o[a] < double(size)))
-                return done(std::nullopt);
-            continue;
-        }
-        const double t0 = cross(a, 0), t1 = cross(a, size);
-        tEnter = std::max(tEnter, step[a] > 0 ? t0 : t1);
-        tExit = std::min(tExit, step[a] > 0 ? t1 : t0);
-    }
-    double t = std::max(tEnter, 0.0);
-    if (!(t < tExit) || t > maxT)
+    double t = 0.0, tExit = kInf;
+    if (!ax.clip(size, maxT, t, tExit))
         return done(std::nullopt);
 
     std::int64_t v[3];
@@ -163,104 +194,127 @@ inline unsigned popcount64(std::uint64_t v)
 ///   ray has crossed by t (crossing <= t: it is past the plane, the
 ///   voxelAfter() rule), and its exit time is one of those crossings or the
 ///   node's own; on a parallel axis the cell holds floor(origin).
-std::optional<LocalRayHit> traverseWide(const OctreeSnapshot& snap, const LocalRay& ray, double maxT,
-                                        std::uint64_t* steps)
-{
-    VOXTREE_ASSERT(maxT >= 0.0);
-    constexpr double kInf = std::numeric_limits<double>::infinity();
-    const std::int64_t size = snap.size();
-    double o[3], inv[3];
-    int step[3];
-    // The direction's signs change from ray to ray, so nothing below
-    // branches on them: up[a] is 1 moving up, 0 otherwise (also parallel).
-    std::int64_t up[3];
-    for (int a = 0; a < 3; ++a) {
-        o[a] = ray.origin()[a];
-        inv[a] = ray.inverse(a);
-        step[a] = ray.step(a);
-        up[a] = step[a] > 0 ? 1 : 0;
-    }
-    const auto cross = [&](int a, std::int64_t b) { return (double(b) - o[a]) * inv[a]; };
-    std::uint64_t visited = 0;
-    const auto done = [&](std::optional<LocalRayHit> r) {
-        if (steps)
-            *steps = visited;
-        return r;
-    };
+///
+/// One walk is one ray's whole state, so that castMany() can advance several
+/// in turn: run<true>() stops after each descent into a child node (having
+/// prefetched it), so the next ray's work overlaps that cache miss; the
+/// decisions do not depend on where the walk stopped, so a hit is the same
+/// bit for bit either way.
+class WideWalk {
+public:
+    /// Clips the ray and enters the root; false when it is already done
+    /// (missed the grid or starts after maxT: no hit).
+    bool begin(const OctreeSnapshot& snap, const LocalRay& ray, double maxT);
+    /// Advances the walk; true once it is done (result()). With kYield it
+    /// also returns false after each descent, the child prefetched.
+    template <bool kYield> bool run();
 
-    // Clip to the grid: the ray is inside during [tEnter, tExit).
-    double tEnter = -kInf, tExit = kInf;
-    std::int64_t fixed[3] = {0, 0, 0}; // the index on a parallel axis
-    for (int a = 0; a < 3; ++a) {
-        if (step[a] == 0) {
-            if (!(o[a] >= 0.0 && o[a] < double(size)))
-                return done(std::nullopt);
-            fixed[a] = std::int64_t(std::floor(o[a]));
-            continue;
-        }
-        const double t0 = cross(a, 0), t1 = cross(a, size);
-        // Times grow along the ray: the smaller of the two is the entry.
-        tEnter = std::max(tEnter, std::min(t0, t1));
-        tExit = std::min(tExit, std::max(t0, t1));
-    }
-    double t = std::max(tEnter, 0.0);
-    if (!(t < tExit) || t > maxT)
-        return done(std::nullopt);
-    const int top = snap.wideTopLevel();
+    const std::optional<LocalRayHit>& result() const { return mResult; }
+    /// Empty cells skipped (plus the voxel hit, counted in result()).
+    std::uint64_t visited() const { return mVisited; }
 
-    // The path: frame k is the node of level top - 2k (the last one a
-    // brick, whose cells are voxels), its current cell's min corner and
-    // the times the ray leaves that cell.
+private:
+    static constexpr int kMaxFrames = (kMaxLevels + 2) / 2 + 1;
+    /// Frame k of the path: the node of level top - 2k (the last one a
+    /// brick, whose cells are voxels), its current cell's min corner and
+    /// the times the ray leaves that cell.
     struct Frame {
         const OctreeSnapshot::WideNode* node;
         std::int64_t cell[3];
         double tMax[3];
     };
-    constexpr int kMaxFrames = (kMaxLevels + 2) / 2 + 1;
-    Frame path[kMaxFrames];
-    const std::span<const std::uint64_t> bricks = snap.bricks();
-    std::uint64_t brick = 0;
 
-    // Into the node of nodeLevel with min corner `base`, which the ray
-    // leaves at times nodeExit: the cell holding the ray at t.
-    const auto enter = [&](Frame& f, int nodeLevel, const std::int64_t* base, const double* nodeExit) {
-        const std::int64_t s = nodeSize(nodeLevel - 2);
-        for (int a = 0; a < 3; ++a) {
-            if (step[a] == 0) {
-                f.cell[a] = fixed[a] & ~(s - 1);
-                f.tMax[a] = kInf;
-                continue;
-            }
-            const double c1 = cross(a, base[a] + s), c2 = cross(a, base[a] + 2 * s), c3 = cross(a, base[a] + 3 * s);
-            const int crossed = int(c1 <= t) + int(c2 <= t) + int(c3 <= t);
-            const double exits[4] = {nodeExit[a], c1, c2, c3};
-            // Moving up the planes come in the order c1, c2, c3; moving down
-            // c3, c2, c1, and cell g exits at its min plane.
-            // (3 - crossed == crossed ^ 3 for crossed in 0..3.)
-            const std::int64_t g = crossed ^ (3 - 3 * up[a]);
-            f.cell[a] = base[a] + g * s;
-            f.tMax[a] = exits[(g + up[a]) & 3];
+    void enter(Frame& f, int nodeLevel, const std::int64_t* base, const double* nodeExit) const;
+    bool hitIn(const std::int64_t* cell, std::int64_t s);
+
+    const OctreeSnapshot* mSnap = nullptr;
+    const LocalRay* mRay = nullptr;
+    Axes mAx;
+    double mT = 0.0, mTExit = 0.0, mMaxT = 0.0;
+    int mK = 0, mLevel = 0;                ///< the current frame and its node's level
+    const std::uint64_t* mBrick = nullptr; ///< the brick of the last frame, at level 2
+    std::uint64_t mVisited = 0;
+    std::optional<LocalRayHit> mResult;
+    Frame mPath[kMaxFrames];
+};
+
+/// Into the node of nodeLevel with min corner `base`, which the ray leaves
+/// at times nodeExit: the cell holding the ray at mT.
+inline void WideWalk::enter(Frame& f, int nodeLevel, const std::int64_t* base, const double* nodeExit) const
+{
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    const std::int64_t s = nodeSize(nodeLevel - 2);
+    const double t = mT;
+    for (int a = 0; a < 3; ++a) {
+        if (mAx.step[a] == 0) {
+            f.cell[a] = mAx.fixed[a] & ~(s - 1);
+            f.tMax[a] = kInf;
+            continue;
         }
-    };
-    // The hit in the solid cell [cell, cell + s) per axis, entered at t.
-    const auto hitIn = [&](const std::int64_t* cell, std::int64_t s) {
-        std::int64_t w[3];
-        for (int a = 0; a < 3; ++a)
-            w[a] = s == 1 ? cell[a] : step[a] == 0 ? fixed[a] : ray.voxelAfter(a, t, cell[a], cell[a] + s - 1);
-        return done(enteredHit(w, step, t, cross));
-    };
-
-    {
-        const std::int64_t zero[3] = {0, 0, 0};
-        double rootExit[3];
-        for (int a = 0; a < 3; ++a)
-            rootExit[a] = step[a] == 0 ? kInf : cross(a, step[a] > 0 ? nodeSize(top) : 0);
-        path[0].node = &snap.wideNodes(top)[0];
-        enter(path[0], top, zero, rootExit);
+        const double c1 = mAx.cross(a, base[a] + s), c2 = mAx.cross(a, base[a] + 2 * s),
+                     c3 = mAx.cross(a, base[a] + 3 * s);
+        const int crossed = int(c1 <= t) + int(c2 <= t) + int(c3 <= t);
+        const double exits[4] = {nodeExit[a], c1, c2, c3};
+        // Moving up the planes come in the order c1, c2, c3; moving down
+        // c3, c2, c1, and cell g exits at its min plane.
+        // (3 - crossed == crossed ^ 3 for crossed in 0..3.)
+        const std::int64_t g = crossed ^ (3 - 3 * mAx.up[a]);
+        f.cell[a] = base[a] + g * s;
+        f.tMax[a] = exits[(g + mAx.up[a]) & 3];
     }
-    int k = 0, level = top; // the current frame and its node's level
+}
+
+/// The hit in the solid cell [cell, cell + s) per axis, entered at mT.
+inline bool WideWalk::hitIn(const std::int64_t* cell, std::int64_t s)
+{
+    std::int64_t w[3];
+    for (int a = 0; a < 3; ++a)
+        w[a] = s == 1 ? cell[a] : mAx.step[a] == 0 ? mAx.fixed[a] : mRay->voxelAfter(a, mT, cell[a], cell[a] + s - 1);
+    const Axes& ax = mAx;
+    mResult = enteredHit(w, mAx.step, mT, [&](int a, std::int64_t b) { return ax.cross(a, b); });
+    return true;
+}
+
+inline bool WideWalk::begin(const OctreeSnapshot& snap, const LocalRay& ray, double maxT)
+{
+    VOXTREE_ASSERT(maxT >= 0.0);
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    mSnap = &snap;
+    mRay = &ray;
+    mAx = Axes(ray);
+    mMaxT = maxT;
+    mVisited = 0;
+    mResult.reset();
+    if (!mAx.clip(snap.size(), maxT, mT, mTExit))
+        return false;
+    const int top = snap.wideTopLevel();
+    const std::int64_t zero[3] = {0, 0, 0};
+    double rootExit[3];
+    for (int a = 0; a < 3; ++a)
+        rootExit[a] = mAx.step[a] == 0 ? kInf : mAx.cross(a, mAx.step[a] > 0 ? nodeSize(top) : 0);
+    mPath[0].node = &snap.wideNodes(top)[0];
+    enter(mPath[0], top, zero, rootExit);
+    mK = 0;
+    mLevel = top;
+    return true;
+}
+
+template <bool kYield> inline bool WideWalk::run()
+{
+    // The hot state in locals (written back when the walk stops).
+    int k = mK, level = mLevel;
+    const std::uint64_t* brick = mBrick;
+    double t = mT;
+    const double tExit = mTExit, maxT = mMaxT;
+    const Axes& ax = mAx;
+    const auto stop = [&] {
+        mK = k;
+        mLevel = level;
+        mBrick = brick;
+        mT = t;
+    };
     for (;;) {
-        Frame& f = path[k];
+        Frame& f = mPath[k];
         if (level > OctreeSnapshot::kBrickLevel) {
             const int cellBits = level - 2;
             const std::uint64_t bit = std::uint64_t{1} << OctreeSnapshot::wideCell(unsigned(f.cell[0] >> cellBits),
@@ -268,37 +322,52 @@ std::optional<LocalRayHit> traverseWide(const OctreeSnapshot& snap, const LocalR
                                                                                    unsigned(f.cell[2] >> cellBits));
             const OctreeSnapshot::WideNode& n = *f.node;
             if (n.occupied & bit) {
-                if (n.full & bit)
+                if (n.full & bit) {
+                    stop();
                     return hitIn(f.cell, nodeSize(cellBits));
+                }
                 const std::uint32_t slot = n.first + popcount64((n.occupied & ~n.full) & (bit - 1));
-                Frame& child = path[k + 1];
-                if (cellBits > OctreeSnapshot::kBrickLevel)
-                    child.node = &snap.wideNodes(cellBits)[slot];
-                else
-                    brick = bricks[slot];
+                Frame& child = mPath[k + 1];
+                if (cellBits > OctreeSnapshot::kBrickLevel) {
+                    child.node = &mSnap->wideNodes(cellBits)[slot];
+                    if constexpr (kYield)
+                        __builtin_prefetch(child.node);
+                } else {
+                    brick = &mSnap->bricks()[slot];
+                    if constexpr (kYield)
+                        __builtin_prefetch(brick);
+                }
+                mT = t;
                 enter(child, cellBits, f.cell, f.tMax);
                 ++k;
                 level = cellBits;
+                if constexpr (kYield) {
+                    stop();
+                    return false;
+                }
                 continue;
             }
-        } else if ((brick >> brickBit(std::uint32_t(f.cell[0]), std::uint32_t(f.cell[1]), std::uint32_t(f.cell[2]))) &
+        } else if ((*brick >> brickBit(std::uint32_t(f.cell[0]), std::uint32_t(f.cell[1]), std::uint32_t(f.cell[2]))) &
                    1u) {
+            stop();
             return hitIn(f.cell, 1);
         }
         // An empty cell: leave it at the earliest exit time, the tied axes
         // together, and leave every node it steps out of the same way.
-        ++visited;
+        ++mVisited;
         const double tNext = std::min(f.tMax[0], std::min(f.tMax[1], f.tMax[2]));
-        if (!(tNext < tExit) || tNext > maxT)
-            return done(std::nullopt);
+        if (!(tNext < tExit) || tNext > maxT) {
+            stop();
+            return true; // no hit
+        }
         t = tNext;
         for (;;) {
-            Frame& g = path[k];
+            Frame& g = mPath[k];
             const std::int64_t s = nodeSize(level - 2);
             const auto leave = [&](int a) {
-                const std::int64_t before = g.cell[a], after = before + step[a] * s;
+                const std::int64_t before = g.cell[a], after = before + ax.step[a] * s;
                 g.cell[a] = after;
-                g.tMax[a] = cross(a, after + up[a] * s);
+                g.tMax[a] = ax.cross(a, after + ax.up[a] * s);
                 return before ^ after;
             };
             // The first axis to leave (selected without a branch: which one
@@ -319,6 +388,17 @@ std::optional<LocalRayHit> traverseWide(const OctreeSnapshot& snap, const LocalR
             level += 2;
         }
     }
+}
+
+std::optional<LocalRayHit> traverseWide(const OctreeSnapshot& snap, const LocalRay& ray, double maxT,
+                                        std::uint64_t* steps)
+{
+    WideWalk w;
+    if (w.begin(snap, ray, maxT))
+        w.run<false>();
+    if (steps)
+        *steps = w.visited();
+    return w.result();
 }
 
 /// RayHit in world units from a local hit of `ray` (made from origin).
@@ -349,6 +429,62 @@ std::optional<LocalRayHit> Raycaster::castLocal(const OctreeSnapshot& snapshot, 
                                                 OctreeSnapshot::Cursor& /*cursor*/, std::uint64_t* steps)
 {
     return traverseWide(snapshot, ray, maxT, steps);
+}
+
+void Raycaster::castMany(const OctreeSnapshot& snapshot, std::span<const LocalRay> rays, std::span<const double> maxT,
+                         std::span<std::optional<LocalRayHit>> hits, std::uint64_t* steps)
+{
+    if (hits.size() != rays.size())
+        throw Error(Error::Kind::InvalidArgument, "castMany: " + std::to_string(rays.size()) + " rays but room for " +
+                                                      std::to_string(hits.size()) + " hits");
+    if (maxT.size() != 1 && maxT.size() != rays.size())
+        throw Error(Error::Kind::InvalidArgument, "castMany: " + std::to_string(maxT.size()) + " max distances for " +
+                                                      std::to_string(rays.size()) + " rays; give one, or one per ray");
+    // Enough walks in flight to cover a miss to memory with the others' work
+    // (measured on the random scene: 8 and 16 within noise, 4 clearly less).
+    constexpr std::size_t kLanes = 8;
+    WideWalk lanes[kLanes];
+    std::size_t rayOf[kLanes];
+    std::size_t next = 0, active = 0;
+    std::uint64_t visited = 0;
+    const auto finish = [&](const WideWalk& w, std::size_t i) {
+        hits[i] = w.result();
+        visited += w.visited();
+    };
+    // Starts the next ray that does not end in its set-up in lane l.
+    const auto start = [&](std::size_t l) {
+        while (next < rays.size()) {
+            const std::size_t i = next++;
+            if (lanes[l].begin(snapshot, rays[i], maxT[maxT.size() == 1 ? 0 : i])) {
+                rayOf[l] = i;
+                return true;
+            }
+            finish(lanes[l], i);
+        }
+        return false;
+    };
+    while (active < kLanes && start(active))
+        ++active;
+    while (active > 0) {
+        for (std::size_t l = 0; l < active;) {
+            if (!lanes[l].run<true>()) {
+                ++l;
+                continue;
+            }
+            finish(lanes[l], rayOf[l]);
+            if (start(l)) {
+                ++l;
+                continue;
+            }
+            // No rays left: the last lane takes this one's place.
+            if (l != --active) {
+                lanes[l] = lanes[active];
+                rayOf[l] = rayOf[active];
+            }
+        }
+    }
+    if (steps)
+        *steps = visited;
 }
 
 std::optional<LocalRayHit> Raycaster::castLocal(const Octree& tree, const LocalRay& ray, double maxT,

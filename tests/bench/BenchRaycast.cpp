@@ -25,17 +25,22 @@
 // nodes_per_ray (empty cells skipped + the voxel hit) and the snapshot's
 // bytes, its ray index's bytes and the tree's (benchmark snapshot/<workload>).
 //
-// Voxtree runs two ways: "voxtree" is the snapshot path (Raycaster::castLocal
-// on an OctreeSnapshot: its 64-tree ray index), "voxtree-live" the live-tree
-// path (castLocal on the Octree itself, Octree::probe: the editor's picking).
+// Voxtree runs three ways: "voxtree" is the snapshot path one ray at a time
+// (Raycaster::castLocal on an OctreeSnapshot: its 64-tree ray index),
+// "voxtree-batch" the same rays in one Raycaster::castMany call (the walks of
+// a few rays interleaved so their cache misses overlap; the same hits),
+// "voxtree-live" the live-tree path (castLocal on the Octree itself,
+// Octree::probe: the editor's picking).
 // OctoMap walks voxel by voxel, so on whole-grid rays it runs only the first
-// kOctomapGridRays rays, and "voxtree-octomap-rays" runs Voxtree's snapshot
-// path on those same rays for the ratio.
+// kOctomapGridRays rays, and "voxtree-octomap-rays" and
+// "voxtree-batch-octomap-rays" run Voxtree's snapshot paths on those same
+// rays for the ratio.
 //
 // After the runs the binary prints a side-by-side table: rays per CPU second
 // of each system (the median over --benchmark_repetitions), Voxtree's ratio
-// to OpenVDB's fastest method and to OctoMap, and MET / MISS against issue
-// 4's goals (at least 3x OpenVDB's fastest and 20x OctoMap on the same rays).
+// to OpenVDB's fastest method and to OctoMap (of the batch path, the
+// single-ray path's in parentheses), and MET / MISS against issue 4's goals
+// (at least 3x OpenVDB's fastest and 20x OctoMap on the same rays).
 
 #include <voxtree/Octree.h>
 #include <voxtree/Raycaster.h>
@@ -227,6 +232,33 @@ void benchVoxtree(benchmark::State& state, WorkloadId id, bool shortRays, std::s
     state.counters["nodes_per_ray"] = double(nodes) / double(state.iterations() * n);
 }
 
+void benchVoxtreeBatch(benchmark::State& state, WorkloadId id, bool shortRays, std::size_t count)
+{
+    // The same rays through Raycaster::castMany (interleaved walks), in one call.
+    const Workload& w = workload(id);
+    const std::vector<Ray>& all = rays(shortRays);
+    const std::size_t n = std::min(count, all.size());
+    std::vector<LocalRay> prepared;
+    std::vector<double> lengths;
+    prepared.reserve(n);
+    lengths.reserve(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        prepared.emplace_back(all[i].origin, all[i].direction);
+        lengths.push_back(all[i].length);
+    }
+    std::vector<std::optional<LocalRayHit>> out(n);
+    std::uint64_t hits = 0, nodes = 0;
+    for (auto _ : state) {
+        std::uint64_t steps = 0;
+        Raycaster::castMany(*w.snapshot, prepared, lengths, out, &steps);
+        for (const auto& h : out)
+            hits += h.has_value();
+        nodes += steps;
+    }
+    finish(state, hits, n);
+    state.counters["nodes_per_ray"] = double(nodes) / double(state.iterations() * n);
+}
+
 void benchVoxtreeLive(benchmark::State& state, WorkloadId id, bool shortRays)
 {
     // The live-tree path: no snapshot, Octree::probe per step.
@@ -394,6 +426,8 @@ void registerAll()
         for (bool shortRays : {true, false}) {
             const std::string base = w + "/" + (shortRays ? "short" : "grid") + "/";
             benchmark::RegisterBenchmark((base + "voxtree").c_str(), benchVoxtree, id, shortRays, kRays)->Iterations(5);
+            benchmark::RegisterBenchmark((base + "voxtree-batch").c_str(), benchVoxtreeBatch, id, shortRays, kRays)
+                ->Iterations(5);
             benchmark::RegisterBenchmark((base + "voxtree-with-setup").c_str(), benchVoxtreeWithSetup, id, shortRays)
                 ->Iterations(3);
             benchmark::RegisterBenchmark((base + "voxtree-live").c_str(), benchVoxtreeLive, id, shortRays)
@@ -408,9 +442,13 @@ void registerAll()
             // kOctomapGridRays rays, and Voxtree again on exactly those.
             const std::size_t n = shortRays ? kRays : kOctomapGridRays;
             benchmark::RegisterBenchmark((base + "octomap").c_str(), benchOctomap, id, shortRays, n)->Iterations(1);
-            if (!shortRays)
+            if (!shortRays) {
                 benchmark::RegisterBenchmark((base + "voxtree-octomap-rays").c_str(), benchVoxtree, id, shortRays, n)
                     ->Iterations(20);
+                benchmark::RegisterBenchmark((base + "voxtree-batch-octomap-rays").c_str(), benchVoxtreeBatch, id,
+                                             shortRays, n)
+                    ->Iterations(20);
+            }
 #endif
         }
     }
@@ -464,35 +502,40 @@ void printTable(const TableReporter& rep)
 {
     std::printf("\nRays per CPU second (millions, median of %zu repetitions), one core:\n\n",
                 rep.repetitions("shell/short/voxtree"));
-    std::printf("| workload | rays | voxtree | voxtree-live | openvdb-dda | openvdb-intersector | octomap | "
-                "voxtree on octomap's rays | vs OpenVDB's fastest | vs OctoMap |\n");
-    std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+    std::printf(
+        "| workload | rays | voxtree | voxtree-batch | voxtree-live | openvdb-dda | openvdb-intersector | octomap | "
+        "voxtree-batch on octomap's rays | vs OpenVDB's fastest | vs OctoMap |\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
     std::vector<std::string> verdicts;
     for (const char* w : {"shell", "random"})
         for (const char* len : {"short", "grid"}) {
             const std::string base = std::string(w) + "/" + len + "/";
-            const double vox = rep.rate(base + "voxtree"), live = rep.rate(base + "voxtree-live");
+            const double vox = rep.rate(base + "voxtree"), batch = rep.rate(base + "voxtree-batch");
+            const double live = rep.rate(base + "voxtree-live");
             const double dda = rep.rate(base + "openvdb-dda"), inter = rep.rate(base + "openvdb-intersector");
             const double octo = rep.rate(base + "octomap");
             const bool shortRays = std::string(len) == "short";
             const double voxOcto = shortRays ? vox : rep.rate(base + "voxtree-octomap-rays");
+            const double batchOcto = shortRays ? batch : rep.rate(base + "voxtree-batch-octomap-rays");
             const double vdb = std::max(dda, inter);
-            char vdbRatio[32] = "-", octoRatio[32] = "-";
-            if (vox > 0 && vdb > 0)
-                std::snprintf(vdbRatio, sizeof vdbRatio, "%.2fx", vox / vdb);
-            if (voxOcto > 0 && octo > 0)
-                std::snprintf(octoRatio, sizeof octoRatio, "%.1fx", voxOcto / octo);
-            std::printf("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n", w,
-                        shortRays ? "32 voxels" : "whole grid", millions(vox).c_str(), millions(live).c_str(),
-                        millions(dda).c_str(), millions(inter).c_str(), millions(octo).c_str(),
-                        shortRays ? "(same)" : millions(voxOcto).c_str(), vdbRatio, octoRatio);
+            // The ratios use the batch (castMany) figure, the single-ray
+            // (castLocal) one in parentheses.
+            char vdbRatio[48] = "-", octoRatio[48] = "-";
+            if (batch > 0 && vox > 0 && vdb > 0)
+                std::snprintf(vdbRatio, sizeof vdbRatio, "%.2fx (%.2fx)", batch / vdb, vox / vdb);
+            if (batchOcto > 0 && voxOcto > 0 && octo > 0)
+                std::snprintf(octoRatio, sizeof octoRatio, "%.1fx (%.1fx)", batchOcto / octo, voxOcto / octo);
+            std::printf("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n", w,
+                        shortRays ? "32 voxels" : "whole grid", millions(vox).c_str(), millions(batch).c_str(),
+                        millions(live).c_str(), millions(dda).c_str(), millions(inter).c_str(), millions(octo).c_str(),
+                        shortRays ? "(same)" : millions(batchOcto).c_str(), vdbRatio, octoRatio);
             const std::string what = std::string(w) + ", " + (shortRays ? "32-voxel rays" : "whole-grid rays");
-            if (vox > 0 && vdb > 0)
-                verdicts.push_back(std::string(vox >= 3 * vdb ? "MET " : "MISS") + "  " + what + ": " + vdbRatio +
-                                   " OpenVDB's fastest (goal 3x)");
-            if (voxOcto > 0 && octo > 0)
-                verdicts.push_back(std::string(voxOcto >= 20 * octo ? "MET " : "MISS") + "  " + what + ": " +
-                                   octoRatio + " OctoMap (goal 20x)");
+            if (batch > 0 && vdb > 0)
+                verdicts.push_back(std::string(batch >= 3 * vdb ? "MET " : "MISS") + "  " + what + ": " + vdbRatio +
+                                   " OpenVDB's fastest (goal 3x; batch, single ray in parentheses)");
+            if (batchOcto > 0 && octo > 0)
+                verdicts.push_back(std::string(batchOcto >= 20 * octo ? "MET " : "MISS") + "  " + what + ": " +
+                                   octoRatio + " OctoMap (goal 20x; batch, single ray in parentheses)");
         }
     std::printf("\n");
     for (const std::string& v : verdicts)

@@ -638,6 +638,156 @@ private slots:
         }
     }
 
+    void castManyMatchesBruteForce_data()
+    {
+        QTest::addColumn<int>("levels");
+        for (int levels : {1, 2, 3, 5, 6})
+            QTest::addRow("levels %d", levels) << levels;
+        for (int levels : {7, 8, 10})
+            QTest::addRow("levels %d, by leaves", levels) << levels;
+    }
+    void castManyMatchesBruteForce()
+    {
+        // The interleaved walks give each ray the hit castLocal gives, which
+        // is the brute force's, bit for bit, with each ray's own maxT; the
+        // rays (randomRay: edges, corners, face planes, origins outside and
+        // inside solids) mixed so that lanes finish and refill at every step.
+        QFETCH(int, levels);
+        std::mt19937_64 rng(5000 + std::uint64_t(levels));
+        int hits = 0, total = 0;
+        for (int s = 0; s < (levels <= 6 ? 12 : 4); ++s) {
+            const Octree tree = randomScene(levels, rng);
+            const OctreeSnapshot snap(tree);
+            const bool byVoxel = levels <= 6;
+            const std::vector<Index3> solid = byVoxel ? solidVoxels(tree) : std::vector<Index3>{};
+            const std::vector<Box> leaves = leafBoxes(tree);
+            std::vector<LocalRay> rays;
+            std::vector<double> maxT;
+            for (int r = 0; r < 400; ++r) {
+                rays.push_back(randomRay(tree.size(), rng));
+                maxT.push_back(rng() % 3 == 0 ? double(rng() % (4 * std::uint64_t(tree.size()))) : kInf);
+            }
+            std::vector<std::optional<LocalRayHit>> got(rays.size());
+            std::uint64_t steps = 0, singleSteps = 0;
+            Raycaster::castMany(snap, rays, maxT, got, &steps);
+            OctreeSnapshot::Cursor cursor;
+            for (std::size_t i = 0; i < rays.size(); ++i) {
+                std::uint64_t st = 0;
+                const auto single = Raycaster::castLocal(snap, rays[i], maxT[i], cursor, &st);
+                singleSteps += st;
+                const auto expected =
+                    byVoxel ? bruteForce(solid, rays[i], maxT[i]) : bruteForceLeaves(leaves, rays[i], maxT[i]);
+                QVERIFY2(same(single, expected), qPrintable(describe(single) + " expected " + describe(expected)));
+                QVERIFY2(same(got[i], expected), qPrintable(QStringLiteral("scene %1 ray %2: castMany %3, expected %4")
+                                                                .arg(s)
+                                                                .arg(i)
+                                                                .arg(describe(got[i]), describe(expected))));
+                hits += expected.has_value();
+                ++total;
+            }
+            QCOMPARE(steps, singleSteps); // the same walks, only interleaved
+        }
+        // Both outcomes, often (sparse small scenes hit less).
+        QVERIFY2(hits > total / 20 && hits < total * 9 / 10, qPrintable(QString("%1 hits of %2").arg(hits).arg(total)));
+    }
+
+    void castManyTakesAnyNumberOfRays()
+    {
+        // Fewer rays than walks in flight, exactly as many, a few more, many
+        // more; one maxT for all; rays that end in their set-up (missing the
+        // grid, starting beyond maxT) between ones that walk.
+        std::mt19937_64 rng(61);
+        const Octree tree = randomScene(6, rng);
+        const OctreeSnapshot snap(tree);
+        const std::vector<Index3> solid = solidVoxels(tree);
+        for (std::size_t n : {0, 1, 2, 7, 8, 9, 17, 1000}) {
+            std::vector<LocalRay> rays;
+            for (std::size_t i = 0; i < n; ++i)
+                rays.push_back(i % 5 == 3 ? LocalRay({-10.0, -10.0, -10.0}, {-1.0, 0.0, 0.0}) // misses the grid
+                                          : randomRay(tree.size(), rng));
+            const double maxT = 30.0;
+            std::vector<std::optional<LocalRayHit>> got(n, LocalRayHit{});
+            Raycaster::castMany(snap, rays, std::span<const double>(&maxT, 1), got);
+            for (std::size_t i = 0; i < n; ++i)
+                QVERIFY2(same(got[i], bruteForce(solid, rays[i], maxT)),
+                         qPrintable(QStringLiteral("%1 rays, ray %2: %3").arg(n).arg(i).arg(describe(got[i]))));
+        }
+    }
+
+    void castManyAtTheExtremes()
+    {
+        // The deepest tree (2^21 voxels per axis) and the shallowest (2 per
+        // axis), with origins far outside (up to 2^45 voxels away), inside
+        // solid voxels (a hit at t = 0, no normal) and on the grid's faces.
+        std::mt19937_64 rng(62);
+        for (int levels : {kMaxLevels, 1}) {
+            Octree t(levels);
+            const std::int64_t n = t.size();
+            std::uniform_int_distribution<std::int64_t> coord(0, n - 1);
+            for (int i = 0; i < 40; ++i)
+                t.setSolid(coord(rng), coord(rng), coord(rng), true);
+            if (levels > 1)
+                t.fillBox({{n / 4, n / 4, n / 4}, {n / 4 + 63, n / 4 + 1023, n / 4 + 4}});
+            const OctreeSnapshot snap(t);
+            const std::vector<Box> leaves = leafBoxes(t);
+            std::vector<Index3> solid;
+            for (const Box& b : leaves)
+                if (b.min == b.max)
+                    solid.push_back(b.min);
+            std::vector<LocalRay> rays;
+            std::normal_distribution<double> g;
+            for (int i = 0; i < 600; ++i) {
+                const Index3 target = i % 2 && !solid.empty() ? solid[std::size_t(i) % solid.size()] : leaves[0].min;
+                const glm::dvec3 aim{double(target.x) + 0.5, double(target.y) + 0.5, double(target.z) + 0.5};
+                glm::dvec3 origin;
+                switch (i % 4) {
+                case 0: // far out: up to 2^43 voxels per unit normal deviate, aiming at a solid voxel
+                    origin = aim + glm::dvec3(g(rng), g(rng), g(rng)) * std::ldexp(1.0, int(rng() % 44));
+                    break;
+                case 1: // inside a solid voxel
+                    origin = aim + glm::dvec3(0.25, -0.125, 0.375);
+                    break;
+                case 2: // on a face of the grid
+                    origin = {0.0, double(coord(rng)) + 0.5, double(coord(rng))};
+                    break;
+                default: // anywhere in the grid
+                    origin = {double(coord(rng)) + 0.3, double(coord(rng)) + 0.6, double(coord(rng)) + 0.1};
+                }
+                const glm::dvec3 d = i % 4 == 1 || i % 4 == 3 ? glm::dvec3(g(rng), g(rng), g(rng)) : aim - origin;
+                rays.emplace_back(origin, d == glm::dvec3(0.0) ? glm::dvec3(1.0, 0.0, 0.0) : d);
+            }
+            std::vector<std::optional<LocalRayHit>> got(rays.size());
+            const double inf = kInf;
+            Raycaster::castMany(snap, rays, std::span<const double>(&inf, 1), got);
+            int hits = 0, inside = 0;
+            for (std::size_t i = 0; i < rays.size(); ++i) {
+                const auto expected = bruteForceLeaves(leaves, rays[i], kInf);
+                QVERIFY2(same(got[i], expected), qPrintable(QStringLiteral("levels %1 ray %2: got %3, expected %4")
+                                                                .arg(levels)
+                                                                .arg(i)
+                                                                .arg(describe(got[i]), describe(expected))));
+                hits += expected.has_value();
+                inside += expected && expected->t == 0.0 && expected->normal == glm::ivec3(0);
+            }
+            QVERIFY(hits > 300);
+            QVERIFY(inside >= 150);
+        }
+    }
+
+    void castManyChecksItsSpans()
+    {
+        Octree t(4);
+        const OctreeSnapshot snap(t);
+        const std::vector<LocalRay> rays(3, LocalRay({0.5, 0.5, 0.5}, {1.0, 0.0, 0.0}));
+        std::vector<std::optional<LocalRayHit>> two(2), three(3);
+        const std::vector<double> maxT2(2, 1.0), maxT3(3, 1.0);
+        QVERIFY_THROWS_EXCEPTION(Error, Raycaster::castMany(snap, rays, maxT3, two));
+        QVERIFY_THROWS_EXCEPTION(Error, Raycaster::castMany(snap, rays, maxT2, three));
+        QVERIFY_THROWS_EXCEPTION(Error, Raycaster::castMany(snap, rays, {}, three));
+        Raycaster::castMany(snap, rays, maxT3, three);
+        QVERIFY(!three[0] && !three[1] && !three[2]);
+    }
+
     void snapshotDoesNotFollowEdits()
     {
         VoxelGrid g(4, GridFrame(1.0, {0, 0, 0}));

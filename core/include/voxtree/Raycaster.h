@@ -46,6 +46,7 @@
 
 #include <limits>
 #include <optional>
+#include <span>
 
 namespace voxtree {
 
@@ -87,6 +88,19 @@ public:
     /// (kept so that callers holding one per thread need not change).
     static std::optional<LocalRayHit> castLocal(const OctreeSnapshot& snapshot, const LocalRay& ray, double maxT,
                                                 OctreeSnapshot::Cursor& cursor, std::uint64_t* steps = nullptr);
+    /// Many rays on a snapshot at once: hits[i] is exactly what
+    /// castLocal(snapshot, rays[i], maxT[i], ...) returns (maxT of one entry
+    /// applies to every ray), bit for bit. The traversals of a few rays are
+    /// interleaved in this thread: each stops after a descent into a child
+    /// node, the child prefetched, and the next ray steps meanwhile, so the
+    /// cache misses of independent rays overlap (several times the rays per
+    /// second of castLocal on scenes whose nodes do not fit the caches).
+    /// `steps`, when given, receives the sum over the rays.
+    /// @throw Error(InvalidArgument) when hits.size() != rays.size(), or
+    /// maxT.size() is neither 1 nor rays.size().
+    /// @note every maxT must be >= 0 (VOXTREE_ASSERT), as for castLocal.
+    static void castMany(const OctreeSnapshot& snapshot, std::span<const LocalRay> rays, std::span<const double> maxT,
+                         std::span<std::optional<LocalRayHit>> hits, std::uint64_t* steps = nullptr);
     /// The same traversal on the live tree (Octree::probe): bitwise the same
     /// hit as on a snapshot of it, with no snapshot to build, at some cost
     /// per step (the tree's cursor checks for edits, and the snapshot's
