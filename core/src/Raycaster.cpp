@@ -224,7 +224,8 @@ private:
         double tMax[3];
     };
 
-    void enter(Frame& f, int nodeLevel, const std::int64_t* base, const double* nodeExit) const;
+    static void enter(const Axes& ax, double t, Frame& f, int nodeLevel, const std::int64_t* base,
+                      const double* nodeExit);
     bool hitIn(const std::int64_t* cell, std::int64_t s);
 
     const OctreeSnapshot* mSnap = nullptr;
@@ -239,28 +240,28 @@ private:
 };
 
 /// Into the node of nodeLevel with min corner `base`, which the ray leaves
-/// at times nodeExit: the cell holding the ray at mT.
-inline void WideWalk::enter(Frame& f, int nodeLevel, const std::int64_t* base, const double* nodeExit) const
+/// at times nodeExit: the cell holding the ray at t.
+inline void WideWalk::enter(const Axes& ax, double t, Frame& f, int nodeLevel, const std::int64_t* base,
+                            const double* nodeExit)
 {
     constexpr double kInf = std::numeric_limits<double>::infinity();
     const std::int64_t s = nodeSize(nodeLevel - 2);
-    const double t = mT;
     for (int a = 0; a < 3; ++a) {
-        if (mAx.step[a] == 0) {
-            f.cell[a] = mAx.fixed[a] & ~(s - 1);
+        if (ax.step[a] == 0) {
+            f.cell[a] = ax.fixed[a] & ~(s - 1);
             f.tMax[a] = kInf;
             continue;
         }
-        const double c1 = mAx.cross(a, base[a] + s), c2 = mAx.cross(a, base[a] + 2 * s),
-                     c3 = mAx.cross(a, base[a] + 3 * s);
+        const double c1 = ax.cross(a, base[a] + s), c2 = ax.cross(a, base[a] + 2 * s),
+                     c3 = ax.cross(a, base[a] + 3 * s);
         const int crossed = int(c1 <= t) + int(c2 <= t) + int(c3 <= t);
         const double exits[4] = {nodeExit[a], c1, c2, c3};
         // Moving up the planes come in the order c1, c2, c3; moving down
         // c3, c2, c1, and cell g exits at its min plane.
         // (3 - crossed == crossed ^ 3 for crossed in 0..3.)
-        const std::int64_t g = crossed ^ (3 - 3 * mAx.up[a]);
+        const std::int64_t g = crossed ^ (3 - 3 * ax.up[a]);
         f.cell[a] = base[a] + g * s;
-        f.tMax[a] = exits[(g + mAx.up[a]) & 3];
+        f.tMax[a] = exits[(g + ax.up[a]) & 3];
     }
 }
 
@@ -293,7 +294,7 @@ inline bool WideWalk::begin(const OctreeSnapshot& snap, const LocalRay& ray, dou
     for (int a = 0; a < 3; ++a)
         rootExit[a] = mAx.step[a] == 0 ? kInf : mAx.cross(a, mAx.step[a] > 0 ? nodeSize(top) : 0);
     mPath[0].node = &snap.wideNodes(top)[0];
-    enter(mPath[0], top, zero, rootExit);
+    enter(mAx, mT, mPath[0], top, zero, rootExit);
     mK = 0;
     mLevel = top;
     return true;
@@ -304,14 +305,20 @@ template <bool kYield> inline bool WideWalk::run()
     // The hot state in locals (written back when the walk stops).
     int k = mK, level = mLevel;
     const std::uint64_t* brick = mBrick;
+    // The brick's bits, loaded at the descent (issued early, as enter() runs)
+    // or, resuming after one, now.
+    std::uint64_t bits = level == OctreeSnapshot::kBrickLevel ? *brick : 0;
     double t = mT;
     const double tExit = mTExit, maxT = mMaxT;
-    const Axes& ax = mAx;
+    std::uint64_t visited = mVisited;
+    // A copy: the compiler then knows the path's stores cannot change it.
+    const Axes ax = mAx;
     const auto stop = [&] {
         mK = k;
         mLevel = level;
         mBrick = brick;
         mT = t;
+        mVisited = visited;
     };
     for (;;) {
         Frame& f = mPath[k];
@@ -336,9 +343,10 @@ template <bool kYield> inline bool WideWalk::run()
                     brick = &mSnap->bricks()[slot];
                     if constexpr (kYield)
                         __builtin_prefetch(brick);
+                    else
+                        bits = *brick;
                 }
-                mT = t;
-                enter(child, cellBits, f.cell, f.tMax);
+                enter(ax, t, child, cellBits, f.cell, f.tMax);
                 ++k;
                 level = cellBits;
                 if constexpr (kYield) {
@@ -347,14 +355,14 @@ template <bool kYield> inline bool WideWalk::run()
                 }
                 continue;
             }
-        } else if ((*brick >> brickBit(std::uint32_t(f.cell[0]), std::uint32_t(f.cell[1]), std::uint32_t(f.cell[2]))) &
+        } else if ((bits >> brickBit(std::uint32_t(f.cell[0]), std::uint32_t(f.cell[1]), std::uint32_t(f.cell[2]))) &
                    1u) {
             stop();
             return hitIn(f.cell, 1);
         }
         // An empty cell: leave it at the earliest exit time, the tied axes
         // together, and leave every node it steps out of the same way.
-        ++mVisited;
+        ++visited;
         const double tNext = std::min(f.tMax[0], std::min(f.tMax[1], f.tMax[2]));
         if (!(tNext < tExit) || tNext > maxT) {
             stop();
@@ -390,15 +398,144 @@ template <bool kYield> inline bool WideWalk::run()
     }
 }
 
-std::optional<LocalRayHit> traverseWide(const OctreeSnapshot& snap, const LocalRay& ray, double maxT,
-                                        std::uint64_t* steps)
+/// One ray, start to end: WideWalk's steps with the whole state in locals
+/// (measured 10-25% faster than WideWalk::run<false>() on whole-grid rays,
+/// so the single-ray path keeps its own loop; TestRaycaster checks that
+/// both give the brute force's hits).
+std::optional<LocalRayHit> traverseWideSingle(const OctreeSnapshot& snap, const LocalRay& ray, double maxT,
+                                              std::uint64_t* steps)
 {
-    WideWalk w;
-    if (w.begin(snap, ray, maxT))
-        w.run<false>();
-    if (steps)
-        *steps = w.visited();
-    return w.result();
+    VOXTREE_ASSERT(maxT >= 0.0);
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    const std::int64_t size = snap.size();
+    const Axes ax(ray);
+    const int* step = ax.step;
+    const std::int64_t* up = ax.up;
+    const std::int64_t* fixed = ax.fixed;
+    const auto cross = [&](int a, std::int64_t b) { return ax.cross(a, b); };
+    std::uint64_t visited = 0;
+    const auto done = [&](std::optional<LocalRayHit> r) {
+        if (steps)
+            *steps = visited;
+        return r;
+    };
+
+    double t = 0.0, tExit = kInf;
+    if (!ax.clip(size, maxT, t, tExit))
+        return done(std::nullopt);
+    const int top = snap.wideTopLevel();
+
+    // The path: frame k is the node of level top - 2k (the last one a
+    // brick, whose cells are voxels), its current cell's min corner and
+    // the times the ray leaves that cell.
+    struct Frame {
+        const OctreeSnapshot::WideNode* node;
+        std::int64_t cell[3];
+        double tMax[3];
+    };
+    constexpr int kMaxFrames = (kMaxLevels + 2) / 2 + 1;
+    Frame path[kMaxFrames];
+    const std::span<const std::uint64_t> bricks = snap.bricks();
+    std::uint64_t brick = 0;
+
+    // Into the node of nodeLevel with min corner `base`, which the ray
+    // leaves at times nodeExit: the cell holding the ray at t.
+    const auto enter = [&](Frame& f, int nodeLevel, const std::int64_t* base, const double* nodeExit) {
+        const std::int64_t s = nodeSize(nodeLevel - 2);
+        for (int a = 0; a < 3; ++a) {
+            if (step[a] == 0) {
+                f.cell[a] = fixed[a] & ~(s - 1);
+                f.tMax[a] = kInf;
+                continue;
+            }
+            const double c1 = cross(a, base[a] + s), c2 = cross(a, base[a] + 2 * s), c3 = cross(a, base[a] + 3 * s);
+            const int crossed = int(c1 <= t) + int(c2 <= t) + int(c3 <= t);
+            const double exits[4] = {nodeExit[a], c1, c2, c3};
+            // Moving up the planes come in the order c1, c2, c3; moving down
+            // c3, c2, c1, and cell g exits at its min plane.
+            // (3 - crossed == crossed ^ 3 for crossed in 0..3.)
+            const std::int64_t g = crossed ^ (3 - 3 * up[a]);
+            f.cell[a] = base[a] + g * s;
+            f.tMax[a] = exits[(g + up[a]) & 3];
+        }
+    };
+    // The hit in the solid cell [cell, cell + s) per axis, entered at t.
+    const auto hitIn = [&](const std::int64_t* cell, std::int64_t s) {
+        std::int64_t w[3];
+        for (int a = 0; a < 3; ++a)
+            w[a] = s == 1 ? cell[a] : step[a] == 0 ? fixed[a] : ray.voxelAfter(a, t, cell[a], cell[a] + s - 1);
+        return done(enteredHit(w, step, t, cross));
+    };
+
+    {
+        const std::int64_t zero[3] = {0, 0, 0};
+        double rootExit[3];
+        for (int a = 0; a < 3; ++a)
+            rootExit[a] = step[a] == 0 ? kInf : cross(a, step[a] > 0 ? nodeSize(top) : 0);
+        path[0].node = &snap.wideNodes(top)[0];
+        enter(path[0], top, zero, rootExit);
+    }
+    int k = 0, level = top; // the current frame and its node's level
+    for (;;) {
+        Frame& f = path[k];
+        if (level > OctreeSnapshot::kBrickLevel) {
+            const int cellBits = level - 2;
+            const std::uint64_t bit = std::uint64_t{1} << OctreeSnapshot::wideCell(unsigned(f.cell[0] >> cellBits),
+                                                                                   unsigned(f.cell[1] >> cellBits),
+                                                                                   unsigned(f.cell[2] >> cellBits));
+            const OctreeSnapshot::WideNode& n = *f.node;
+            if (n.occupied & bit) {
+                if (n.full & bit)
+                    return hitIn(f.cell, nodeSize(cellBits));
+                const std::uint32_t slot = n.first + popcount64((n.occupied & ~n.full) & (bit - 1));
+                Frame& child = path[k + 1];
+                if (cellBits > OctreeSnapshot::kBrickLevel)
+                    child.node = &snap.wideNodes(cellBits)[slot];
+                else
+                    brick = bricks[slot];
+                enter(child, cellBits, f.cell, f.tMax);
+                ++k;
+                level = cellBits;
+                continue;
+            }
+        } else if ((brick >> brickBit(std::uint32_t(f.cell[0]), std::uint32_t(f.cell[1]), std::uint32_t(f.cell[2]))) &
+                   1u) {
+            return hitIn(f.cell, 1);
+        }
+        // An empty cell: leave it at the earliest exit time, the tied axes
+        // together, and leave every node it steps out of the same way.
+        ++visited;
+        const double tNext = std::min(f.tMax[0], std::min(f.tMax[1], f.tMax[2]));
+        if (!(tNext < tExit) || tNext > maxT)
+            return done(std::nullopt);
+        t = tNext;
+        for (;;) {
+            Frame& g = path[k];
+            const std::int64_t s = nodeSize(level - 2);
+            const auto leave = [&](int a) {
+                const std::int64_t before = g.cell[a], after = before + step[a] * s;
+                g.cell[a] = after;
+                g.tMax[a] = cross(a, after + up[a] * s);
+                return before ^ after;
+            };
+            // The first axis to leave (selected without a branch: which one
+            // it is does not repeat from step to step), then any tied with it
+            // (rare, so well predicted).
+            const double* m = g.tMax;
+            const int first = m[1] < m[0] ? (m[2] < m[1] ? 2 : 1) : (m[2] < m[0] ? 2 : 0);
+            const int other1 = first == 0 ? 1 : 0, other2 = first == 2 ? 1 : 2;
+            std::int64_t moved = leave(first);
+            if (g.tMax[other1] == t)
+                moved |= leave(other1);
+            if (g.tMax[other2] == t)
+                moved |= leave(other2);
+            if ((moved >> level) == 0)
+                break; // still inside the node
+            VOXTREE_ASSERT(k > 0);
+            --k;
+            level += 2;
+        }
+    }
 }
 
 /// RayHit in world units from a local hit of `ray` (made from origin).
@@ -428,7 +565,7 @@ Raycaster::Raycaster(const VoxelGrid& grid) : Raycaster(grid.tree(), grid.frame(
 std::optional<LocalRayHit> Raycaster::castLocal(const OctreeSnapshot& snapshot, const LocalRay& ray, double maxT,
                                                 OctreeSnapshot::Cursor& /*cursor*/, std::uint64_t* steps)
 {
-    return traverseWide(snapshot, ray, maxT, steps);
+    return traverseWideSingle(snapshot, ray, maxT, steps);
 }
 
 void Raycaster::castMany(const OctreeSnapshot& snapshot, std::span<const LocalRay> rays, std::span<const double> maxT,
