@@ -196,18 +196,19 @@ inline unsigned popcount64(std::uint64_t v)
 ///   node's own; on a parallel axis the cell holds floor(origin).
 ///
 /// One walk is one ray's whole state, so that castMany() can advance several
-/// in turn: run<true>() stops after each descent into a child node (having
+/// in turn: run() stops after each descent into a child node (having
 /// prefetched it), so the next ray's work overlaps that cache miss; the
 /// decisions do not depend on where the walk stopped, so a hit is the same
-/// bit for bit either way.
+/// bit for bit as traverseWideSingle()'s, which makes the same decisions
+/// without stopping.
 class WideWalk {
 public:
     /// Clips the ray and enters the root; false when it is already done
     /// (missed the grid or starts after maxT: no hit).
     bool begin(const OctreeSnapshot& snap, const LocalRay& ray, double maxT);
-    /// Advances the walk; true once it is done (result()). With kYield it
-    /// also returns false after each descent, the child prefetched.
-    template <bool kYield> bool run();
+    /// Advances the walk: false after a descent into a child node (the
+    /// child prefetched), true once it is done (result()).
+    bool run();
 
     const std::optional<LocalRayHit>& result() const { return mResult; }
     /// Empty cells skipped (plus the voxel hit, counted in result()).
@@ -300,13 +301,12 @@ inline bool WideWalk::begin(const OctreeSnapshot& snap, const LocalRay& ray, dou
     return true;
 }
 
-template <bool kYield> inline bool WideWalk::run()
+inline bool WideWalk::run()
 {
     // The hot state in locals (written back when the walk stops).
     int k = mK, level = mLevel;
     const std::uint64_t* brick = mBrick;
-    // The brick's bits, loaded at the descent (issued early, as enter() runs)
-    // or, resuming after one, now.
+    // The brick's bits: a walk in a brick resumes just after descending.
     std::uint64_t bits = level == OctreeSnapshot::kBrickLevel ? *brick : 0;
     double t = mT;
     const double tExit = mTExit, maxT = mMaxT;
@@ -337,23 +337,16 @@ template <bool kYield> inline bool WideWalk::run()
                 Frame& child = mPath[k + 1];
                 if (cellBits > OctreeSnapshot::kBrickLevel) {
                     child.node = &mSnap->wideNodes(cellBits)[slot];
-                    if constexpr (kYield)
-                        __builtin_prefetch(child.node);
+                    __builtin_prefetch(child.node);
                 } else {
                     brick = &mSnap->bricks()[slot];
-                    if constexpr (kYield)
-                        __builtin_prefetch(brick);
-                    else
-                        bits = *brick;
+                    __builtin_prefetch(brick);
                 }
                 enter(ax, t, child, cellBits, f.cell, f.tMax);
                 ++k;
                 level = cellBits;
-                if constexpr (kYield) {
-                    stop();
-                    return false;
-                }
-                continue;
+                stop();
+                return false;
             }
         } else if ((bits >> brickBit(std::uint32_t(f.cell[0]), std::uint32_t(f.cell[1]), std::uint32_t(f.cell[2]))) &
                    1u) {
@@ -399,7 +392,7 @@ template <bool kYield> inline bool WideWalk::run()
 }
 
 /// One ray, start to end: WideWalk's steps with the whole state in locals
-/// (measured 10-25% faster than WideWalk::run<false>() on whole-grid rays,
+/// (measured 10-25% faster on whole-grid rays than WideWalk run to the end,
 /// so the single-ray path keeps its own loop; TestRaycaster checks that
 /// both give the brute force's hits).
 std::optional<LocalRayHit> traverseWideSingle(const OctreeSnapshot& snap, const LocalRay& ray, double maxT,
@@ -604,7 +597,7 @@ void Raycaster::castMany(const OctreeSnapshot& snapshot, std::span<const LocalRa
         ++active;
     while (active > 0) {
         for (std::size_t l = 0; l < active;) {
-            if (!lanes[l].run<true>()) {
+            if (!lanes[l].run()) {
                 ++l;
                 continue;
             }
