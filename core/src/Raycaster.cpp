@@ -58,7 +58,9 @@ struct Axes {
             inv[a] = ray.inverse(a);
             step[a] = ray.step(a);
             up[a] = step[a] > 0 ? 1 : 0;
-            fixed[a] = step[a] == 0 ? std::int64_t(std::floor(o[a])) : 0; // |o| <= kMaxOrigin
+            fixed[a] = 0;
+            if (step[a] == 0)                              // floor() only there: it is a call on baseline x86-64
+                fixed[a] = std::int64_t(std::floor(o[a])); // |o| <= kMaxOrigin
         }
     }
     double cross(int a, std::int64_t b) const { return (double(b) - o[a]) * inv[a]; }
