@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <bit>
+#include <memory>
 #include <tuple>
 
 namespace voxtree::editor {
@@ -136,17 +137,101 @@ std::vector<Index3> ChunkMesher::chunksNear(const Octree& tree, std::span<const 
 
 namespace {
 
-/// Appends one quad: face `f`'s unit template at voxel `v`, stretched to
+using Lattice = std::array<int, 3>; ///< a voxel corner, chunk-local
+
+/// One greedy rectangle: face direction f, corners in the order of f's
+/// template (counter-clockwise seen from outside).
+struct Rect {
+    std::size_t f;
+    std::array<Lattice, 4> corners;
+};
+
+/// Rectangle of face `f`'s unit template at voxel `v`, stretched to
 /// `extent` voxels per axis (1 along the normal).
-void emitQuad(ChunkMesh& mesh, std::size_t f, const std::array<int, 3>& v, const std::array<int, 3>& extent)
+Rect makeRect(std::size_t f, const Lattice& v, const Lattice& extent)
 {
-    const FaceShape& shape = kFaces[f];
-    for (const auto& c : shape.corners) {
-        mesh.points.insert(mesh.points.end(),
-                           {float(v[0]) + c[0] * float(extent[0]), float(v[1]) + c[1] * float(extent[1]),
-                            float(v[2]) + c[2] * float(extent[2])});
-        mesh.normals.insert(mesh.normals.end(), shape.normal.begin(), shape.normal.end());
+    Rect r{f, {}};
+    for (std::size_t k = 0; k < 4; ++k)
+        for (std::size_t a = 0; a < 3; ++a)
+            r.corners[k][a] = v[a] + int(kFaces[f].corners[k][a]) * extent[a];
+    return r;
+}
+
+/// The lattice points of a chunk (0..kChunkSize per axis) as bits.
+class LatticeSet {
+public:
+    void insert(const Lattice& p) { mBits[index(p) >> 6] |= std::uint64_t{1} << (index(p) & 63); }
+    bool contains(const Lattice& p) const { return (mBits[index(p) >> 6] >> (index(p) & 63)) & 1; }
+
+private:
+    static constexpr std::size_t kSide = std::size_t(ChunkMesher::kChunkSize) + 1;
+    static std::size_t index(const Lattice& p)
+    {
+        return (std::size_t(p[2]) * kSide + std::size_t(p[1])) * kSide + std::size_t(p[0]);
     }
+    std::array<std::uint64_t, (kSide * kSide * kSide + 63) / 64> mBits{};
+};
+
+/// True when the segment a-b (axis-aligned) lies in a plane of the chunk's
+/// border, where cells of the neighbouring chunk can share it.
+bool inBorderPlane(const Lattice& a, const Lattice& b)
+{
+    for (std::size_t axis = 0; axis < 3; ++axis)
+        if (a[axis] == b[axis] && (a[axis] == 0 || a[axis] == int(ChunkMesher::kChunkSize)))
+            return true;
+    return false;
+}
+
+/// Appends rectangle `r` as triangles whose edges end at every point of
+/// `corners` on its boundary, and at every lattice point of its edges in a
+/// border plane (see ChunkMesh). Plain rectangles are two triangles; one
+/// with points inserted is a fan from a corner whose two edges have none,
+/// or else from its centre. (No other cell reaches a rectangle's inside: a
+/// face that meets its plane does so where exposure changes, i.e. on its
+/// boundary; so the fans' inner edges and the centre touch no other cell.)
+void emitWatertight(ChunkMesh& mesh, const Rect& r, const LatticeSet& corners, std::vector<Lattice>& boundary)
+{
+    boundary.clear();
+    std::array<std::size_t, 4> cornerAt{};
+    std::array<bool, 4> split{};
+    for (std::size_t k = 0; k < 4; ++k) {
+        const Lattice& a = r.corners[k];
+        const Lattice& b = r.corners[(k + 1) % 4];
+        cornerAt[k] = boundary.size();
+        boundary.push_back(a);
+        const std::size_t axis = a[0] != b[0] ? 0 : a[1] != b[1] ? 1 : 2;
+        const int step = b[axis] > a[axis] ? 1 : -1;
+        const bool border = inBorderPlane(a, b);
+        for (Lattice p = a; (p[axis] += step) != b[axis];)
+            if (border || corners.contains(p)) {
+                boundary.push_back(p);
+                split[k] = true;
+            }
+    }
+    const auto base = std::uint32_t(mesh.points.size() / 3);
+    const std::array<float, 3>& normal = kFaces[r.f].normal;
+    auto vertex = [&](float x, float y, float z) {
+        mesh.points.insert(mesh.points.end(), {x, y, z});
+        mesh.normals.insert(mesh.normals.end(), normal.begin(), normal.end());
+    };
+    for (const Lattice& p : boundary)
+        vertex(float(p[0]), float(p[1]), float(p[2]));
+    const auto n = std::uint32_t(boundary.size());
+    auto triangle = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c) {
+        mesh.cells.insert(mesh.cells.end(), {base + a, base + b, base + c});
+    };
+    for (std::size_t k = 0; k < 4; ++k)
+        if (!split[k] && !split[(k + 3) % 4]) { // edges k and k - 1 meet at corner k
+            const auto s = std::uint32_t(cornerAt[k]);
+            for (std::uint32_t i = 1; i + 1 < n; ++i)
+                triangle(s, (s + i) % n, (s + i + 1) % n);
+            return;
+        }
+    const Lattice& lo = r.corners[0];
+    const Lattice& hi = r.corners[2];
+    vertex(0.5f * float(lo[0] + hi[0]), 0.5f * float(lo[1] + hi[1]), 0.5f * float(lo[2] + hi[2]));
+    for (std::uint32_t i = 0; i < n; ++i)
+        triangle(n, i, (i + 1) % n);
 }
 
 /// Greedy rectangles of one slice: rows[v] holds bit u for each exposed
@@ -170,7 +255,8 @@ template <class Out> void greedySlice(std::array<std::uint64_t, ChunkMesher::kCh
         }
 }
 
-/// Every exposed face of the chunk as greedy rectangles, slice by slice.
+/// Every exposed face of the chunk as greedy rectangles, slice by slice,
+/// then each rectangle as watertight triangles.
 void buildGreedy(const Occupancy& occ, ChunkMesh& mesh)
 {
     constexpr int n = int(ChunkMesher::kChunkSize);
@@ -190,16 +276,26 @@ void buildGreedy(const Occupancy& occ, ChunkMesh& mesh)
                 for (std::uint64_t m = exposed[f]; m != 0; m &= m - 1)
                     slices[f][std::size_t(std::countr_zero(m))][std::size_t(z)] |= std::uint64_t{1} << y;
         }
+    std::vector<Rect> rects;
+    auto corners = std::make_unique<LatticeSet>();
     for (std::size_t f = 0; f < 6; ++f)
         for (int s = 0; s < n; ++s)
             greedySlice(slices[f][std::size_t(s)], [&](int u, int v, int w, int h) {
                 if (f < 2) // x = s, y = u, z = v
-                    emitQuad(mesh, f, {s, u, v}, {1, w, h});
+                    rects.push_back(makeRect(f, {s, u, v}, {1, w, h}));
                 else if (f < 4) // y = s, x = u, z = v
-                    emitQuad(mesh, f, {u, s, v}, {w, 1, h});
+                    rects.push_back(makeRect(f, {u, s, v}, {w, 1, h}));
                 else // z = s, x = u, y = v
-                    emitQuad(mesh, f, {u, v, s}, {w, h, 1});
+                    rects.push_back(makeRect(f, {u, v, s}, {w, h, 1}));
+                for (const Lattice& c : rects.back().corners)
+                    corners->insert(c);
             });
+    mesh.points.reserve(rects.size() * 18);
+    mesh.normals.reserve(rects.size() * 18);
+    mesh.cells.reserve(rects.size() * 9);
+    std::vector<Lattice> boundary;
+    for (const Rect& r : rects)
+        emitWatertight(mesh, r, *corners, boundary);
 }
 
 } // namespace
@@ -207,6 +303,7 @@ void buildGreedy(const Occupancy& occ, ChunkMesh& mesh)
 ChunkMesh ChunkMesher::build(const Octree& tree, Octree::Cursor& cursor, Index3 chunk, const AmbientOcclusion* ao)
 {
     ChunkMesh mesh;
+    mesh.cornersPerCell = ao ? 4 : 3;
     Occupancy occ;
     if (!readOccupancy(tree, cursor, chunkOrigin(chunk), occ))
         return mesh;
@@ -222,8 +319,8 @@ ChunkMesh ChunkMesher::build(const Octree& tree, Octree::Cursor& cursor, Index3 
     }
     mesh.points.reserve(faces * 12);
     mesh.normals.reserve(faces * 12);
-    if (ao)
-        mesh.shades.reserve(faces);
+    mesh.cells.reserve(faces * 4);
+    mesh.shades.reserve(faces);
     const Index3 origin = chunkOrigin(chunk);
     for (int z = 0; z < kChunkSize; ++z)
         for (int y = 0; y < kChunkSize; ++y) {
@@ -233,11 +330,11 @@ ChunkMesh ChunkMesher::build(const Octree& tree, Octree::Cursor& cursor, Index3 
                     const int x = std::countr_zero(m);
                     const FaceShape& shape = kFaces[f];
                     for (const auto& c : shape.corners) {
+                        mesh.cells.push_back(std::uint32_t(mesh.points.size() / 3));
                         mesh.points.insert(mesh.points.end(), {float(x) + c[0], float(y) + c[1], float(z) + c[2]});
                         mesh.normals.insert(mesh.normals.end(), shape.normal.begin(), shape.normal.end());
                     }
-                    if (ao)
-                        mesh.shades.push_back(ao->value(origin + Index3{x, y, z}, int(f)).value_or(1.0f));
+                    mesh.shades.push_back(ao->value(origin + Index3{x, y, z}, int(f)).value_or(1.0f));
                 }
         }
     return mesh;

@@ -19,28 +19,43 @@
 
 namespace voxtree::editor {
 
-/// Quads, 4 corners each, counter-clockwise seen from outside the voxels.
-/// Positions are in voxel units relative to the chunk's minimum corner:
-/// small integers, exact in float whatever the grid's place in the world.
+/// The faces as polygons (VTK cells), counter-clockwise seen from outside
+/// the voxels. Positions are in voxel units relative to the chunk's minimum
+/// corner: small integers (and half-integers), exact in float whatever the
+/// grid's place in the world.
 ///
 /// Plain (no AO): the exposed faces of each slice are merged greedily into
 /// rectangles (rows first, then rows of equal runs stacked), so a flat wall
-/// is a few quads, not one per voxel; the quads tile the exposed faces
-/// exactly, without overlap or T-junction gaps inside a rectangle. With AO,
-/// one unit quad per face (faces differ in shade).
+/// is a few cells, not one per voxel. Each rectangle is cut into triangles
+/// so that no vertex of any cell lies inside another cell's edge, in this
+/// chunk or across a chunk border: the rectangle's edges carry every corner
+/// of the chunk's other rectangles that lies on them, and edges in a chunk
+/// border plane carry every lattice point. The surface is watertight (no
+/// T-junctions, so no cracks along silhouettes), and the cells tile the
+/// exposed faces exactly, without overlap.
+///
+/// With AO: one unit quad per face (faces differ in shade), its 4 vertices
+/// consecutive and in the order of the face's template (vertex 0 is the
+/// voxel's minimum corner, moved by one along a positive normal).
 struct ChunkMesh {
-    std::vector<float> points;  ///< xyz per corner
-    std::vector<float> normals; ///< xyz per corner, the quad's outward normal
-    /// One per quad when built with an AmbientOcclusion (else empty): the
+    std::vector<float> points;  ///< xyz per vertex
+    std::vector<float> normals; ///< xyz per vertex, its cell's outward normal
+    /// Vertex indices, `cornersPerCell` per cell: 3 (triangles) when plain,
+    /// 4 (unit quads) with AO.
+    std::vector<std::uint32_t> cells;
+    int cornersPerCell = 3;
+    /// One per cell when built with an AmbientOcclusion (else empty): the
     /// face's AO value in [0, 1], exactly AmbientOcclusion::value(), or 1
     /// for a face the AO does not know (values computed before an edit).
     std::vector<float> shades;
-    /// Exposed voxel faces the quads cover.
+    /// Exposed voxel faces the cells cover.
     std::uint64_t faces = 0;
 
-    std::size_t quadCount() const { return points.size() / 12; }
+    std::size_t cellCount() const { return cells.size() / std::size_t(cornersPerCell); }
+    /// Triangles the GPU draws (a quad is two).
+    std::size_t triangleCount() const { return cellCount() * std::size_t(cornersPerCell - 2); }
     std::uint64_t faceCount() const { return faces; }
-    bool empty() const { return points.empty(); }
+    bool empty() const { return cells.empty(); }
 };
 
 class ChunkMesher {

@@ -888,7 +888,7 @@ void MainWindow::refreshStatistics()
     mMemoryLabel->setText(tr("octree %1 · %L2 faces as %L3 triangles in %L4 chunks")
                               .arg(formatBytes(double(tree.bytes())))
                               .arg(qulonglong(mScene->faceCount()))
-                              .arg(qulonglong(2 * mScene->quadCount()))
+                              .arg(qulonglong(mScene->triangleCount()))
                               .arg(qulonglong(mScene->chunkCount())));
     emit statisticsRefreshed();
 }

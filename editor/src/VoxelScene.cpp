@@ -50,7 +50,7 @@ Index3 chunkFromKey(std::uint64_t k)
 vtkSmartPointer<vtkPolyData> toPolyData(const ChunkMesh& mesh)
 {
     const vtkIdType corners = vtkIdType(mesh.points.size() / 3);
-    const vtkIdType faces = vtkIdType(mesh.quadCount());
+    const vtkIdType cells = vtkIdType(mesh.cellCount());
 
     vtkNew<vtkFloatArray> positions;
     positions->SetNumberOfComponents(3);
@@ -66,25 +66,23 @@ vtkSmartPointer<vtkPolyData> toPolyData(const ChunkMesh& mesh)
     std::memcpy(normals->GetPointer(0), mesh.normals.data(), mesh.normals.size() * sizeof(float));
 
     vtkNew<vtkIdTypeArray> offsets, connectivity;
-    offsets->SetNumberOfTuples(faces + 1);
-    connectivity->SetNumberOfTuples(corners);
+    offsets->SetNumberOfTuples(cells + 1);
+    connectivity->SetNumberOfTuples(vtkIdType(mesh.cells.size()));
     vtkIdType* o = offsets->GetPointer(0);
-    for (vtkIdType f = 0; f <= faces; ++f)
-        o[f] = 4 * f;
-    vtkIdType* c = connectivity->GetPointer(0);
-    for (vtkIdType i = 0; i < corners; ++i)
-        c[i] = i;
-    vtkNew<vtkCellArray> quads;
-    quads->SetData(offsets, connectivity);
+    for (vtkIdType f = 0; f <= cells; ++f)
+        o[f] = mesh.cornersPerCell * f;
+    std::copy(mesh.cells.begin(), mesh.cells.end(), connectivity->GetPointer(0));
+    vtkNew<vtkCellArray> polys;
+    polys->SetData(offsets, connectivity);
 
     auto poly = vtkSmartPointer<vtkPolyData>::New();
     poly->SetPoints(points);
     poly->GetPointData()->SetNormals(normals);
-    poly->SetPolys(quads);
+    poly->SetPolys(polys);
     if (!mesh.shades.empty()) {
         vtkNew<vtkFloatArray> shades;
         shades->SetName(kShadeArray);
-        shades->SetNumberOfTuples(faces);
+        shades->SetNumberOfTuples(cells);
         std::memcpy(shades->GetPointer(0), mesh.shades.data(), mesh.shades.size() * sizeof(float));
         poly->GetCellData()->SetScalars(shades);
     }
@@ -97,7 +95,7 @@ struct VoxelScene::Impl {
     struct Chunk {
         vtkSmartPointer<vtkActor> actor;
         std::uint64_t faces = 0;
-        std::uint64_t quads = 0;
+        std::uint64_t triangles = 0;
         bool shaded = false;
     };
 
@@ -109,7 +107,7 @@ struct VoxelScene::Impl {
     vtkNew<vtkProperty> voxelProperty; ///< shared by every chunk actor
     vtkNew<vtkLookupTable> shadeTable; ///< AO value -> colour, shared by every shaded chunk
     std::uint64_t faces = 0;
-    std::uint64_t quads = 0;
+    std::uint64_t triangles = 0;
     std::size_t lastRebuilt = 0;
 
     explicit Impl(VtkView& v) : view(v), renderer(v.renderer()) {}
@@ -122,7 +120,7 @@ struct VoxelScene::Impl {
         if (mesh.empty()) {
             if (it != chunks.end()) {
                 faces -= it->second.faces;
-                quads -= it->second.quads;
+                triangles -= it->second.triangles;
                 renderer->RemoveActor(it->second.actor);
                 chunks.erase(it);
             }
@@ -155,8 +153,8 @@ struct VoxelScene::Impl {
         it->second.shaded = shaded;
         faces = faces - it->second.faces + mesh.faceCount();
         it->second.faces = mesh.faceCount();
-        quads = quads - it->second.quads + mesh.quadCount();
-        it->second.quads = mesh.quadCount();
+        triangles = triangles - it->second.triangles + mesh.triangleCount();
+        it->second.triangles = mesh.triangleCount();
     }
 
     void clear()
@@ -166,7 +164,7 @@ struct VoxelScene::Impl {
             renderer->RemoveActor(c.actor);
         chunks.clear();
         faces = 0;
-        quads = 0;
+        triangles = 0;
     }
 };
 
@@ -305,9 +303,9 @@ std::uint64_t VoxelScene::faceCount() const
     return d->faces;
 }
 
-std::uint64_t VoxelScene::quadCount() const
+std::uint64_t VoxelScene::triangleCount() const
 {
-    return d->quads;
+    return d->triangles;
 }
 
 std::size_t VoxelScene::lastRebuiltChunks() const

@@ -58,9 +58,10 @@ public:
     std::size_t chunkCount() const;
     /// Exposed voxel faces drawn.
     std::uint64_t faceCount() const;
-    /// Quads drawn for them (two triangles each): fewer than faces when
-    /// plain (greedy rectangles), as many when AO-shaded.
-    std::uint64_t quadCount() const;
+    /// Triangles drawn for them: plain, greedy rectangles cut without
+    /// T-junctions (ChunkMesh), usually far fewer than faces; AO-shaded, two
+    /// per face.
+    std::uint64_t triangleCount() const;
     /// Chunks rebuilt by the last rebuildAll or update.
     std::size_t lastRebuiltChunks() const;
 

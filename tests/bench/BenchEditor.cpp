@@ -60,11 +60,11 @@ std::vector<Index3> chunksOf(const Octree& tree)
     return chunks;
 }
 
-void setCounters(benchmark::State& state, const Octree& tree, std::uint64_t faces, std::uint64_t quads)
+void setCounters(benchmark::State& state, const Octree& tree, std::uint64_t faces, std::uint64_t triangles)
 {
     state.counters["solid_voxels"] = double(tree.solidVoxelCount());
     state.counters["faces"] = double(faces);
-    state.counters["triangles_per_voxel"] = 2.0 * double(quads) / double(tree.solidVoxelCount());
+    state.counters["triangles_per_voxel"] = double(triangles) / double(tree.solidVoxelCount());
 }
 
 /// A solid voxel with an empty voxel above it, near the middle of the model:
@@ -82,18 +82,18 @@ void BM_ChunkMesherFullBuild(benchmark::State& state)
 {
     const VoxelGrid& grid = bunnyGrid(int(state.range(0)));
     const std::vector<Index3> chunks = chunksOf(grid.tree());
-    std::uint64_t faces = 0, quads = 0;
+    std::uint64_t faces = 0, triangles = 0;
     for (auto _ : state) {
-        faces = quads = 0;
+        faces = triangles = 0;
         Octree::Cursor cursor;
         for (const Index3& c : chunks) {
             const ChunkMesh mesh = ChunkMesher::build(grid.tree(), cursor, c);
             faces += mesh.faceCount();
-            quads += mesh.quadCount();
+            triangles += mesh.triangleCount();
         }
         benchmark::DoNotOptimize(faces);
     }
-    setCounters(state, grid.tree(), faces, quads);
+    setCounters(state, grid.tree(), faces, triangles);
     state.counters["chunks"] = double(chunks.size());
 }
 
@@ -104,7 +104,7 @@ void BM_SceneRebuildAll(benchmark::State& state)
     VoxelScene scene(view);
     for (auto _ : state)
         scene.rebuildAll(grid);
-    setCounters(state, grid.tree(), scene.faceCount(), scene.quadCount());
+    setCounters(state, grid.tree(), scene.faceCount(), scene.triangleCount());
     state.counters["chunks"] = double(scene.chunkCount());
 }
 
@@ -129,7 +129,7 @@ void BM_PaintClickUpdate(benchmark::State& state)
         rebuilt += scene.lastRebuiltChunks();
         solid = !solid;
     }
-    setCounters(state, document.tree(), scene.faceCount(), scene.quadCount());
+    setCounters(state, document.tree(), scene.faceCount(), scene.triangleCount());
     state.counters["chunks_per_click"] = double(rebuilt) / double(state.iterations());
 }
 

@@ -1,6 +1,7 @@
 // Tests for editor/src/ChunkMesher.h: exposed faces per chunk against a
 // brute-force count on random scenes (faces across chunk borders and on
-// the grid boundary included), the geometry of every quad, and which chunks
+// the grid boundary included), the geometry of every cell (tiling the
+// exposed faces, watertight: no T-junctions), and which chunks
 // an edit touches; the AO shade of every face (ChunkMesh::shades) against
 // AmbientOcclusion::value, and the chunks near an edit (chunksNear).
 #include "FaceCount.h"
@@ -13,6 +14,7 @@
 #include <glm/vec3.hpp>
 
 #include <cmath>
+#include <map>
 #include <random>
 #include <set>
 
@@ -46,6 +48,24 @@ std::vector<Index3> allChunks(const Octree& tree)
     return out;
 }
 
+/// Plateaus of random heights on 6x6 tiles: large flat rectangles meeting
+/// steps, the case where greedy rectangles meet at T-junctions.
+Octree terraces(int levels, unsigned seed)
+{
+    Octree tree(levels);
+    std::mt19937 rng(seed);
+    const std::int64_t n = tree.size();
+    std::uniform_int_distribution<std::int64_t> height(1, n / 2);
+    const std::int64_t tiles = (n + 5) / 6;
+    std::vector<std::int64_t> heights(std::size_t(tiles * tiles));
+    for (auto& h : heights)
+        h = height(rng);
+    for (std::int64_t z = 0; z < n; ++z)
+        for (std::int64_t x = 0; x < n; ++x)
+            tree.fillBox({{x, 0, z}, {x, heights[std::size_t((z / 6) * tiles + x / 6)], z}});
+    return tree;
+}
+
 } // namespace
 
 class TestChunkMesher : public QObject {
@@ -53,7 +73,10 @@ class TestChunkMesher : public QObject {
 private slots:
     void facesMatchBruteForce_data();
     void facesMatchBruteForce();
-    void quadsAreOutwardUnitSquaresOnExposedFaces();
+    void cellsTileTheExposedFacesExactly_data();
+    void cellsTileTheExposedFacesExactly();
+    void surfaceIsWatertight_data();
+    void surfaceIsWatertight();
     void fullChunkShowsOnlyItsSurface();
     void affectedChunks();
     void shadesAreTheAoValuesOfTheFaces();
@@ -89,59 +112,173 @@ void TestChunkMesher::facesMatchBruteForce()
     QCOMPARE(built, expected);
 }
 
-void TestChunkMesher::quadsAreOutwardUnitSquaresOnExposedFaces()
+void TestChunkMesher::cellsTileTheExposedFacesExactly_data()
 {
-    // Plain meshes are greedy rectangles: expanded back into unit faces,
-    // they must tile the exposed faces exactly (each once, none missing).
-    const Octree tree = randomTree(6, 0.3, 99u);
+    QTest::addColumn<bool>("terraced"); // else random
+    QTest::addColumn<bool>("shaded");
+    QTest::newRow("random, plain: greedy triangles") << false << false;
+    QTest::newRow("terraces, plain: greedy triangles") << true << false;
+    QTest::newRow("random, ao: unit quads") << false << true;
+}
+
+void TestChunkMesher::cellsTileTheExposedFacesExactly()
+{
+    // Every cell is flat, axis-aligned, counter-clockwise seen from outside
+    // and not degenerate; each unit face's sample point is covered by
+    // exactly one cell, that face is exposed, and the cells' area is the
+    // number of exposed faces (so nothing is covered twice or outside).
+    QFETCH(bool, terraced);
+    QFETCH(bool, shaded);
+    const Octree tree = terraced ? terraces(6, 5u) : randomTree(6, 0.3, 99u);
+    AmbientOcclusion ao(AoSettings{AoMode::Sky});
+    if (shaded)
+        ao.compute(tree);
     Octree::Cursor cursor;
-    std::set<std::pair<Index3, Index3>> seen; // (solid voxel, normal)
-    std::uint64_t quads = 0;
+    std::map<std::pair<Index3, int>, int> covered; // (solid voxel, AO face index) -> cells over its sample point
+    double area = 0.0;
+    std::size_t cells = 0, faces = 0;
     for (const Index3& chunk : allChunks(tree)) {
-        const ChunkMesh mesh = ChunkMesher::build(tree, cursor, chunk);
+        const ChunkMesh mesh = ChunkMesher::build(tree, cursor, chunk, shaded ? &ao : nullptr);
         QCOMPARE(mesh.points.size(), mesh.normals.size());
-        quads += mesh.quadCount();
+        QCOMPARE(mesh.cornersPerCell, shaded ? 4 : 3);
+        QCOMPARE(mesh.cells.size() % std::size_t(mesh.cornersPerCell), std::size_t(0));
+        cells += mesh.cellCount();
+        faces += mesh.faceCount();
         const Index3 origin = ChunkMesher::chunkOrigin(chunk);
-        for (std::size_t f = 0; f < mesh.quadCount(); ++f) {
-            glm::dvec3 p[4];
-            for (int k = 0; k < 4; ++k)
-                p[k] = {mesh.points[12 * f + 3 * k], mesh.points[12 * f + 3 * k + 1], mesh.points[12 * f + 3 * k + 2]};
-            const glm::dvec3 n(mesh.normals[12 * f], mesh.normals[12 * f + 1], mesh.normals[12 * f + 2]);
-            for (int k = 0; k < 4; ++k)
-                QCOMPARE(glm::dvec3(mesh.normals[12 * f + 3 * k], mesh.normals[12 * f + 3 * k + 1],
-                                    mesh.normals[12 * f + 3 * k + 2]),
-                         n);
-            // An axis-aligned rectangle of whole voxels, counter-clockwise
-            // seen from outside, in the plane normal to n.
-            const glm::dvec3 lo = glm::min(glm::min(p[0], p[1]), glm::min(p[2], p[3]));
-            const glm::dvec3 hi = glm::max(glm::max(p[0], p[1]), glm::max(p[2], p[3]));
-            QCOMPARE(glm::dot(hi - lo, glm::abs(n)), 0.0);
-            QCOMPARE(glm::length(p[2] - p[0]), glm::length(hi - lo)); // opposite corners
-            QVERIFY(glm::dot(glm::cross(p[1] - p[0], p[2] - p[0]), n) > 0.0);
-            QVERIFY(p[3] - p[0] == p[2] - p[1]); // a parallelogram
-            const glm::dvec3 size = hi - lo + glm::abs(n);
-            for (int k = 0; k < int(size.z); ++k)
-                for (int j = 0; j < int(size.y); ++j)
-                    for (int i = 0; i < int(size.x); ++i) {
-                        // The unit face's centre, half a voxel inside, is a
-                        // solid voxel; half a voxel outside, an empty one.
-                        glm::dvec3 centre = lo + glm::dvec3(i, j, k) + 0.5 * (glm::dvec3(1.0) - glm::abs(n));
-                        const glm::dvec3 inside = centre - 0.5 * n, outside = centre + 0.5 * n;
-                        const Index3 in{origin.x + std::int64_t(std::floor(inside.x)),
-                                        origin.y + std::int64_t(std::floor(inside.y)),
-                                        origin.z + std::int64_t(std::floor(inside.z))};
-                        const Index3 out{origin.x + std::int64_t(std::floor(outside.x)),
-                                         origin.y + std::int64_t(std::floor(outside.y)),
-                                         origin.z + std::int64_t(std::floor(outside.z))};
-                        QVERIFY(tree.isSolid(in.x, in.y, in.z));
-                        QVERIFY(!tree.isSolid(out.x, out.y, out.z));
-                        QVERIFY(
-                            seen.insert({in, Index3{std::int64_t(n.x), std::int64_t(n.y), std::int64_t(n.z)}}).second);
-                    }
+        for (std::size_t c = 0; c < mesh.cellCount(); ++c) {
+            const std::size_t k = std::size_t(mesh.cornersPerCell);
+            std::vector<glm::dvec3> p(k);
+            const std::uint32_t* ids = &mesh.cells[c * k];
+            for (std::size_t i = 0; i < k; ++i)
+                QVERIFY(ids[i] < mesh.points.size() / 3);
+            const glm::dvec3 n(mesh.normals[3 * ids[0]], mesh.normals[3 * ids[0] + 1], mesh.normals[3 * ids[0] + 2]);
+            QCOMPARE(glm::dot(n, n), 1.0);
+            QCOMPARE(std::abs(n.x) + std::abs(n.y) + std::abs(n.z), 1.0);
+            for (std::size_t i = 0; i < k; ++i) {
+                p[i] = {mesh.points[3 * ids[i]], mesh.points[3 * ids[i] + 1], mesh.points[3 * ids[i] + 2]};
+                QCOMPARE(
+                    glm::dvec3(mesh.normals[3 * ids[i]], mesh.normals[3 * ids[i] + 1], mesh.normals[3 * ids[i] + 2]),
+                    n);
+                QCOMPARE(glm::dot(p[i] - p[0], n), 0.0); // flat, in the plane normal to n
+            }
+            // Convex and counter-clockwise seen from outside (+n): every
+            // corner turns left; twice the area from the corners' fan.
+            double twiceArea = 0.0;
+            for (std::size_t i = 0; i < k; ++i) {
+                const glm::dvec3 e1 = p[(i + 1) % k] - p[i], e2 = p[(i + 2) % k] - p[(i + 1) % k];
+                QVERIFY(glm::dot(glm::cross(e1, e2), n) > 0.0);
+                if (i >= 1 && i + 1 < k)
+                    twiceArea += glm::dot(glm::cross(p[i] - p[0], p[i + 1] - p[0]), n);
+            }
+            area += 0.5 * twiceArea;
+            // The unit faces whose sample point (generic, on no cell edge)
+            // lies strictly inside the cell.
+            const int axis = n.x != 0.0 ? 0 : n.y != 0.0 ? 1 : 2, u = (axis + 1) % 3, v = (axis + 2) % 3;
+            glm::dvec3 lo = p[0], hi = p[0];
+            for (const glm::dvec3& q : p) {
+                lo = glm::min(lo, q);
+                hi = glm::max(hi, q);
+            }
+            for (int j = int(std::floor(lo[v])); j < int(std::ceil(hi[v])); ++j)
+                for (int i = int(std::floor(lo[u])); i < int(std::ceil(hi[u])); ++i) {
+                    glm::dvec3 sample = p[0];
+                    sample[u] = i + 0.3183;
+                    sample[v] = j + 0.4142;
+                    bool inside = true;
+                    for (std::size_t e = 0; e < k && inside; ++e)
+                        inside = glm::dot(glm::cross(p[(e + 1) % k] - p[e], sample - p[e]), n) > 0.0;
+                    if (!inside)
+                        continue;
+                    const glm::dvec3 in = sample - 0.5 * n, out = sample + 0.5 * n;
+                    const Index3 vin{origin.x + std::int64_t(std::floor(in.x)),
+                                     origin.y + std::int64_t(std::floor(in.y)),
+                                     origin.z + std::int64_t(std::floor(in.z))};
+                    const Index3 vout{origin.x + std::int64_t(std::floor(out.x)),
+                                      origin.y + std::int64_t(std::floor(out.y)),
+                                      origin.z + std::int64_t(std::floor(out.z))};
+                    QVERIFY(tree.isSolid(vin.x, vin.y, vin.z));
+                    QVERIFY(!tree.isSolid(vout.x, vout.y, vout.z));
+                    ++covered[{vin, 2 * axis + (n[axis] < 0.0 ? 1 : 0)}];
+                }
         }
     }
-    QVERIFY(quads < seen.size()); // merging happened
-    QCOMPARE(std::uint64_t(seen.size()), test::bruteForceExposedFaces(tree));
+    const std::uint64_t exposed = test::bruteForceExposedFaces(tree);
+    QCOMPARE(std::uint64_t(faces), exposed);
+    QCOMPARE(std::uint64_t(covered.size()), exposed);
+    for (const auto& [face, count] : covered)
+        QCOMPARE(count, 1);
+    QCOMPARE(area, double(exposed));
+    if (shaded)
+        QCOMPARE(std::uint64_t(cells), exposed); // one unit quad per face
+    else if (terraced)
+        QVERIFY(cells < exposed / 4); // merging happened (two triangles per face without it)
+}
+
+namespace {
+
+/// A vertex in whole half-voxels of the grid (cells' positions are chunk
+/// local, with half-integer fan centres).
+std::array<std::int64_t, 3> gridVertex(const ChunkMesh& mesh, std::uint32_t id, Index3 origin)
+{
+    return {origin.x * 2 + std::int64_t(std::llround(2.0 * mesh.points[3 * id])),
+            origin.y * 2 + std::int64_t(std::llround(2.0 * mesh.points[3 * id + 1])),
+            origin.z * 2 + std::int64_t(std::llround(2.0 * mesh.points[3 * id + 2]))};
+}
+
+} // namespace
+
+void TestChunkMesher::surfaceIsWatertight_data()
+{
+    QTest::addColumn<int>("scene"); // 0 random, 1 terraces
+    QTest::addColumn<int>("levels");
+    QTest::addColumn<double>("density"); // random scenes
+    QTest::addColumn<bool>("shaded");
+    QTest::newRow("random 64^3") << 0 << 6 << 0.3 << false;
+    QTest::newRow("random 64^3, dense") << 0 << 6 << 0.7 << false;
+    QTest::newRow("terraces 128^3") << 1 << 7 << 0.0 << false;
+    QTest::newRow("terraces 32^3, one chunk") << 1 << 5 << 0.0 << false;
+    QTest::newRow("terraces 16^3, a clipped chunk") << 1 << 4 << 0.0 << false;
+    QTest::newRow("terraces 128^3, ao quads") << 1 << 7 << 0.0 << true;
+}
+
+void TestChunkMesher::surfaceIsWatertight()
+{
+    // A closed surface without T-junctions: every edge of every cell, over
+    // all chunks, is used as often in one direction as in the other (a
+    // T-junction leaves a long edge one way and two short ones the other;
+    // rasterized, it shows cracks along silhouettes and chunk borders).
+    QFETCH(int, scene);
+    QFETCH(int, levels);
+    QFETCH(double, density);
+    QFETCH(bool, shaded);
+    const Octree tree = scene == 0 ? randomTree(levels, density, 7u) : terraces(levels, 11u);
+    AmbientOcclusion ao(AoSettings{AoMode::Sky});
+    if (shaded)
+        ao.compute(tree);
+    Octree::Cursor cursor;
+    std::map<std::pair<std::array<std::int64_t, 3>, std::array<std::int64_t, 3>>, int> edges;
+    std::size_t triangles = 0;
+    for (const Index3& chunk : allChunks(tree)) {
+        const ChunkMesh mesh = ChunkMesher::build(tree, cursor, chunk, shaded ? &ao : nullptr);
+        triangles += mesh.triangleCount();
+        const Index3 origin = ChunkMesher::chunkOrigin(chunk);
+        const std::size_t k = std::size_t(mesh.cornersPerCell);
+        for (std::size_t c = 0; c < mesh.cellCount(); ++c)
+            for (std::size_t i = 0; i < k; ++i) {
+                auto a = gridVertex(mesh, mesh.cells[c * k + i], origin);
+                auto b = gridVertex(mesh, mesh.cells[c * k + (i + 1) % k], origin);
+                // +1 for a -> b, -1 for b -> a, keyed by the ordered pair.
+                if (a < b)
+                    ++edges[{a, b}];
+                else
+                    --edges[{b, a}];
+            }
+    }
+    QVERIFY(triangles > 0);
+    std::size_t unmatched = 0;
+    for (const auto& [edge, balance] : edges)
+        unmatched += balance != 0;
+    QCOMPARE(unmatched, std::size_t(0));
 }
 
 void TestChunkMesher::fullChunkShowsOnlyItsSurface()
@@ -152,7 +289,14 @@ void TestChunkMesher::fullChunkShowsOnlyItsSurface()
     QCOMPARE(ChunkMesher::countFaces(tree, cursor, {1, 1, 1}), std::uint64_t(6 * 32 * 32));
     QCOMPARE(ChunkMesher::countFaces(tree, cursor, {0, 1, 1}), std::uint64_t(0));
     const ChunkMesh cube = ChunkMesher::build(tree, cursor, {1, 1, 1});
-    QCOMPARE(cube.quadCount(), std::size_t(6)); // one rectangle per side
+    // One rectangle per side; its edges lie in the chunk's border planes,
+    // so they are cut at every voxel (128 vertices), fanned from its centre.
+    QCOMPARE(cube.triangleCount(), std::size_t(6 * 4 * 32));
+    tree.clear();
+    tree.fillBox({{40, 40, 40}, {43, 43, 43}}); // a block inside the chunk: two triangles per side
+    QCOMPARE(ChunkMesher::build(tree, cursor, {1, 1, 1}).triangleCount(), std::size_t(12));
+    tree.clear();
+    tree.fillBox({{32, 32, 32}, {63, 63, 63}});
     QCOMPARE(cube.faceCount(), std::uint64_t(6 * 32 * 32));
     tree.fillBox({{64, 32, 32}, {95, 63, 63}}); // its +x neighbour: the shared wall disappears
     QCOMPARE(ChunkMesher::countFaces(tree, cursor, {1, 1, 1}), std::uint64_t(5 * 32 * 32));
@@ -216,9 +360,10 @@ void TestChunkMesher::shadesAreTheAoValuesOfTheFaces()
     for (const Index3& chunk : allChunks(tree)) {
         QVERIFY(ChunkMesher::build(tree, cursor, chunk).shades.empty()); // no AO, no shades
         const ChunkMesh mesh = ChunkMesher::build(tree, cursor, chunk, &ao);
-        QCOMPARE(mesh.shades.size(), mesh.quadCount());
-        QCOMPARE(std::uint64_t(mesh.quadCount()), mesh.faceCount()); // with AO: one quad per face
-        for (std::size_t f = 0; f < mesh.quadCount(); ++f) {
+        QCOMPARE(mesh.shades.size(), mesh.cellCount());
+        QCOMPARE(mesh.cornersPerCell, 4);
+        QCOMPARE(std::uint64_t(mesh.cellCount()), mesh.faceCount()); // with AO: one quad per face
+        for (std::size_t f = 0; f < mesh.cellCount(); ++f) {
             const auto [voxel, face] = faceOf(mesh, f, ChunkMesher::chunkOrigin(chunk));
             const std::optional<float> expected = ao.value(voxel, face);
             QVERIFY(expected.has_value()); // every drawn face is an exposed face of the AO
@@ -244,7 +389,7 @@ void TestChunkMesher::facesTheAoDoesNotKnowAreUnshaded()
     Octree::Cursor cursor;
     const ChunkMesh mesh = ChunkMesher::build(tree, cursor, {0, 0, 0}, &ao);
     std::size_t unknown = 0;
-    for (std::size_t f = 0; f < mesh.quadCount(); ++f) {
+    for (std::size_t f = 0; f < mesh.cellCount(); ++f) {
         const auto [voxel, face] = faceOf(mesh, f, {0, 0, 0});
         if (voxel == Index3{10, 2, 10}) {
             QCOMPARE(mesh.shades[f], 1.0f);
