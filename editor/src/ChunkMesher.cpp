@@ -182,56 +182,81 @@ bool inBorderPlane(const Lattice& a, const Lattice& b)
     return false;
 }
 
-/// Appends rectangle `r` as triangles whose edges end at every point of
-/// `corners` on its boundary, and at every lattice point of its edges in a
-/// border plane (see ChunkMesh). Plain rectangles are two triangles; one
-/// with points inserted is a fan from a corner whose two edges have none,
-/// or else from its centre. (No other cell reaches a rectangle's inside: a
-/// face that meets its plane does so where exposure changes, i.e. on its
-/// boundary; so the fans' inner edges and the centre touch no other cell.)
-void emitWatertight(ChunkMesh& mesh, const Rect& r, const LatticeSet& corners, std::vector<Lattice>& boundary)
+/// A rectangle's boundary with the points its edges must carry: its
+/// corners, the ends of other rectangles' edges along the same line, and
+/// every lattice point of an edge in a border plane (see ChunkMesh).
+struct Outline {
+    std::uint32_t first = 0; ///< into the shared point list
+    std::uint32_t count = 0;
+    /// Where its triangles fan from: a corner (index into the outline) whose
+    /// two edges carry no inserted point, or kCentre.
+    std::uint32_t fan = 0;
+    static constexpr std::uint32_t kCentre = ~std::uint32_t{0};
+
+    std::uint32_t vertices() const { return count + (fan == kCentre ? 1 : 0); }
+    std::uint32_t triangles() const { return fan == kCentre ? count : count - 2; }
+};
+
+/// Walks `r`'s edges; `ends[a]` holds the ends of the chunk's rectangle
+/// edges along axis a. Another rectangle can share a stretch of r's edge
+/// only along that edge's line, so only its edges' ends along that axis
+/// matter (a rectangle across the line touches it in a point, not an edge).
+Outline outline(const Rect& r, const std::array<LatticeSet, 3>& ends, std::vector<Lattice>& points)
 {
-    boundary.clear();
-    std::array<std::size_t, 4> cornerAt{};
+    Outline o;
+    o.first = std::uint32_t(points.size());
+    std::array<std::uint32_t, 4> cornerAt{};
     std::array<bool, 4> split{};
     for (std::size_t k = 0; k < 4; ++k) {
         const Lattice& a = r.corners[k];
         const Lattice& b = r.corners[(k + 1) % 4];
-        cornerAt[k] = boundary.size();
-        boundary.push_back(a);
+        cornerAt[k] = std::uint32_t(points.size()) - o.first;
+        points.push_back(a);
         const std::size_t axis = a[0] != b[0] ? 0 : a[1] != b[1] ? 1 : 2;
         const int step = b[axis] > a[axis] ? 1 : -1;
         const bool border = inBorderPlane(a, b);
         for (Lattice p = a; (p[axis] += step) != b[axis];)
-            if (border || corners.contains(p)) {
-                boundary.push_back(p);
+            if (border || ends[axis].contains(p)) {
+                points.push_back(p);
                 split[k] = true;
             }
     }
-    const auto base = std::uint32_t(mesh.points.size() / 3);
+    o.count = std::uint32_t(points.size()) - o.first;
+    o.fan = Outline::kCentre;
+    for (std::size_t k = 0; k < 4 && o.fan == Outline::kCentre; ++k)
+        if (!split[k] && !split[(k + 3) % 4]) // edges k and k - 1 meet at corner k
+            o.fan = cornerAt[k];
+    return o;
+}
+
+/// Writes outline `o` of rectangle `r` as triangles: plain rectangles as
+/// two, one with points inserted as a fan from a corner whose two edges
+/// have none, or else from its centre. (No other cell reaches inside a
+/// rectangle: a face that meets its plane does so where exposure changes,
+/// i.e. on its boundary; so the fans' inner edges and the centre touch no
+/// other cell.) Returns the next free vertex.
+std::uint32_t writeTriangles(const Rect& r, const Outline& o, const Lattice* points, std::uint32_t base, float* xyz,
+                             float* normals, std::uint32_t* cells)
+{
     const std::array<float, 3>& normal = kFaces[r.f].normal;
-    auto vertex = [&](float x, float y, float z) {
-        mesh.points.insert(mesh.points.end(), {x, y, z});
-        mesh.normals.insert(mesh.normals.end(), normal.begin(), normal.end());
+    auto vertex = [&](std::uint32_t i, float x, float y, float z) {
+        xyz[3 * i] = x, xyz[3 * i + 1] = y, xyz[3 * i + 2] = z;
+        normals[3 * i] = normal[0], normals[3 * i + 1] = normal[1], normals[3 * i + 2] = normal[2];
     };
-    for (const Lattice& p : boundary)
-        vertex(float(p[0]), float(p[1]), float(p[2]));
-    const auto n = std::uint32_t(boundary.size());
-    auto triangle = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c) {
-        mesh.cells.insert(mesh.cells.end(), {base + a, base + b, base + c});
-    };
-    for (std::size_t k = 0; k < 4; ++k)
-        if (!split[k] && !split[(k + 3) % 4]) { // edges k and k - 1 meet at corner k
-            const auto s = std::uint32_t(cornerAt[k]);
-            for (std::uint32_t i = 1; i + 1 < n; ++i)
-                triangle(s, (s + i) % n, (s + i + 1) % n);
-            return;
-        }
+    for (std::uint32_t i = 0; i < o.count; ++i)
+        vertex(base + i, float(points[i][0]), float(points[i][1]), float(points[i][2]));
+    const std::uint32_t n = o.count;
+    if (o.fan != Outline::kCentre) {
+        for (std::uint32_t i = 1; i + 1 < n; ++i, cells += 3)
+            cells[0] = base + o.fan, cells[1] = base + (o.fan + i) % n, cells[2] = base + (o.fan + i + 1) % n;
+        return base + n;
+    }
     const Lattice& lo = r.corners[0];
     const Lattice& hi = r.corners[2];
-    vertex(0.5f * float(lo[0] + hi[0]), 0.5f * float(lo[1] + hi[1]), 0.5f * float(lo[2] + hi[2]));
-    for (std::uint32_t i = 0; i < n; ++i)
-        triangle(n, i, (i + 1) % n);
+    vertex(base + n, 0.5f * float(lo[0] + hi[0]), 0.5f * float(lo[1] + hi[1]), 0.5f * float(lo[2] + hi[2]));
+    for (std::uint32_t i = 0; i < n; ++i, cells += 3)
+        cells[0] = base + n, cells[1] = base + i, cells[2] = base + (i + 1) % n;
+    return base + n + 1;
 }
 
 /// Greedy rectangles of one slice: rows[v] holds bit u for each exposed
@@ -277,7 +302,7 @@ void buildGreedy(const Occupancy& occ, ChunkMesh& mesh)
                     slices[f][std::size_t(std::countr_zero(m))][std::size_t(z)] |= std::uint64_t{1} << y;
         }
     std::vector<Rect> rects;
-    auto corners = std::make_unique<LatticeSet>();
+    auto ends = std::make_unique<std::array<LatticeSet, 3>>();
     for (std::size_t f = 0; f < 6; ++f)
         for (int s = 0; s < n; ++s)
             greedySlice(slices[f][std::size_t(s)], [&](int u, int v, int w, int h) {
@@ -287,15 +312,33 @@ void buildGreedy(const Occupancy& occ, ChunkMesh& mesh)
                     rects.push_back(makeRect(f, {u, s, v}, {w, 1, h}));
                 else // z = s, x = u, y = v
                     rects.push_back(makeRect(f, {u, v, s}, {w, h, 1}));
-                for (const Lattice& c : rects.back().corners)
-                    corners->insert(c);
+                // Each corner ends an edge along each axis of the plane.
+                for (std::size_t axis = 0; axis < 3; ++axis)
+                    if (axis != f / 2)
+                        for (const Lattice& c : rects.back().corners)
+                            (*ends)[axis].insert(c);
             });
-    mesh.points.reserve(rects.size() * 18);
-    mesh.normals.reserve(rects.size() * 18);
-    mesh.cells.reserve(rects.size() * 9);
-    std::vector<Lattice> boundary;
-    for (const Rect& r : rects)
-        emitWatertight(mesh, r, *corners, boundary);
+    std::vector<Lattice> points;
+    points.reserve(rects.size() * 6);
+    std::vector<Outline> outlines;
+    outlines.reserve(rects.size());
+    std::size_t vertices = 0, triangles = 0;
+    for (const Rect& r : rects) {
+        outlines.push_back(outline(r, *ends, points));
+        vertices += outlines.back().vertices();
+        triangles += outlines.back().triangles();
+    }
+    mesh.points.resize(3 * vertices);
+    mesh.normals.resize(3 * vertices);
+    mesh.cells.resize(3 * triangles);
+    std::uint32_t next = 0;
+    std::uint32_t* cells = mesh.cells.data();
+    for (std::size_t i = 0; i < rects.size(); ++i) {
+        const Outline& o = outlines[i];
+        next =
+            writeTriangles(rects[i], o, points.data() + o.first, next, mesh.points.data(), mesh.normals.data(), cells);
+        cells += 3 * o.triangles();
+    }
 }
 
 } // namespace
