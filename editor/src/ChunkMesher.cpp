@@ -186,15 +186,11 @@ bool inBorderPlane(const Lattice& a, const Lattice& b)
 /// corners, the ends of other rectangles' edges along the same line, and
 /// every lattice point of an edge in a border plane (see ChunkMesh).
 struct Outline {
-    std::uint32_t first = 0; ///< into the shared point list
-    std::uint32_t count = 0;
-    /// Where its triangles fan from: a corner (index into the outline) whose
-    /// two edges carry no inserted point, or kCentre.
-    std::uint32_t fan = 0;
-    static constexpr std::uint32_t kCentre = ~std::uint32_t{0};
+    std::uint32_t first = 0;    ///< into the shared point list, corner 0 first, counter-clockwise
+    std::uint32_t count = 0;    ///< points, at least the 4 corners
+    std::uint32_t opposite = 0; ///< index (within the outline) of corner 2
 
-    std::uint32_t vertices() const { return count + (fan == kCentre ? 1 : 0); }
-    std::uint32_t triangles() const { return fan == kCentre ? count : count - 2; }
+    std::uint32_t triangles() const { return count - 2; }
 };
 
 /// Walks `r`'s edges; `ends[a]` holds the ends of the chunk's rectangle
@@ -205,58 +201,62 @@ Outline outline(const Rect& r, const std::array<LatticeSet, 3>& ends, std::vecto
 {
     Outline o;
     o.first = std::uint32_t(points.size());
-    std::array<std::uint32_t, 4> cornerAt{};
-    std::array<bool, 4> split{};
     for (std::size_t k = 0; k < 4; ++k) {
         const Lattice& a = r.corners[k];
         const Lattice& b = r.corners[(k + 1) % 4];
-        cornerAt[k] = std::uint32_t(points.size()) - o.first;
+        if (k == 2)
+            o.opposite = std::uint32_t(points.size()) - o.first;
         points.push_back(a);
         const std::size_t axis = a[0] != b[0] ? 0 : a[1] != b[1] ? 1 : 2;
         const int step = b[axis] > a[axis] ? 1 : -1;
         const bool border = inBorderPlane(a, b);
         for (Lattice p = a; (p[axis] += step) != b[axis];)
-            if (border || ends[axis].contains(p)) {
+            if (border || ends[axis].contains(p))
                 points.push_back(p);
-                split[k] = true;
-            }
     }
     o.count = std::uint32_t(points.size()) - o.first;
-    o.fan = Outline::kCentre;
-    for (std::size_t k = 0; k < 4 && o.fan == Outline::kCentre; ++k)
-        if (!split[k] && !split[(k + 3) % 4]) // edges k and k - 1 meet at corner k
-            o.fan = cornerAt[k];
     return o;
 }
 
-/// Writes outline `o` of rectangle `r` as triangles: plain rectangles as
-/// two, one with points inserted as a fan from a corner whose two edges
-/// have none, or else from its centre. (No other cell reaches inside a
-/// rectangle: a face that meets its plane does so where exposure changes,
-/// i.e. on its boundary; so the fans' inner edges and the centre touch no
-/// other cell.) Returns the next free vertex.
-std::uint32_t writeTriangles(const Rect& r, const Outline& o, const Lattice* points, std::uint32_t base, float* xyz,
-                             float* normals, std::uint32_t* cells)
+/// Writes outline `o` of rectangle `r` as count - 2 triangles, none
+/// degenerate: a zipper between chain A (corner 0 to corner 2 through
+/// corner 1) and chain B (corner 0 to corner 2 through corner 3). Each
+/// triangle has two consecutive points of one chain, on one side's line,
+/// and one of the other chain, which lies on that line only if it is
+/// corner 0 or corner 2; corner 0 is used by the first triangle only and
+/// neither chain reaches corner 2 before the last. (No other cell reaches
+/// inside a rectangle: a face that meets its plane does so where exposure
+/// changes, i.e. on its boundary; so the inner edges touch no other cell.)
+void writeTriangles(const Rect& r, const Outline& o, const Lattice* points, std::uint32_t base, float* xyz,
+                    float* normals, std::uint32_t* cells)
 {
     const std::array<float, 3>& normal = kFaces[r.f].normal;
-    auto vertex = [&](std::uint32_t i, float x, float y, float z) {
-        xyz[3 * i] = x, xyz[3 * i + 1] = y, xyz[3 * i + 2] = z;
-        normals[3 * i] = normal[0], normals[3 * i + 1] = normal[1], normals[3 * i + 2] = normal[2];
-    };
-    for (std::uint32_t i = 0; i < o.count; ++i)
-        vertex(base + i, float(points[i][0]), float(points[i][1]), float(points[i][2]));
-    const std::uint32_t n = o.count;
-    if (o.fan != Outline::kCentre) {
-        for (std::uint32_t i = 1; i + 1 < n; ++i, cells += 3)
-            cells[0] = base + o.fan, cells[1] = base + (o.fan + i) % n, cells[2] = base + (o.fan + i + 1) % n;
-        return base + n;
+    for (std::uint32_t i = 0; i < o.count; ++i) {
+        float* p = xyz + 3 * (base + i);
+        float* n = normals + 3 * (base + i);
+        p[0] = float(points[i][0]), p[1] = float(points[i][1]), p[2] = float(points[i][2]);
+        n[0] = normal[0], n[1] = normal[1], n[2] = normal[2];
     }
-    const Lattice& lo = r.corners[0];
-    const Lattice& hi = r.corners[2];
-    vertex(base + n, 0.5f * float(lo[0] + hi[0]), 0.5f * float(lo[1] + hi[1]), 0.5f * float(lo[2] + hi[2]));
-    for (std::uint32_t i = 0; i < n; ++i, cells += 3)
-        cells[0] = base + n, cells[1] = base + i, cells[2] = base + (i + 1) % n;
-    return base + n + 1;
+    auto triangle = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c) {
+        cells[0] = base + a, cells[1] = base + b, cells[2] = base + c;
+        cells += 3;
+    };
+    // Chain A is 0, 1, ..., opposite; chain B is 0, count - 1, ..., opposite.
+    const std::uint32_t n = o.count, last = o.opposite;
+    std::uint32_t a = 1, b = n - 1; // the chains' current points
+    triangle(0, a, b);
+    while (a + 1 != last || b - 1 != last) {
+        // Advance the chain with more points left (never onto corner 2).
+        const std::uint32_t leftA = last - a, leftB = b - last;
+        if (a + 1 != last && (leftA >= leftB || b - 1 == last)) {
+            triangle(a, a + 1, b);
+            ++a;
+        } else {
+            triangle(a, b - 1, b);
+            --b;
+        }
+    }
+    triangle(a, last, b);
 }
 
 /// Greedy rectangles of one slice: rows[v] holds bit u for each exposed
@@ -322,21 +322,19 @@ void buildGreedy(const Occupancy& occ, ChunkMesh& mesh)
     points.reserve(rects.size() * 6);
     std::vector<Outline> outlines;
     outlines.reserve(rects.size());
-    std::size_t vertices = 0, triangles = 0;
+    std::size_t triangles = 0;
     for (const Rect& r : rects) {
         outlines.push_back(outline(r, *ends, points));
-        vertices += outlines.back().vertices();
         triangles += outlines.back().triangles();
     }
+    const std::size_t vertices = points.size();
     mesh.points.resize(3 * vertices);
     mesh.normals.resize(3 * vertices);
     mesh.cells.resize(3 * triangles);
-    std::uint32_t next = 0;
     std::uint32_t* cells = mesh.cells.data();
     for (std::size_t i = 0; i < rects.size(); ++i) {
         const Outline& o = outlines[i];
-        next =
-            writeTriangles(rects[i], o, points.data() + o.first, next, mesh.points.data(), mesh.normals.data(), cells);
+        writeTriangles(rects[i], o, points.data() + o.first, o.first, mesh.points.data(), mesh.normals.data(), cells);
         cells += 3 * o.triangles();
     }
 }

@@ -216,13 +216,14 @@ void TestChunkMesher::cellsTileTheExposedFacesExactly()
 
 namespace {
 
-/// A vertex in whole half-voxels of the grid (cells' positions are chunk
-/// local, with half-integer fan centres).
+/// A vertex in whole voxels of the grid (cells' positions are chunk local).
 std::array<std::int64_t, 3> gridVertex(const ChunkMesh& mesh, std::uint32_t id, Index3 origin)
 {
-    return {origin.x * 2 + std::int64_t(std::llround(2.0 * mesh.points[3 * id])),
-            origin.y * 2 + std::int64_t(std::llround(2.0 * mesh.points[3 * id + 1])),
-            origin.z * 2 + std::int64_t(std::llround(2.0 * mesh.points[3 * id + 2]))};
+    const float* p = &mesh.points[3 * std::size_t(id)];
+    for (int a = 0; a < 3; ++a)
+        if (p[a] != std::floor(p[a]))
+            qFatal("vertex %u is not on the voxel lattice", id);
+    return {origin.x + std::int64_t(p[0]), origin.y + std::int64_t(p[1]), origin.z + std::int64_t(p[2])};
 }
 
 } // namespace
@@ -290,8 +291,8 @@ void TestChunkMesher::fullChunkShowsOnlyItsSurface()
     QCOMPARE(ChunkMesher::countFaces(tree, cursor, {0, 1, 1}), std::uint64_t(0));
     const ChunkMesh cube = ChunkMesher::build(tree, cursor, {1, 1, 1});
     // One rectangle per side; its edges lie in the chunk's border planes,
-    // so they are cut at every voxel (128 vertices), fanned from its centre.
-    QCOMPARE(cube.triangleCount(), std::size_t(6 * 4 * 32));
+    // so they are cut at every voxel: 128 points, 126 triangles.
+    QCOMPARE(cube.triangleCount(), std::size_t(6 * (4 * 32 - 2)));
     tree.clear();
     tree.fillBox({{40, 40, 40}, {43, 43, 43}}); // a block inside the chunk: two triangles per side
     QCOMPARE(ChunkMesher::build(tree, cursor, {1, 1, 1}).triangleCount(), std::size_t(12));
