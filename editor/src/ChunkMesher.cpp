@@ -306,6 +306,7 @@ void buildGreedy(const Occupancy& occ, ChunkMesh& mesh)
     for (std::size_t f = 0; f < 6; ++f)
         for (int s = 0; s < n; ++s)
             greedySlice(slices[f][std::size_t(s)], [&](int u, int v, int w, int h) {
+                mesh.faces += std::uint64_t(w) * std::uint64_t(h);
                 if (f < 2) // x = s, y = u, z = v
                     rects.push_back(makeRect(f, {s, u, v}, {1, w, h}));
                 else if (f < 4) // y = s, x = u, z = v
@@ -348,16 +349,16 @@ ChunkMesh ChunkMesher::build(const Octree& tree, Octree::Cursor& cursor, Index3 
     Occupancy occ;
     if (!readOccupancy(tree, cursor, chunkOrigin(chunk), occ))
         return mesh;
+    if (!ao) {
+        buildGreedy(occ, mesh); // counts the faces as the rectangles' areas
+        return mesh;
+    }
     std::size_t faces = 0;
     for (int z = 0; z < kChunkSize; ++z)
         for (int y = 0; y < kChunkSize; ++y)
             for (std::uint64_t m : exposedFaces(occ, y, z))
                 faces += std::size_t(std::popcount(m));
     mesh.faces = faces;
-    if (!ao) {
-        buildGreedy(occ, mesh);
-        return mesh;
-    }
     mesh.points.reserve(faces * 12);
     mesh.normals.reserve(faces * 12);
     mesh.cells.reserve(faces * 4);
