@@ -4,6 +4,8 @@
 #include <voxtree/VoxelGrid.h>
 
 #include <algorithm>
+#include <array>
+#include <bit>
 #include <cmath>
 #include <span>
 #include <string>
@@ -46,8 +48,16 @@ struct Axes {
     /// 1 moving up, 0 otherwise (also parallel): lets the wide traversal
     /// avoid branching on the direction's signs, which change from ray to ray.
     std::int64_t up[3];
-    /// floor(origin) on a parallel axis (the index the ray keeps), else 0.
-    std::int64_t fixed[3];
+    /// The index of the voxel the ray occupies just after t = 0 on each
+    /// axis (LocalRay::voxelAfter(a, 0, ...)): floor(origin), minus one when
+    /// the origin lies on a plane the ray moves down from. Only meaningful
+    /// when the ray is in the grid at t = 0 (clip() gave t == 0: then
+    /// 0 <= origin <= size on the moving axes, 0 <= origin < size on the
+    /// parallel ones, see clip()), where it is computed by truncation (no
+    /// floor(): a call on baseline x86-64) and lies in [0, size). On a
+    /// parallel axis it is the index the ray keeps (clip() requires the
+    /// origin in [0, size) there), also for rays entering at t > 0.
+    std::int64_t start[3];
 
     Axes() = default;
     explicit Axes(const LocalRay& ray)
@@ -58,9 +68,8 @@ struct Axes {
             inv[a] = ray.inverse(a);
             step[a] = ray.step(a);
             up[a] = step[a] > 0 ? 1 : 0;
-            fixed[a] = 0;
-            if (step[a] == 0)                              // floor() only there: it is a call on baseline x86-64
-                fixed[a] = std::int64_t(std::floor(o[a])); // |o| <= kMaxOrigin
+            const auto whole = std::int64_t(o[a]); // |o| <= kMaxOrigin; floor(o) when o >= 0
+            start[a] = whole - std::int64_t(step[a] < 0 && double(whole) == o[a]);
         }
     }
     double cross(int a, std::int64_t b) const { return (double(b) - o[a]) * inv[a]; }
@@ -177,6 +186,34 @@ inline unsigned popcount64(std::uint64_t v)
     return unsigned((v * 0x0101010101010101ull) >> 56);
 }
 
+/// OctreeSnapshot::wideCell() of the cell with 2-bit coordinates x | y << 2 | z << 4.
+constexpr std::array<std::uint8_t, 64> kWideCell = [] {
+    std::array<std::uint8_t, 64> t{};
+    for (unsigned i = 0; i < 64; ++i)
+        t[i] = std::uint8_t(OctreeSnapshot::wideCell(i & 3u, (i >> 2) & 3u, (i >> 4) & 3u));
+    return t;
+}();
+
+/// The bit of the cell with min corner `cell` in a wide node whose cells
+/// are 2^cellBits voxels wide.
+inline std::uint64_t cellBit(const std::int64_t* cell, int cellBits)
+{
+    const auto c = [&](int a) { return unsigned(cell[a] >> cellBits) & 3u; };
+    return std::uint64_t{1} << kWideCell[c(0) | (c(1) << 2) | (c(2) << 4)];
+}
+
+/// The smallest time a step may not reach: a step to tNext ends the walk
+/// when tNext >= tExit (the ray leaves the grid) or tNext > maxT, i.e.
+/// !(tNext < stepLimit(tExit, maxT)), as maxT's successor is the smallest
+/// double above it (maxT >= 0; +0.0 turns -0 into +0; infinity stays).
+inline double stepLimit(double tExit, double maxT)
+{
+    const double m = maxT + 0.0;
+    const double above =
+        m == std::numeric_limits<double>::infinity() ? m : std::bit_cast<double>(std::bit_cast<std::uint64_t>(m) + 1);
+    return std::min(tExit, above);
+}
+
 /// The traversal on a snapshot's ray index (OctreeSnapshot::WideNode): a
 /// hierarchical DDA that keeps, per level of the path, the current cell and
 /// the times at which the ray leaves it on each axis, so a step is one
@@ -207,11 +244,19 @@ class WideWalk {
 public:
     /// Clips the ray and enters the root; false when it is already done
     /// (missed the grid or starts after maxT: no hit).
-    bool begin(const OctreeSnapshot& snap, const LocalRay& ray, double maxT);
-    /// Advances the walk: false after a descent into a child node (the
-    /// child prefetched), true once it is done (result()).
+    /// Bit L of pauseLevels set: the walk pauses after each descent into a
+    /// node of level L (wide nodes, or 2 for bricks), having prefetched it.
+    bool begin(const OctreeSnapshot& snap, const LocalRay& ray, double maxT, std::uint32_t pauseLevels);
+    /// The levels worth pausing at on this snapshot: those whose nodes take
+    /// more than kPauseBytes (likely cache misses); pausing costs a save and
+    /// a restore of the walk's state, more than a hit in the L2 cache.
+    static std::uint32_t pauseLevels(const OctreeSnapshot& snap);
+    /// Advances the walk: false after a descent into a child node of a
+    /// pause level (the child prefetched), true once it is done (result()).
     bool run();
 
+    /// What the walk reads first when it resumes (to prefetch).
+    const void* next() const { return mNext; }
     const std::optional<LocalRayHit>& result() const { return mResult; }
     /// Empty cells skipped (plus the voxel hit, counted in result()).
     std::uint64_t visited() const { return mVisited; }
@@ -229,14 +274,17 @@ private:
 
     static void enter(const Axes& ax, double t, Frame& f, int nodeLevel, const std::int64_t* base,
                       const double* nodeExit);
+    static void enterAtStart(const Axes& ax, Frame& f, int nodeLevel);
     bool hitIn(const std::int64_t* cell, std::int64_t s);
 
     const OctreeSnapshot* mSnap = nullptr;
     const LocalRay* mRay = nullptr;
     Axes mAx;
-    double mT = 0.0, mTExit = 0.0, mMaxT = 0.0;
+    double mT = 0.0, mLimit = 0.0;         ///< the time reached, stepLimit()
     int mK = 0, mLevel = 0;                ///< the current frame and its node's level
     const std::uint64_t* mBrick = nullptr; ///< the brick of the last frame, at level 2
+    std::uint32_t mPauseLevels = 0;
+    const void* mNext = nullptr; ///< the node the walk reads first when it resumes
     std::uint64_t mVisited = 0;
     std::optional<LocalRayHit> mResult;
     Frame mPath[kMaxFrames];
@@ -251,7 +299,7 @@ inline void WideWalk::enter(const Axes& ax, double t, Frame& f, int nodeLevel, c
     const std::int64_t s = nodeSize(nodeLevel - 2);
     for (int a = 0; a < 3; ++a) {
         if (ax.step[a] == 0) {
-            f.cell[a] = ax.fixed[a] & ~(s - 1);
+            f.cell[a] = ax.start[a] & ~(s - 1);
             f.tMax[a] = kInf;
             continue;
         }
@@ -268,36 +316,74 @@ inline void WideWalk::enter(const Axes& ax, double t, Frame& f, int nodeLevel, c
     }
 }
 
+/// enter() at t = 0 with the ray in the grid: the cell is the one holding
+/// Axes::start (the voxel the ray occupies just after t = 0, which is what
+/// enter()'s count of crossed planes finds), and its exit time is the
+/// crossing of its exit plane, the same plane and formula as enter()'s, so
+/// the frame is bitwise enter()'s, for one crossing per axis instead of three
+/// and no comparison.
+inline void WideWalk::enterAtStart(const Axes& ax, Frame& f, int nodeLevel)
+{
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    const std::int64_t s = nodeSize(nodeLevel - 2);
+    for (int a = 0; a < 3; ++a) {
+        f.cell[a] = ax.start[a] & ~(s - 1);
+        f.tMax[a] = ax.step[a] == 0 ? kInf : ax.cross(a, f.cell[a] + ax.up[a] * s);
+    }
+}
+
 /// The hit in the solid cell [cell, cell + s) per axis, entered at mT.
 inline bool WideWalk::hitIn(const std::int64_t* cell, std::int64_t s)
 {
     std::int64_t w[3];
     for (int a = 0; a < 3; ++a)
-        w[a] = s == 1 ? cell[a] : mAx.step[a] == 0 ? mAx.fixed[a] : mRay->voxelAfter(a, mT, cell[a], cell[a] + s - 1);
+        w[a] = s == 1 ? cell[a] : mAx.step[a] == 0 ? mAx.start[a] : mRay->voxelAfter(a, mT, cell[a], cell[a] + s - 1);
     const Axes& ax = mAx;
     mResult = enteredHit(w, mAx.step, mT, [&](int a, std::int64_t b) { return ax.cross(a, b); });
     return true;
 }
 
-inline bool WideWalk::begin(const OctreeSnapshot& snap, const LocalRay& ray, double maxT)
+std::uint32_t WideWalk::pauseLevels(const OctreeSnapshot& snap)
+{
+    // Above it the nodes of a level stop fitting this machine's L2 cache
+    // (1 MiB per core): 1M random voxels in 1024^3 have 6 MB of level-4
+    // wide nodes and 8 MB of bricks, the 2M-voxel shell 0.2 MB and 1.6 MB.
+    constexpr std::size_t kPauseBytes = std::size_t{1} << 19;
+    std::uint32_t levels = 0;
+    if (snap.bricks().size_bytes() > kPauseBytes)
+        levels |= 1u << OctreeSnapshot::kBrickLevel;
+    for (int level = 4; level < snap.wideTopLevel(); level += 2)
+        if (snap.wideNodes(level).size_bytes() > kPauseBytes)
+            levels |= 1u << level;
+    return levels;
+}
+
+inline bool WideWalk::begin(const OctreeSnapshot& snap, const LocalRay& ray, double maxT, std::uint32_t pauseLevels)
 {
     VOXTREE_ASSERT(maxT >= 0.0);
     constexpr double kInf = std::numeric_limits<double>::infinity();
     mSnap = &snap;
+    mPauseLevels = pauseLevels;
     mRay = &ray;
     mAx = Axes(ray);
-    mMaxT = maxT;
+
     mVisited = 0;
     mResult.reset();
-    if (!mAx.clip(snap.size(), maxT, mT, mTExit))
+    double tExit = 0.0;
+    if (!mAx.clip(snap.size(), maxT, mT, tExit))
         return false;
+    mLimit = stepLimit(tExit, maxT);
     const int top = snap.wideTopLevel();
     const std::int64_t zero[3] = {0, 0, 0};
     double rootExit[3];
     for (int a = 0; a < 3; ++a)
         rootExit[a] = mAx.step[a] == 0 ? kInf : mAx.cross(a, mAx.step[a] > 0 ? nodeSize(top) : 0);
     mPath[0].node = &snap.wideNodes(top)[0];
-    enter(mAx, mT, mPath[0], top, zero, rootExit);
+    mNext = mPath[0].node;
+    if (mT == 0.0)
+        enterAtStart(mAx, mPath[0], top);
+    else
+        enter(mAx, mT, mPath[0], top, zero, rootExit);
     mK = 0;
     mLevel = top;
     return true;
@@ -311,7 +397,7 @@ inline bool WideWalk::run()
     // The brick's bits: a walk in a brick resumes just after descending.
     std::uint64_t bits = level == OctreeSnapshot::kBrickLevel ? *brick : 0;
     double t = mT;
-    const double tExit = mTExit, maxT = mMaxT;
+    const double limit = mLimit;
     std::uint64_t visited = mVisited;
     // A copy: the compiler then knows the path's stores cannot change it.
     const Axes ax = mAx;
@@ -326,9 +412,7 @@ inline bool WideWalk::run()
         Frame& f = mPath[k];
         if (level > OctreeSnapshot::kBrickLevel) {
             const int cellBits = level - 2;
-            const std::uint64_t bit = std::uint64_t{1} << OctreeSnapshot::wideCell(unsigned(f.cell[0] >> cellBits),
-                                                                                   unsigned(f.cell[1] >> cellBits),
-                                                                                   unsigned(f.cell[2] >> cellBits));
+            const std::uint64_t bit = cellBit(f.cell, cellBits);
             const OctreeSnapshot::WideNode& n = *f.node;
             if (n.occupied & bit) {
                 if (n.full & bit) {
@@ -337,18 +421,27 @@ inline bool WideWalk::run()
                 }
                 const std::uint32_t slot = n.first + popcount64((n.occupied & ~n.full) & (bit - 1));
                 Frame& child = mPath[k + 1];
+                const bool pause = (mPauseLevels >> cellBits) & 1u;
                 if (cellBits > OctreeSnapshot::kBrickLevel) {
                     child.node = &mSnap->wideNodes(cellBits)[slot];
-                    __builtin_prefetch(child.node);
+                    mNext = child.node;
                 } else {
                     brick = &mSnap->bricks()[slot];
-                    __builtin_prefetch(brick);
+                    mNext = brick;
                 }
-                enter(ax, t, child, cellBits, f.cell, f.tMax);
+                if (t == 0.0) // only before the first step (see enterAtStart)
+                    enterAtStart(ax, child, cellBits);
+                else
+                    enter(ax, t, child, cellBits, f.cell, f.tMax);
                 ++k;
                 level = cellBits;
-                stop();
-                return false;
+                if (pause) {
+                    stop();
+                    return false;
+                }
+                if (level == OctreeSnapshot::kBrickLevel)
+                    bits = *brick;
+                continue;
             }
         } else if ((bits >> brickBit(std::uint32_t(f.cell[0]), std::uint32_t(f.cell[1]), std::uint32_t(f.cell[2]))) &
                    1u) {
@@ -359,7 +452,7 @@ inline bool WideWalk::run()
         // together, and leave every node it steps out of the same way.
         ++visited;
         const double tNext = std::min(f.tMax[0], std::min(f.tMax[1], f.tMax[2]));
-        if (!(tNext < tExit) || tNext > maxT) {
+        if (!(tNext < limit)) {
             stop();
             return true; // no hit
         }
@@ -373,17 +466,18 @@ inline bool WideWalk::run()
                 g.tMax[a] = ax.cross(a, after + ax.up[a] * s);
                 return before ^ after;
             };
-            // The first axis to leave (selected without a branch: which one
-            // it is does not repeat from step to step), then any tied with it
-            // (rare, so well predicted).
+            // The first axis to leave, then any tied with it (rare, so
+            // tested once for both and well predicted).
             const double* m = g.tMax;
             const int first = m[1] < m[0] ? (m[2] < m[1] ? 2 : 1) : (m[2] < m[0] ? 2 : 0);
-            const int other1 = first == 0 ? 1 : 0, other2 = first == 2 ? 1 : 2;
+            const int other1 = int(first == 0), other2 = 2 - int(first == 2);
             std::int64_t moved = leave(first);
-            if (g.tMax[other1] == t)
-                moved |= leave(other1);
-            if (g.tMax[other2] == t)
-                moved |= leave(other2);
+            if (std::min(g.tMax[other1], g.tMax[other2]) == t) { // a tie
+                if (g.tMax[other1] == t)
+                    moved |= leave(other1);
+                if (g.tMax[other2] == t)
+                    moved |= leave(other2);
+            }
             if ((moved >> level) == 0)
                 break; // still inside the node
             VOXTREE_ASSERT(k > 0);
@@ -406,7 +500,7 @@ std::optional<LocalRayHit> traverseWideSingle(const OctreeSnapshot& snap, const 
     const Axes ax(ray);
     const int* step = ax.step;
     const std::int64_t* up = ax.up;
-    const std::int64_t* fixed = ax.fixed;
+    const std::int64_t* start = ax.start;
     const auto cross = [&](int a, std::int64_t b) { return ax.cross(a, b); };
     std::uint64_t visited = 0;
     const auto done = [&](std::optional<LocalRayHit> r) {
@@ -418,6 +512,7 @@ std::optional<LocalRayHit> traverseWideSingle(const OctreeSnapshot& snap, const 
     double t = 0.0, tExit = kInf;
     if (!ax.clip(size, maxT, t, tExit))
         return done(std::nullopt);
+    const double limit = stepLimit(tExit, maxT);
     const int top = snap.wideTopLevel();
 
     // The path: frame k is the node of level top - 2k (the last one a
@@ -439,7 +534,7 @@ std::optional<LocalRayHit> traverseWideSingle(const OctreeSnapshot& snap, const 
         const std::int64_t s = nodeSize(nodeLevel - 2);
         for (int a = 0; a < 3; ++a) {
             if (step[a] == 0) {
-                f.cell[a] = fixed[a] & ~(s - 1);
+                f.cell[a] = start[a] & ~(s - 1);
                 f.tMax[a] = kInf;
                 continue;
             }
@@ -454,11 +549,19 @@ std::optional<LocalRayHit> traverseWideSingle(const OctreeSnapshot& snap, const 
             f.tMax[a] = exits[(g + up[a]) & 3];
         }
     };
+    // enter() at t = 0 (see WideWalk::enterAtStart).
+    const auto enterAtStart = [&](Frame& f, int nodeLevel) {
+        const std::int64_t s = nodeSize(nodeLevel - 2);
+        for (int a = 0; a < 3; ++a) {
+            f.cell[a] = start[a] & ~(s - 1);
+            f.tMax[a] = step[a] == 0 ? kInf : cross(a, f.cell[a] + up[a] * s);
+        }
+    };
     // The hit in the solid cell [cell, cell + s) per axis, entered at t.
     const auto hitIn = [&](const std::int64_t* cell, std::int64_t s) {
         std::int64_t w[3];
         for (int a = 0; a < 3; ++a)
-            w[a] = s == 1 ? cell[a] : step[a] == 0 ? fixed[a] : ray.voxelAfter(a, t, cell[a], cell[a] + s - 1);
+            w[a] = s == 1 ? cell[a] : step[a] == 0 ? start[a] : ray.voxelAfter(a, t, cell[a], cell[a] + s - 1);
         return done(enteredHit(w, step, t, cross));
     };
 
@@ -468,16 +571,17 @@ std::optional<LocalRayHit> traverseWideSingle(const OctreeSnapshot& snap, const 
         for (int a = 0; a < 3; ++a)
             rootExit[a] = step[a] == 0 ? kInf : cross(a, step[a] > 0 ? nodeSize(top) : 0);
         path[0].node = &snap.wideNodes(top)[0];
-        enter(path[0], top, zero, rootExit);
+        if (t == 0.0)
+            enterAtStart(path[0], top);
+        else
+            enter(path[0], top, zero, rootExit);
     }
     int k = 0, level = top; // the current frame and its node's level
     for (;;) {
         Frame& f = path[k];
         if (level > OctreeSnapshot::kBrickLevel) {
             const int cellBits = level - 2;
-            const std::uint64_t bit = std::uint64_t{1} << OctreeSnapshot::wideCell(unsigned(f.cell[0] >> cellBits),
-                                                                                   unsigned(f.cell[1] >> cellBits),
-                                                                                   unsigned(f.cell[2] >> cellBits));
+            const std::uint64_t bit = cellBit(f.cell, cellBits);
             const OctreeSnapshot::WideNode& n = *f.node;
             if (n.occupied & bit) {
                 if (n.full & bit)
@@ -488,7 +592,10 @@ std::optional<LocalRayHit> traverseWideSingle(const OctreeSnapshot& snap, const 
                     child.node = &snap.wideNodes(cellBits)[slot];
                 else
                     brick = bricks[slot];
-                enter(child, cellBits, f.cell, f.tMax);
+                if (t == 0.0) // only before the first step
+                    enterAtStart(child, cellBits);
+                else
+                    enter(child, cellBits, f.cell, f.tMax);
                 ++k;
                 level = cellBits;
                 continue;
@@ -501,7 +608,7 @@ std::optional<LocalRayHit> traverseWideSingle(const OctreeSnapshot& snap, const 
         // together, and leave every node it steps out of the same way.
         ++visited;
         const double tNext = std::min(f.tMax[0], std::min(f.tMax[1], f.tMax[2]));
-        if (!(tNext < tExit) || tNext > maxT)
+        if (!(tNext < limit))
             return done(std::nullopt);
         t = tNext;
         for (;;) {
@@ -513,17 +620,18 @@ std::optional<LocalRayHit> traverseWideSingle(const OctreeSnapshot& snap, const 
                 g.tMax[a] = cross(a, after + up[a] * s);
                 return before ^ after;
             };
-            // The first axis to leave (selected without a branch: which one
-            // it is does not repeat from step to step), then any tied with it
-            // (rare, so well predicted).
+            // The first axis to leave, then any tied with it (rare, so
+            // tested once for both and well predicted).
             const double* m = g.tMax;
             const int first = m[1] < m[0] ? (m[2] < m[1] ? 2 : 1) : (m[2] < m[0] ? 2 : 0);
-            const int other1 = first == 0 ? 1 : 0, other2 = first == 2 ? 1 : 2;
+            const int other1 = int(first == 0), other2 = 2 - int(first == 2);
             std::int64_t moved = leave(first);
-            if (g.tMax[other1] == t)
-                moved |= leave(other1);
-            if (g.tMax[other2] == t)
-                moved |= leave(other2);
+            if (std::min(g.tMax[other1], g.tMax[other2]) == t) { // a tie
+                if (g.tMax[other1] == t)
+                    moved |= leave(other1);
+                if (g.tMax[other2] == t)
+                    moved |= leave(other2);
+            }
             if ((moved >> level) == 0)
                 break; // still inside the node
             VOXTREE_ASSERT(k > 0);
@@ -576,6 +684,7 @@ void Raycaster::castMany(const OctreeSnapshot& snapshot, std::span<const LocalRa
     // (measured on the random scene: 8 and 16 within noise, 4 clearly less).
     constexpr std::size_t kLanes = 8;
     WideWalk lanes[kLanes];
+    const std::uint32_t pause = WideWalk::pauseLevels(snapshot);
     std::size_t rayOf[kLanes];
     std::size_t next = 0, active = 0;
     std::uint64_t visited = 0;
@@ -587,7 +696,7 @@ void Raycaster::castMany(const OctreeSnapshot& snapshot, std::span<const LocalRa
     const auto start = [&](std::size_t l) {
         while (next < rays.size()) {
             const std::size_t i = next++;
-            if (lanes[l].begin(snapshot, rays[i], maxT[maxT.size() == 1 ? 0 : i])) {
+            if (lanes[l].begin(snapshot, rays[i], maxT[maxT.size() == 1 ? 0 : i], pause)) {
                 rayOf[l] = i;
                 return true;
             }
@@ -614,6 +723,11 @@ void Raycaster::castMany(const OctreeSnapshot& snapshot, std::span<const LocalRa
                 rayOf[l] = rayOf[active];
             }
         }
+        // The prefetches together: each holds up retirement until its
+        // address is translated (a page walk, long in a VM), so issued one
+        // per walk they overlap little; in a burst they all go at once.
+        for (std::size_t l = 0; l < active; ++l)
+            __builtin_prefetch(lanes[l].next());
     }
     if (steps)
         *steps = visited;

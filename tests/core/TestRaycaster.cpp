@@ -774,6 +774,139 @@ private slots:
         }
     }
 
+    void raysStartingOnNodeBoundaries_data()
+    {
+        QTest::addColumn<int>("levels");
+        for (int levels : {1, 2, 3, 4, 5, 8, 9, 12, kMaxLevels})
+            QTest::addRow("levels %d", levels) << levels;
+    }
+    void raysStartingOnNodeBoundaries()
+    {
+        // Rays that start in the grid (t = 0, where the traversals set up
+        // their path from the start voxel directly) on the planes of nodes of
+        // every level, at their corners and edges and on the grid's own faces
+        // (min and max), moving away from them or along them (parallel
+        // components), some inside solid voxels and full nodes: castLocal
+        // and castMany give the brute force's hit, bit for bit.
+        QFETCH(int, levels);
+        std::mt19937_64 rng(7000 + std::uint64_t(levels));
+        Octree t(levels);
+        const std::int64_t n = t.size();
+        std::uniform_int_distribution<std::int64_t> coord(0, n - 1);
+        for (int i = 0; i < 300; ++i)
+            t.setSolid(coord(rng), coord(rng), coord(rng), true);
+        for (int b = 0; b < 3 && levels >= 3; ++b) { // full nodes of several levels
+            const int l = int(rng() % std::uint64_t(std::min(levels - 1, 6)));
+            const std::int64_t s = nodeSize(l);
+            const Index3 lo{coord(rng) & ~(s - 1), coord(rng) & ~(s - 1), coord(rng) & ~(s - 1)};
+            t.fillBox({lo, {lo.x + s - 1, lo.y + s - 1, lo.z + s - 1}});
+        }
+        const OctreeSnapshot snap(t);
+        const std::vector<Box> leaves = leafBoxes(t);
+        std::vector<LocalRay> rays;
+        std::vector<double> maxT;
+        std::normal_distribution<double> g;
+        for (int i = 0; i < 800; ++i) {
+            // Near a leaf (full node or solid voxel) v, on each axis: a plane
+            // of a node of a random level around v, v's own planes or its
+            // middle, a face of the grid, or anywhere within 8 voxels.
+            const Index3 v = leaves[std::size_t(rng() % leaves.size())].min;
+            glm::dvec3 o;
+            for (int a = 0; a < 3; ++a) {
+                const int l = int(rng() % std::uint64_t(levels + 1));
+                const std::int64_t s = nodeSize(l);
+                const std::int64_t vc = a == 0 ? v.x : a == 1 ? v.y : v.z;
+                switch (rng() % 4) {
+                case 0:
+                    o[a] = double(std::min(n, (vc & ~(s - 1)) + (rng() % 2 ? s : 0)));
+                    break;
+                case 1:
+                    o[a] = double(vc) + (rng() % 2 ? 0.0 : 0.5);
+                    break;
+                case 2:
+                    o[a] = double(rng() % 2 ? 0 : n);
+                    break;
+                default:
+                    o[a] =
+                        std::clamp(double(vc) + std::uniform_real_distribution<double>(-8.0, 8.0)(rng), 0.0, double(n));
+                }
+            }
+            // Aimed at v's centre (exactly parallel where o is level with
+            // it), or anywhere, with some components exactly zero.
+            glm::dvec3 d = glm::dvec3(double(v.x), double(v.y), double(v.z)) + 0.5 - o;
+            if (rng() % 2 || d == glm::dvec3(0.0))
+                do {
+                    for (int a = 0; a < 3; ++a)
+                        d[a] = rng() % 3 == 0 ? double(int(rng() % 3) - 1) : g(rng);
+                } while (d == glm::dvec3(0.0));
+            rays.emplace_back(o, d);
+            maxT.push_back(rng() % 4 == 0 ? double(rng() % 64) : kInf);
+        }
+        std::vector<std::optional<LocalRayHit>> many(rays.size());
+        Raycaster::castMany(snap, rays, maxT, many);
+        OctreeSnapshot::Cursor cursor;
+        int hits = 0, atStart = 0;
+        for (std::size_t i = 0; i < rays.size(); ++i) {
+            const auto expected = bruteForceLeaves(leaves, rays[i], maxT[i]);
+            const auto single = Raycaster::castLocal(snap, rays[i], maxT[i], cursor);
+            QVERIFY2(same(single, expected), qPrintable(QStringLiteral("ray %1: castLocal %2, expected %3")
+                                                            .arg(i)
+                                                            .arg(describe(single), describe(expected))));
+            QVERIFY2(same(many[i], expected), qPrintable(QStringLiteral("ray %1: castMany %2, expected %3")
+                                                             .arg(i)
+                                                             .arg(describe(many[i]), describe(expected))));
+            hits += expected.has_value();
+            atStart += expected && expected->t == 0.0;
+        }
+        QVERIFY2(hits > 80 && atStart > 10, qPrintable(QStringLiteral("%1 hits, %2 at t = 0").arg(hits).arg(atStart)));
+    }
+
+    void castManyOnASnapshotLargerThanTheCaches()
+    {
+        // 150,000 random voxels in 1024^3: their bricks and level-4 wide
+        // nodes exceed WideWalk's pause threshold (so castMany's walks pause
+        // at those levels and run through the others); every hit is
+        // castLocal's and the brute force's, and the visited cells agree.
+        std::mt19937_64 rng(63);
+        Octree t(10);
+        std::vector<Index3> voxels;
+        std::uniform_int_distribution<std::int64_t> coord(0, t.size() - 1);
+        for (int i = 0; i < 150'000; ++i)
+            voxels.push_back({coord(rng), coord(rng), coord(rng)});
+        t.setSolid(voxels);
+        t.fillBox({{100, 100, 100}, {163, 163, 227}}); // full wide-node cells too
+        const OctreeSnapshot snap(t);
+        QVERIFY(snap.bricks().size_bytes() > (std::size_t{1} << 19));
+        const std::vector<Box> leaves = leafBoxes(t);
+        std::vector<LocalRay> rays;
+        std::vector<double> maxT;
+        std::uniform_real_distribution<double> inside(0.0, double(t.size()));
+        for (int i = 0; i < 300; ++i) {
+            // Half of them from inside the grid, aimed at a solid voxel.
+            const Index3 v = voxels[std::size_t(i)];
+            const glm::dvec3 o{inside(rng), inside(rng), inside(rng)};
+            rays.push_back(i % 2 ? randomRay(t.size(), rng)
+                                 : LocalRay(o, glm::dvec3(double(v.x), double(v.y), double(v.z)) + 0.5 - o));
+            maxT.push_back(i % 4 == 1 ? 48.0 : kInf);
+        }
+        std::vector<std::optional<LocalRayHit>> many(rays.size());
+        std::uint64_t steps = 0, singleSteps = 0;
+        Raycaster::castMany(snap, rays, maxT, many, &steps);
+        OctreeSnapshot::Cursor cursor;
+        int hits = 0;
+        for (std::size_t i = 0; i < rays.size(); ++i) {
+            std::uint64_t st = 0;
+            const auto single = Raycaster::castLocal(snap, rays[i], maxT[i], cursor, &st);
+            singleSteps += st;
+            const auto expected = bruteForceLeaves(leaves, rays[i], maxT[i]);
+            QVERIFY2(same(single, expected), qPrintable(describe(single) + " expected " + describe(expected)));
+            QVERIFY2(same(many[i], expected), qPrintable(describe(many[i]) + " expected " + describe(expected)));
+            hits += expected.has_value();
+        }
+        QCOMPARE(steps, singleSteps);
+        QVERIFY2(hits > 100 && hits < 270, qPrintable(QString::number(hits)));
+    }
+
     void castManyChecksItsSpans()
     {
         Octree t(4);
