@@ -34,8 +34,10 @@
 // Cost: O(nodes crossed). On a snapshot the DDA walks its 64-tree ray
 // index (OctreeSnapshot::WideNode): it keeps the current cell and its exit
 // times at every level of the path, so a step is a comparison of three times,
-// one crossing and a bit test, and entering a node 3 crossings per axis. On
-// the live tree each step is a probe resumed from the cursor's path.
+// one crossing and a bit test, and entering a node 3 crossings per axis
+// (one for a ray that starts in the grid: its path down from the root is
+// set up from the start voxel's index). On the live tree each step is a
+// probe resumed from the cursor's path.
 
 #include <voxtree/GridFrame.h>
 #include <voxtree/LocalRay.h>
@@ -91,10 +93,12 @@ public:
     /// Many rays on a snapshot at once: hits[i] is exactly what
     /// castLocal(snapshot, rays[i], maxT[i], ...) returns (maxT of one entry
     /// applies to every ray), bit for bit. The traversals of a few rays are
-    /// interleaved in this thread: each stops after a descent into a child
-    /// node, the child prefetched, and the next ray steps meanwhile, so the
-    /// cache misses of independent rays overlap (several times the rays per
-    /// second of castLocal on scenes whose nodes do not fit the caches).
+    /// interleaved in this thread: each pauses after a descent into a child
+    /// node of a level whose nodes are unlikely to be cached (over 512 KiB of
+    /// them on this snapshot), the other rays step meanwhile, and the
+    /// paused walks' next nodes are prefetched together, so the cache misses
+    /// of independent rays overlap (faster than castLocal on scenes whose
+    /// nodes do not fit the caches; on others about as fast).
     /// `steps`, when given, receives the sum over the rays.
     /// @throw Error(InvalidArgument) when hits.size() != rays.size(), or
     /// maxT.size() is neither 1 nor rays.size().
