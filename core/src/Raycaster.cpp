@@ -366,7 +366,6 @@ inline bool WideWalk::begin(const OctreeSnapshot& snap, const LocalRay& ray, dou
     mPauseLevels = pauseLevels;
     mRay = &ray;
     mAx = Axes(ray);
-
     mVisited = 0;
     mResult.reset();
     double tExit = 0.0;
@@ -374,16 +373,17 @@ inline bool WideWalk::begin(const OctreeSnapshot& snap, const LocalRay& ray, dou
         return false;
     mLimit = stepLimit(tExit, maxT);
     const int top = snap.wideTopLevel();
-    const std::int64_t zero[3] = {0, 0, 0};
-    double rootExit[3];
-    for (int a = 0; a < 3; ++a)
-        rootExit[a] = mAx.step[a] == 0 ? kInf : mAx.cross(a, mAx.step[a] > 0 ? nodeSize(top) : 0);
     mPath[0].node = &snap.wideNodes(top)[0];
     mNext = mPath[0].node;
-    if (mT == 0.0)
+    if (mT == 0.0) {
         enterAtStart(mAx, mPath[0], top);
-    else
+    } else {
+        const std::int64_t zero[3] = {0, 0, 0};
+        double rootExit[3];
+        for (int a = 0; a < 3; ++a)
+            rootExit[a] = mAx.step[a] == 0 ? kInf : mAx.cross(a, mAx.step[a] > 0 ? nodeSize(top) : 0);
         enter(mAx, mT, mPath[0], top, zero, rootExit);
+    }
     mK = 0;
     mLevel = top;
     return true;
@@ -565,16 +565,15 @@ std::optional<LocalRayHit> traverseWideSingle(const OctreeSnapshot& snap, const 
         return done(enteredHit(w, step, t, cross));
     };
 
-    {
+    path[0].node = &snap.wideNodes(top)[0];
+    if (t == 0.0) {
+        enterAtStart(path[0], top);
+    } else {
         const std::int64_t zero[3] = {0, 0, 0};
         double rootExit[3];
         for (int a = 0; a < 3; ++a)
             rootExit[a] = step[a] == 0 ? kInf : cross(a, step[a] > 0 ? nodeSize(top) : 0);
-        path[0].node = &snap.wideNodes(top)[0];
-        if (t == 0.0)
-            enterAtStart(path[0], top);
-        else
-            enter(path[0], top, zero, rootExit);
+        enter(path[0], top, zero, rootExit);
     }
     int k = 0, level = top; // the current frame and its node's level
     for (;;) {
@@ -681,7 +680,8 @@ void Raycaster::castMany(const OctreeSnapshot& snapshot, std::span<const LocalRa
         throw Error(Error::Kind::InvalidArgument, "castMany: " + std::to_string(maxT.size()) + " max distances for " +
                                                       std::to_string(rays.size()) + " rays; give one, or one per ray");
     // Enough walks in flight to cover a miss to memory with the others' work
-    // (measured on the random scene: 8 and 16 within noise, 4 clearly less).
+    // (measured on the random scene: 8, 16 and 32 within noise, 4 clearly
+    // less; the random rows are mostly compute, see tests/bench/README.md).
     constexpr std::size_t kLanes = 8;
     WideWalk lanes[kLanes];
     const std::uint32_t pause = WideWalk::pauseLevels(snapshot);
