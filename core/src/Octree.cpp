@@ -160,16 +160,16 @@ double Octree::estimateFillBytes(const Box& box) const
 
 // Copies get pools without spare capacity, so their headroom is rechecked.
 Octree::Octree(const Octree& o)
-    : mLevels(o.mLevels), mTop(o.mTop), mPools(o.mPools), mSolid(o.mSolid), mBudget(o.mBudget),
-      mEditsBeforeHeadroomCheck(0), mTableLevel(o.mTableLevel), mTable(o.mTable)
+    : mLevels(o.mLevels), mTop(o.mTop), mPools(o.mPools), mSolid(o.mSolid), mStoredWords(o.mStoredWords),
+      mBudget(o.mBudget), mEditsBeforeHeadroomCheck(0), mTableLevel(o.mTableLevel), mTable(o.mTable)
 {
     claimGenerations();
     mTableGeneration = o.tableFresh() ? mGeneration : mGeneration - 1;
 }
 
 Octree::Octree(Octree&& o) noexcept
-    : mLevels(o.mLevels), mTop(o.mTop), mPools(std::move(o.mPools)), mSolid(o.mSolid), mBudget(o.mBudget),
-      mEditsBeforeHeadroomCheck(o.mEditsBeforeHeadroomCheck), mGeneration(o.mGeneration),
+    : mLevels(o.mLevels), mTop(o.mTop), mPools(std::move(o.mPools)), mSolid(o.mSolid), mStoredWords(o.mStoredWords),
+      mBudget(o.mBudget), mEditsBeforeHeadroomCheck(o.mEditsBeforeHeadroomCheck), mGeneration(o.mGeneration),
       mGenerationEnd(o.mGenerationEnd), mTableLevel(o.mTableLevel), mTable(std::move(o.mTable)),
       mTableGeneration(o.mTableGeneration)
 {
@@ -186,6 +186,7 @@ Octree& Octree::operator=(Octree&& o) noexcept
         mTop = o.mTop;
         mPools = std::move(o.mPools);
         mSolid = o.mSolid;
+        mStoredWords = o.mStoredWords;
         mBudget = o.mBudget;
         mEditsBeforeHeadroomCheck = o.mEditsBeforeHeadroomCheck;
         mTableLevel = o.mTableLevel;
@@ -395,22 +396,41 @@ bool Octree::isSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_t
 
 std::uint32_t Octree::insertChild(const Cursor& c, int level, std::uint32_t parent, unsigned child, std::uint64_t word)
 {
+    static_assert(grownCapacity(1) == 1 && grownCapacity(2) == 2 && grownCapacity(3) == 4 && grownCapacity(5) == 8 &&
+                  grownCapacity(8) == 8);
+    static_assert(!shrinks(1, 3) && shrinks(1, 4) && !shrinks(3, 8) && shrinks(2, 7));
+    // Into the block in place when it has room (the later siblings shift up
+    // one word), else into a block of grownCapacity(n + 1) words.
     NodePool& below = pool(level - 1);
     const std::uint64_t r = pool(level)[parent];
     const unsigned mask = childMaskOf(r);
     const auto n = unsigned(pop8(mask));
     const auto rank = unsigned(pop8(mask & ((1u << child) - 1u)));
     const std::uint32_t oldFirst = firstChildOf(r);
-    const std::uint32_t first = below.allocate(n + 1);
+    unsigned capacity = capacityOf(r);
+    std::uint32_t first = oldFirst;
     std::uint64_t* w = below.data();
-    for (unsigned i = 0; i < rank; ++i)
-        w[first + i] = w[oldFirst + i];
+    if (n + 1 <= capacity) {
+        for (unsigned i = n; i > rank; --i)
+            w[first + i] = w[first + i - 1];
+        if (level - 1 == kBrickLevel && rank < n)
+            mBricksMoved = true;
+    } else {
+        capacity = grownCapacity(n + 1);
+        first = below.allocate(capacity);
+        w = below.data();
+        for (unsigned i = 0; i < rank; ++i)
+            w[first + i] = w[oldFirst + i];
+        for (unsigned i = rank; i < n; ++i)
+            w[first + i + 1] = w[oldFirst + i];
+        if (n > 0)
+            below.release(oldFirst, capacityOf(r));
+        if (level - 1 == kBrickLevel && n > 0)
+            mBricksMoved = true;
+    }
     w[first + rank] = word;
-    for (unsigned i = rank; i < n; ++i)
-        w[first + i + 1] = w[oldFirst + i];
-    if (n > 0)
-        below.release(oldFirst, n);
-    const std::uint64_t updated = makeRecord(mask | (1u << child), fullMaskOf(r) & ~(1u << child), first);
+    ++mStoredWords;
+    const std::uint64_t updated = makeRecord(mask | (1u << child), fullMaskOf(r) & ~(1u << child), first, capacity);
     pool(level)[parent] = updated;
     const bool fresh = tableFresh();
     bumpGeneration();
@@ -424,6 +444,8 @@ std::uint32_t Octree::insertChild(const Cursor& c, int level, std::uint32_t pare
 
 void Octree::removeChild(const Cursor& c, int level, std::uint32_t parent, unsigned child, bool becomesFull)
 {
+    // In place (the later siblings shift down one word) unless the block
+    // empties or shrinks (see grownCapacity, shrinks).
     NodePool& below = pool(level - 1);
     const std::uint64_t r = pool(level)[parent];
     const unsigned mask = childMaskOf(r);
@@ -431,17 +453,30 @@ void Octree::removeChild(const Cursor& c, int level, std::uint32_t parent, unsig
     const auto n = unsigned(pop8(mask));
     const auto rank = unsigned(pop8(mask & ((1u << child) - 1u)));
     const std::uint32_t oldFirst = firstChildOf(r);
-    std::uint32_t first = 0;
-    if (n > 1) {
-        first = below.allocate(n - 1);
+    std::uint32_t first = oldFirst;
+    unsigned capacity = capacityOf(r);
+    if (n == 1) {
+        below.release(oldFirst, capacity);
+        first = 0;
+        capacity = 0;
+    } else if (shrinks(n - 1, capacity)) {
+        capacity = grownCapacity(n - 1);
+        first = below.allocate(capacity);
         std::uint64_t* w = below.data();
         for (unsigned i = 0, j = 0; i < n; ++i)
             if (i != rank)
                 w[first + j++] = w[oldFirst + i];
+        below.release(oldFirst, capacityOf(r));
+    } else {
+        std::uint64_t* w = below.data();
+        for (unsigned i = rank; i + 1 < n; ++i)
+            w[first + i] = w[first + i + 1];
     }
-    below.release(oldFirst, n);
+    --mStoredWords;
+    if (level - 1 == kBrickLevel)
+        mBricksMoved = true;
     const unsigned full = becomesFull ? fullMaskOf(r) | (1u << child) : fullMaskOf(r);
-    const std::uint64_t updated = makeRecord(mask & ~(1u << child), full, first);
+    const std::uint64_t updated = makeRecord(mask & ~(1u << child), full, first, capacity);
     pool(level)[parent] = updated;
     const bool fresh = tableFresh();
     bumpGeneration();
@@ -534,6 +569,7 @@ void Octree::setSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_
     int level = startDescent(c, ux, uy, uz);
     std::uint32_t idx = c.mIdx[std::size_t(level)];
     const std::uint64_t generationBefore = mGeneration;
+    mBricksMoved = false;
     bool headroom = false;
     const auto ensureHeadroomOnce = [this, &c](bool& done) {
         if (!done) {
@@ -555,7 +591,7 @@ void Octree::setSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_
             }
             // Expand the full child: 7 full grandchildren and the one we descend into.
             ensureHeadroomOnce(headroom);
-            idx = insertChild(c, level, idx, child, level - 1 == kBrickLevel ? kAllBits : makeRecord(0, 0xFFu, 0));
+            idx = insertChild(c, level, idx, child, level - 1 == kBrickLevel ? kAllBits : makeRecord(0, 0xFFu, 0, 0));
         } else if (!(childMaskOf(r) & bit)) {
             if (!solid) {
                 c.mValid = level;
@@ -583,7 +619,8 @@ void Octree::setSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_
             collapseOrPrune(c, kBrickLevel, after == kAllBits);
     }
     if (mGeneration != generationBefore) {
-        refreshBricksNear(c, ux, uy, uz);
+        if (mBricksMoved)
+            refreshBricksNear(c, ux, uy, uz);
         forgetUniforms(c);
     }
     if (c.mValid == kBrickLevel)
@@ -598,6 +635,7 @@ void Octree::clear()
     pool(mTop).allocate(1);
     pool(mTop)[0] = 0;
     mSolid = 0;
+    mStoredWords = 1;
     mEditsBeforeHeadroomCheck = 0;
     std::vector<std::uint32_t>().swap(mTable);
     bumpGeneration();
@@ -618,7 +656,7 @@ Octree::Slot Octree::rootSlot() const
 void Octree::setRoot(Slot s)
 {
     mEditsBeforeHeadroomCheck = 0;
-    pool(mTop)[0] = s.state == State::Partial ? s.word : s.state == State::Full ? makeRecord(0, 0xFFu, 0) : 0;
+    pool(mTop)[0] = s.state == State::Partial ? s.word : s.state == State::Full ? makeRecord(0, 0xFFu, 0, 0) : 0;
     bumpGeneration();
     refreshTable();
 }
@@ -662,13 +700,22 @@ Octree::Slot Octree::pack(int level, const std::array<Slot, 8>& kids)
     if (cm != 0) {
         NodePool& below = pool(level - 1);
         first = below.allocate(pop8(cm));
+        mStoredWords += pop8(cm);
         std::uint32_t next = first;
         for (unsigned i = 0; i < 8; ++i)
             if (cm & (1u << i))
                 below[next++] = kids[i].word;
     }
     bumpGeneration();
-    return {State::Partial, makeRecord(cm, fm, first)};
+    return {State::Partial, makeRecord(cm, fm, first, pop8(cm))};
+}
+
+void Octree::releaseBlock(std::uint64_t record, int level)
+{
+    if (childMaskOf(record) == 0)
+        return;
+    pool(level - 1).release(firstChildOf(record), capacityOf(record));
+    mStoredWords -= pop8(childMaskOf(record));
 }
 
 void Octree::releaseSlot(Slot s, int level)
@@ -683,7 +730,7 @@ void Octree::releaseSlot(Slot s, int level)
     if (level - 1 > kBrickLevel)
         for (unsigned i = 0; i < n; ++i)
             releaseSlot({State::Partial, pool(level - 1)[first + i]}, level - 1);
-    pool(level - 1).release(first, n);
+    releaseBlock(s.word, level);
     bumpGeneration();
 }
 
@@ -727,8 +774,8 @@ Octree::Slot Octree::fillRec(Slot node, int level, Index3 origin, const Box& box
     unpack(node, level, kids);
     for (unsigned i = 0; i < 8; ++i)
         kids[i] = fillRec(kids[i], level - 1, origin + childOffset(i, level - 1), inside, solid);
-    if (node.state == State::Partial && childMaskOf(node.word) != 0)
-        pool(level - 1).release(firstChildOf(node.word), pop8(childMaskOf(node.word)));
+    if (node.state == State::Partial)
+        releaseBlock(node.word, level);
     return pack(level, kids);
 }
 
@@ -770,8 +817,7 @@ Octree::Slot Octree::mergeRec(Slot a, const Octree& other, Slot b, int level)
     unpackFrom(other, b, level, kb);
     for (unsigned i = 0; i < 8; ++i)
         ka[i] = mergeRec(ka[i], other, kb[i], level - 1);
-    if (childMaskOf(a.word) != 0)
-        pool(level - 1).release(firstChildOf(a.word), pop8(childMaskOf(a.word)));
+    releaseBlock(a.word, level);
     return pack(level, ka);
 }
 
@@ -885,7 +931,7 @@ void Octree::forEachLeaf(const std::function<void(const Node&)>& fn) const
     visit(rootSlot(), mTop, {0, 0, 0}, 0, fn, true);
 }
 
-std::size_t Octree::bytes() const
+std::size_t Octree::capacityBytes() const
 {
     std::size_t words = 0;
     for (const NodePool& p : mPools)
@@ -928,7 +974,11 @@ bool Octree::operator==(const Octree& other) const
 
 bool Octree::validate() const
 {
-    std::uint64_t words = 1; // the root
+    std::uint64_t words = 1, capacityWords = 1; // the root
+    const auto blockOk = [](std::uint64_t r) {
+        const unsigned n = pop8(childMaskOf(r)), capacity = capacityOf(r);
+        return capacity >= n && capacity <= NodePool::kMaxBlock && (n == 0) == (capacity == 0) && capacity <= 3 * n;
+    };
     const std::function<bool(Slot, int, Index3)> ok = [&](Slot s, int level, Index3 origin) {
         if (s.state != State::Partial)
             return true;
@@ -946,7 +996,10 @@ bool Octree::validate() const
         const unsigned cm = childMaskOf(s.word), fm = fullMaskOf(s.word);
         if ((cm & fm) != 0 || (cm == 0 && (fm == 0 || fm == 0xFFu)))
             return false;
+        if (!blockOk(s.word))
+            return false;
         words += pop8(cm);
+        capacityWords += capacityOf(s.word);
         std::array<Slot, 8> kids;
         unpack(s, level, kids);
         for (unsigned i = 0; i < 8; ++i) {
@@ -963,9 +1016,10 @@ bool Octree::validate() const
     const Slot root = rootSlot();
     if (root.state == State::Partial && (childMaskOf(root.word) & fullMaskOf(root.word)) != 0)
         return false;
-    if (!ok(root, mTop, {0, 0, 0}))
+    if (!blockOk(pool(mTop)[0]) || !ok(root, mTop, {0, 0, 0}))
         return false;
-    return words * sizeof(std::uint64_t) == bytes() && countSolid(root, mTop) == mSolid;
+    return words * sizeof(std::uint64_t) == bytes() && capacityWords * sizeof(std::uint64_t) == capacityBytes() &&
+           countSolid(root, mTop) == mSolid;
 }
 
 } // namespace voxtree

@@ -45,7 +45,9 @@
 //   structure and destroying the previous one are not timed). Also reports
 //   bytes_per_voxel (voxtree: bytes(); bitset: 128 MiB; openvdb:
 //   memUsage(); octomap: memoryUsage()) of the final structure, and for
-//   voxtree reserved_bytes_per_voxel (reservedBytes()).
+//   voxtree capacity_bytes_per_voxel (capacityBytes(): the blocks handed
+//   out, bytes() plus their slack) and reserved_bytes_per_voxel
+//   (reservedBytes(): the pools' whole storage and the node table).
 // - query: every inserted voxel, in insert order; every answer must be true.
 // - iterate: every solid voxel once; the count and the sum of the packed
 //   indices must match the workload.
@@ -63,7 +65,7 @@
 //   fresh_ns_per_voxel and churned_ns_per_voxel (CPU time of each tree's
 //   fastest pass: the two are compared with each other, and interference
 //   from other work on the machine only ever adds time) and their ratio,
-//   and both trees' bytes and reserved bytes. pooled queries in insert order;
+//   and both trees' bytes, capacity bytes and reserved bytes. pooled queries in insert order;
 //   pooled-shuffled in another fixed random order, which takes away the
 //   advantage a tree gets when its nodes were allocated in query order.
 //
@@ -300,6 +302,7 @@ struct VoxtreeSystem {
     void memoryCounters(benchmark::State& state, std::size_t voxels)
     {
         setMemoryCounters(state, voxels, double(tree.bytes()));
+        state.counters["capacity_bytes_per_voxel"] = double(tree.capacityBytes()) / double(voxels);
         state.counters["reserved_bytes_per_voxel"] = double(tree.reservedBytes()) / double(voxels);
     }
 };
@@ -671,6 +674,8 @@ void benchPooled(benchmark::State& state, WorkloadId id, bool shuffleQueries)
     const double n = double(w.voxels.size());
     state.counters["fresh_bytes_per_voxel"] = double(fresh.tree.bytes()) / n;
     state.counters["churned_bytes_per_voxel"] = double(churned.tree.bytes()) / n;
+    state.counters["fresh_capacity_bytes_per_voxel"] = double(fresh.tree.capacityBytes()) / n;
+    state.counters["churned_capacity_bytes_per_voxel"] = double(churned.tree.capacityBytes()) / n;
     state.counters["fresh_reserved_bytes_per_voxel"] = double(fresh.tree.reservedBytes()) / n;
     state.counters["churned_reserved_bytes_per_voxel"] = double(churned.tree.reservedBytes()) / n;
     state.counters["voxels"] = n;

@@ -142,9 +142,11 @@ def main(argv):
     extra = []
     for w in WORKLOADS:
         v = stat(runs, (w, "insert", "voxtree"), "reserved_bytes_per_voxel")
+        cap = stat(runs, (w, "insert", "voxtree"), "capacity_bytes_per_voxel")
         p = stat(runs, (w, "insert", "openvdb"), "pruned_bytes_per_voxel")
         if v or p:
-            extra.append(f"  {w}: voxtree reservedBytes {fmt_num(v[0]) if v else '-'} B/voxel; "
+            extra.append(f"  {w}: voxtree capacityBytes {fmt_num(cap[0]) if cap else '-'} B/voxel, "
+                         f"reservedBytes {fmt_num(v[0]) if v else '-'} B/voxel; "
                          f"openvdb after tools::prune {fmt_num(p[0]) if p else '-'} B/voxel")
     if extra:
         print("\nmemory detail (bytes per solid voxel):")
@@ -162,7 +164,8 @@ def main(argv):
                 pooled.append([w, f"query ns/voxel, {order}", cell(fresh, None), cell(churned, None), cell(ratio, None)])
         key = (w, "pooled", "voxtree")
         if key in runs and not runs[key]["error"]:
-            for label, c in [("bytes/voxel", "bytes_per_voxel"), ("reserved bytes/voxel", "reserved_bytes_per_voxel")]:
+            for label, c in [("bytes/voxel", "bytes_per_voxel"), ("capacity bytes/voxel", "capacity_bytes_per_voxel"),
+                             ("reserved bytes/voxel", "reserved_bytes_per_voxel")]:
                 f, ch = stat(runs, key, "fresh_" + c), stat(runs, key, "churned_" + c)
                 if f and ch:
                     pooled.append([w, label, fmt_num(f[0]), fmt_num(ch[0]), f"{ch[0] / f[0]:.2f}"])
@@ -187,9 +190,14 @@ def main(argv):
             ok = None if v is None or b is None else v <= 2 * b
             goal(f"{w} {op} within 2x of the bitset", ok,
                  f"{fmt_num(v)} vs {fmt_num(b)} ns = {v / b:.1f}x" if ok is not None else "not measured")
-    s = stat(runs, ("shell", "insert", "voxtree"), "bytes_per_voxel")
-    goal("shell at most 2 bytes per solid voxel", None if not s else s[0] <= 2,
-         f"{fmt_num(s[0])} B/voxel (bytes())" if s else "not measured")
+    for w, limit in [("shell", 2), ("random", 40)]:
+        s = stat(runs, (w, "insert", "voxtree"), "bytes_per_voxel")
+        c = stat(runs, (w, "insert", "voxtree"), "capacity_bytes_per_voxel")
+        what = "1M " if w == "random" else ""
+        goal(f"{w} {what}at most {limit} bytes per solid voxel", None if not s else s[0] <= limit and
+             (not c or c[0] <= limit),
+             (f"{fmt_num(s[0])} B/voxel (bytes())" + (f", {fmt_num(c[0])} B/voxel (capacityBytes())" if c else ""))
+             if s else "not measured")
     v = t("random", "insert", "voxtree")
     goal("random 1M insert under 100 ns per voxel", None if v is None else v < 100,
          f"{fmt_num(v)} ns" if v is not None else "not measured")
@@ -197,9 +205,6 @@ def main(argv):
     if v is not None:
         goal("random 1M batch insert, setSolid(span) (not the per-voxel goal), under 100 ns per voxel", v < 100,
              f"{fmt_num(v)} ns")
-    s = stat(runs, ("random", "insert", "voxtree"), "bytes_per_voxel")
-    goal("random 1M at most 40 bytes per solid voxel", None if not s else s[0] <= 40,
-         f"{fmt_num(s[0])} B/voxel (bytes())" if s else "not measured")
     for w in ["block", "block-aligned"]:
         s = stat(runs, (w, "insert", "voxtree"), "bytes")
         goal(f"dense 128^3 {w} collapsed under 1 KiB", None if not s else s[0] < 1024,

@@ -904,6 +904,164 @@ private slots:
         }
     }
 
+    void blocksGrowByDoublingAndShrinkLate()
+    {
+        // A 3-level tree: the root record and its bricks. Point edits give
+        // the bricks' block 1, 2, 4, 8 words and shrink it only when more
+        // than 3 words per brick would remain; bytes() counts only what is
+        // stored, capacityBytes() the blocks.
+        Octree t(3);
+        Octree::Cursor c;
+        const std::array<std::size_t, 9> grown = {8, 16, 24, 40, 40, 72, 72, 72, 72}; // root + block, per brick count
+        for (unsigned b = 0; b < 8; ++b) {
+            // Brick b's corner voxel, bricks in reverse child order so that
+            // every insert lands before the stored ones (in-place shifts).
+            const unsigned i = 7 - b;
+            t.setSolid(c, 4 * (i & 1u), 4 * ((i >> 1) & 1u), 4 * (i >> 2), true);
+            QCOMPARE(t.bytes(), std::size_t(8 * (b + 2)));
+            QCOMPARE(t.capacityBytes(), grown[b + 1]);
+            QVERIFY(t.validate());
+        }
+        // Removing from the middle: 7 to 3 bricks stay in the 8-word block,
+        // 2 move to a block of 2, which keeps 1 and goes with the last.
+        const std::array<std::size_t, 8> shrunk = {8, 24, 24, 72, 72, 72, 72, 72};
+        std::vector<unsigned> order = {3, 5, 0, 6, 1, 7, 2, 4};
+        for (std::size_t k = 0; k < order.size(); ++k) {
+            const unsigned i = order[k];
+            t.setSolid(c, 4 * (i & 1u), 4 * ((i >> 1) & 1u), 4 * (i >> 2), false);
+            const std::size_t left = order.size() - 1 - k;
+            QCOMPARE(t.bytes(), std::size_t(8 * (left + 1)));
+            QCOMPARE(t.capacityBytes(), shrunk[left]);
+            QVERIFY(t.validate());
+            for (std::size_t j = k + 1; j < order.size(); ++j) {
+                const unsigned o = order[j];
+                QVERIFY(t.isSolid(c, 4 * (o & 1u), 4 * ((o >> 1) & 1u), 4 * (o >> 2)));
+            }
+        }
+        QVERIFY(t.empty());
+        // Bulk builds and compact() make blocks exact.
+        Octree u(3);
+        for (unsigned i : {0u, 1u, 2u})
+            u.setSolid(4 * (i & 1u), 4 * ((i >> 1) & 1u), 4 * (i >> 2), true);
+        QCOMPARE(u.bytes(), std::size_t(32));
+        QCOMPARE(u.capacityBytes(), std::size_t(40));
+        u.compact();
+        QCOMPARE(u.capacityBytes(), u.bytes());
+        QVERIFY(u.validate());
+        Octree v(3);
+        v.fillBox({{0, 0, 0}, {4, 4, 4}});
+        QCOMPARE(v.capacityBytes(), v.bytes());
+    }
+
+    void churnMatchesAModelAndADirectBuild_data()
+    {
+        QTest::addColumn<int>("levels");
+        QTest::addColumn<int>("span");
+        QTest::addColumn<int>("keepEvery");
+        QTest::newRow("levels 3, dense") << 3 << 8 << 3;
+        QTest::newRow("levels 6, clustered") << 6 << 24 << 10;
+        QTest::newRow("levels 10, sparse") << 10 << 1024 << 10;
+        QTest::newRow("levels 10, clustered, keep half") << 10 << 40 << 2;
+        QTest::newRow("levels 21 (max), far corner") << 21 << 64 << 7;
+    }
+    void churnMatchesAModelAndADirectBuild()
+    {
+        // Insert, delete all but every keepEvery-th voxel of the insert
+        // order, reinsert them, delete and reinsert again in reverse: the
+        // result matches a std::set model and a tree built directly, and
+        // the blocks' slack stays within its bound.
+        QFETCH(int, levels);
+        QFETCH(int, span);
+        QFETCH(int, keepEvery);
+        std::mt19937_64 rng(std::uint64_t(levels) * 7919 + std::uint64_t(span));
+        const std::int64_t base = (std::int64_t{1} << levels) - span;
+        std::uniform_int_distribution<std::int64_t> coord(0, span - 1);
+        std::vector<Key> order;
+        Model m;
+        for (int i = 0; i < 30000; ++i) {
+            const Key k{base + coord(rng), base + coord(rng), base + coord(rng)};
+            if (m.insert(k).second)
+                order.push_back(k);
+        }
+        Octree t(levels);
+        Octree::Cursor c;
+        const auto set = [&](const Key& k, bool solid) {
+            const auto [x, y, z] = k;
+            t.setSolid(c, x, y, z, solid);
+        };
+        for (const Key& k : order)
+            set(k, true);
+        const Octree fresh = t;
+        for (int round = 0; round < 2; ++round) {
+            for (std::size_t i = 0; i < order.size(); ++i)
+                if (i % std::size_t(keepEvery) != 0) {
+                    set(order[i], false);
+                    m.erase(order[i]);
+                }
+            QVERIFY(t.validate());
+            QVERIFY(toModel(t) == m);
+            const Octree thinned = fromModel(levels, m);
+            QVERIFY(t == thinned);
+            QCOMPARE(t.bytes(), thinned.bytes());
+            QCOMPARE(t.nodesPerLevel(), thinned.nodesPerLevel());
+            QVERIFY(t.capacityBytes() >= t.bytes() && t.capacityBytes() <= 3 * t.bytes());
+            if (round == 0) {
+                for (std::size_t i = 0; i < order.size(); ++i)
+                    if (i % std::size_t(keepEvery) != 0) {
+                        set(order[i], true);
+                        m.insert(order[i]);
+                    }
+            } else {
+                for (std::size_t i = order.size(); i-- > 0;)
+                    if (i % std::size_t(keepEvery) != 0) {
+                        set(order[i], true);
+                        m.insert(order[i]);
+                    }
+            }
+            QVERIFY(t.validate());
+            QVERIFY(t == fresh);
+            QCOMPARE(t.bytes(), fresh.bytes());
+            QCOMPARE(t.nodesPerLevel(), fresh.nodesPerLevel());
+            QCOMPARE(t.solidVoxelCount(), std::uint64_t(m.size()));
+            for (const auto& [x, y, z] : m)
+                QVERIFY(t.isSolid(c, x, y, z));
+        }
+        if (levels <= 10)
+            QCOMPARE(t.nodesPerLevel(), referenceCounts(levels, m));
+    }
+
+    void freedBlocksAreReusedAfterChurn()
+    {
+        // Deleting every voxel returns every block to the pools' free lists;
+        // reinserting the same voxels in the same order makes the same
+        // allocations, so the pools do not grow and the slack is the same.
+        Octree t(10);
+        Octree::Cursor c;
+        std::mt19937_64 rng(5);
+        std::uniform_int_distribution<std::int64_t> coord(300, 400);
+        std::vector<Index3> order;
+        for (int i = 0; i < 40000; ++i)
+            order.push_back({coord(rng), coord(rng), coord(rng)});
+        for (const Index3& v : order)
+            t.setSolid(c, v.x, v.y, v.z, true);
+        const std::size_t capacity = t.capacityBytes(), reserved = t.reservedBytes();
+        const Octree built = t;
+        QVERIFY(capacity > t.bytes()); // some slack: a point build is not exact
+        for (int round = 0; round < 3; ++round) {
+            for (std::size_t i = order.size(); i-- > 0;)
+                t.setSolid(c, order[i].x, order[i].y, order[i].z, false);
+            QVERIFY(t.empty());
+            QCOMPARE(t.bytes(), std::size_t(8));
+            QCOMPARE(t.capacityBytes(), std::size_t(8));
+            for (const Index3& v : order)
+                t.setSolid(c, v.x, v.y, v.z, true);
+            QCOMPARE(t.capacityBytes(), capacity);
+            QCOMPARE(t.reservedBytes(), reserved);
+            QVERIFY(t == built);
+            QVERIFY(t.validate());
+        }
+    }
+
     void compactReleasesFreedBlocks()
     {
         Octree t(10);

@@ -10,10 +10,21 @@
 // final set.
 //
 // Storage: nodes at levels >= 3 are 8-byte records (child mask, full mask,
-// index of their stored children); the 4x4x4 voxels under a level-2 node are
-// one 64-bit mask (a brick). Only partial children are stored, contiguously,
-// in per-level NodePools; full children are a bit in the parent. A tree with
-// fewer than 3 levels is stored as a 3-level one whose grid is clipped.
+// capacity and index of their block of stored children); the 4x4x4 voxels
+// under a level-2 node are one 64-bit mask (a brick). Only partial children
+// are stored, contiguously and in child order, in per-level NodePools; full
+// children are a bit in the parent. A tree with fewer than 3 levels is
+// stored as a 3-level one whose grid is clipped.
+//
+// Capacity slack: a children block may hold more words than stored
+// children. Bulk builds (pack: box fills, merges, fromSortedBricks, decode,
+// copies, compact) make blocks exact; a point edit that outgrows its block
+// moves it to one of 1, 2, 4 or 8 words (grownCapacity), so most inserts
+// shift the later siblings in place instead, and a removal moves the block
+// only when more than 3 words per child would remain (shrinks). So the
+// slack depends on the history of edits, and a block never has more than
+// 3 words per stored child; bytes() does not count it (it is a function of the voxel set),
+// capacityBytes() does.
 //
 // Invariants (checked by validate() in debug tests):
 // - no stored record is empty or entirely full, no brick is 0 or ~0;
@@ -297,8 +308,13 @@ public:
     /// its faces cut at every level.
     double estimateFillBytes(const Box& box) const;
 
-    /// Bytes of node storage in use (records and bricks, root included).
-    std::size_t bytes() const;
+    /// Bytes of the records and bricks stored (root included): the logical
+    /// size, a function of the voxel set alone (blocks' slack not counted).
+    std::size_t bytes() const { return mStoredWords * sizeof(std::uint64_t); }
+    /// Bytes of the blocks the node pools hand out to this tree: bytes()
+    /// plus the blocks' capacity slack (see the class comment), which
+    /// depends on the order of edits; compact() makes it equal to bytes().
+    std::size_t capacityBytes() const;
     /// Bytes the node pools hold, including freed blocks and growth slack, and
     /// the node table (see the class comment).
     std::size_t reservedBytes() const;
@@ -330,10 +346,24 @@ private:
     static constexpr unsigned childMaskOf(std::uint64_t r) { return unsigned(r & 0xFFu); }
     static constexpr unsigned fullMaskOf(std::uint64_t r) { return unsigned((r >> 8) & 0xFFu); }
     static constexpr std::uint32_t firstChildOf(std::uint64_t r) { return std::uint32_t(r >> 32); }
-    static constexpr std::uint64_t makeRecord(unsigned childMask, unsigned fullMask, std::uint32_t first)
+    /// Words of the children block (bits 16-19): at least the stored
+    /// children, at most NodePool::kMaxBlock; 0 when none are stored.
+    static constexpr unsigned capacityOf(std::uint64_t r) { return unsigned((r >> 16) & 0xFu); }
+    static constexpr std::uint64_t makeRecord(unsigned childMask, unsigned fullMask, std::uint32_t first,
+                                              unsigned capacity)
     {
-        return std::uint64_t(childMask) | (std::uint64_t(fullMask) << 8) | (std::uint64_t(first) << 32);
+        return std::uint64_t(childMask) | (std::uint64_t(fullMask) << 8) | (std::uint64_t(capacity) << 16) |
+               (std::uint64_t(first) << 32);
     }
+    /// The capacity a point edit gives a block that must hold n children:
+    /// n rounded up to 1, 2, 4 or 8, so a block grows by doubling and most
+    /// inserts fit in place.
+    static constexpr unsigned grownCapacity(unsigned n) { return n <= 2 ? n : n <= 4 ? 4u : 8u; }
+    /// Whether a point removal leaving n children (n >= 1) in a block of
+    /// `capacity` words moves them to a block of grownCapacity(n): when
+    /// more than 3 words per child would remain, so capacity <= 3 n always,
+    /// and an insert and a removal repeated at one count never both move.
+    static constexpr bool shrinks(unsigned n, unsigned capacity) { return capacity > 3 * n; }
     /// Bits set in an 8-bit mask, by table: baseline x86-64 has no popcnt
     /// instruction and std::popcount would be a library call.
     static constexpr unsigned pop8(unsigned m) { return kPop8[m & 0xFFu]; }
@@ -485,6 +515,8 @@ private:
     void unpack(Slot s, int level, std::array<Slot, 8>& kids) const;
     static void unpackFrom(const Octree& tree, Slot s, int level, std::array<Slot, 8>& kids);
     Slot pack(int level, const std::array<Slot, 8>& kids);
+    /// Returns the children block of a record at `level` (none: no-op).
+    void releaseBlock(std::uint64_t record, int level);
     void releaseSlot(Slot s, int level);
     Slot copySubtree(const Octree& from, Slot s, int level);
     Slot fillRec(Slot node, int level, Index3 origin, const Box& box, bool solid);
@@ -498,6 +530,11 @@ private:
     int mTop; ///< storage level of the root: max(mLevels, 3)
     std::array<NodePool, kMaxLevels + 1> mPools;
     std::uint64_t mSolid = 0;
+    std::size_t mStoredWords = 1; ///< records and bricks stored, root included (bytes())
+    /// Set by insertChild / removeChild when a block of bricks moved or
+    /// shifted (or lost a brick): the cursor's cache entries of the bricks
+    /// around the edit need re-pointing (refreshBricksNear).
+    bool mBricksMoved = false;
     std::size_t mBudget = defaultMemoryBudget();
     int mEditsBeforeHeadroomCheck = 0; ///< structural point edits the pools can still take without growing
     /// Bumped by every structural change; cursors compare it. Drawn from
