@@ -21,7 +21,7 @@ namespace voxtree::editor {
 
 /// The faces as polygons (VTK cells), counter-clockwise seen from outside
 /// the voxels. Positions are in voxel units relative to the chunk's minimum
-/// corner: small integers (and half-integers), exact in float whatever the
+/// corner: small integers, exact in float whatever the
 /// grid's place in the world.
 ///
 /// Plain (no AO): the exposed faces of each slice are merged greedily into
