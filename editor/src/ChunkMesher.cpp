@@ -340,6 +340,37 @@ void buildGreedy(const Occupancy& occ, ChunkMesh& mesh)
     }
 }
 
+/// What to draw for face `face` of voxel v: its AO value, or, for a face
+/// the AO does not know yet (painted or uncovered after the values were
+/// computed, while their update is on its way), a known value of the same
+/// place, so new faces do not flash fully lit for the update's duration:
+/// the face it covers or uncovers in the same direction (v - n, v + n: the
+/// values are those of the tree before the edit), else the mean of the known
+/// faces around the empty cell it faces (the faces bounding a = v + n, and
+/// those of a itself when a was just erased), else 1.
+float shadeOf(const AmbientOcclusion& ao, Index3 v, int face)
+{
+    if (const std::optional<float> known = ao.value(v, face))
+        return *known;
+    const glm::ivec3 n = AmbientOcclusion::faceNormal(face);
+    const Index3 step{n.x, n.y, n.z};
+    for (const Index3 w : {v - step, v + step})
+        if (const std::optional<float> known = ao.value(w, face))
+            return *known;
+    const Index3 a = v + step;
+    float sum = 0.0f;
+    int count = 0;
+    for (int g = 0; g < 6; ++g) {
+        const glm::ivec3 m = AmbientOcclusion::faceNormal(g);
+        for (const Index3 w : {a - Index3{m.x, m.y, m.z}, a})
+            if (const std::optional<float> known = ao.value(w, g)) {
+                sum += *known;
+                ++count;
+            }
+    }
+    return count > 0 ? sum / float(count) : 1.0f;
+}
+
 } // namespace
 
 ChunkMesh ChunkMesher::build(const Octree& tree, Octree::Cursor& cursor, Index3 chunk, const AmbientOcclusion* ao)
@@ -376,7 +407,7 @@ ChunkMesh ChunkMesher::build(const Octree& tree, Octree::Cursor& cursor, Index3 
                         mesh.points.insert(mesh.points.end(), {float(x) + c[0], float(y) + c[1], float(z) + c[2]});
                         mesh.normals.insert(mesh.normals.end(), shape.normal.begin(), shape.normal.end());
                     }
-                    mesh.shades.push_back(ao->value(origin + Index3{x, y, z}, int(f)).value_or(1.0f));
+                    mesh.shades.push_back(shadeOf(*ao, origin + Index3{x, y, z}, int(f)));
                 }
         }
     return mesh;

@@ -45,8 +45,11 @@ struct ChunkMesh {
     std::vector<std::uint32_t> cells;
     int cornersPerCell = 3;
     /// One per cell when built with an AmbientOcclusion (else empty): the
-    /// face's AO value in [0, 1], exactly AmbientOcclusion::value(), or 1
-    /// for a face the AO does not know (values computed before an edit).
+    /// face's AO value in [0, 1], exactly AmbientOcclusion::value(); for a
+    /// face the AO does not know (values computed before an edit, their
+    /// update not applied yet) a stand-in from known faces of the same place
+    /// (the face it covered or uncovered, else the faces around the empty
+    /// cell it faces), else 1.
     std::vector<float> shades;
     /// Exposed voxel faces the cells cover.
     std::uint64_t faces = 0;

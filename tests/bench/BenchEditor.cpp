@@ -6,11 +6,13 @@
 //   voxels): the edit through Document::apply, then VoxelScene::update of
 //   the touched chunks (excluding GPU time), and separately the cost the
 //   next pick pays for the ray caster's snapshot of the edited tree;
-// - the AO update after that click, the GUI thread's part and the worker's.
+// - the AO update after that click, the GUI thread's part and the worker's;
+// - with AO shown, a sphere stroke step's immediate scene update.
 // Counters: solid voxels, faces, triangles drawn per solid voxel.
 //
 // Needs a QApplication for the VtkView the scene lives in; nothing is shown
 // or rendered (QT_QPA_PLATFORM defaults to offscreen here).
+#include <Brush.h>
 #include <ChunkMesher.h>
 #include <Document.h>
 #include <VoxelScene.h>
@@ -69,6 +71,15 @@ void setCounters(benchmark::State& state, const Octree& tree, std::uint64_t face
 
 /// A solid voxel with an empty voxel above it, near the middle of the model:
 /// where a paint click on a top face adds its voxel.
+/// openBunny, with the AO computed (as View > AO Shading leaves it).
+void openBunnyWithAo(Document& document, int resolution)
+{
+    openBunny(document, resolution);
+    AmbientOcclusion ao;
+    ao.compute(document.tree());
+    document.setAo(std::move(ao));
+}
+
 Index3 paintTarget(const Octree& tree)
 {
     const std::int64_t n = tree.size();
@@ -163,10 +174,7 @@ void BM_PickAfterEdit(benchmark::State& state)
 void BM_AoUpdateAfterClick(benchmark::State& state)
 {
     Document document;
-    openBunny(document, int(state.range(0)));
-    AmbientOcclusion ao;
-    ao.compute(document.tree());
-    document.setAo(std::move(ao));
+    openBunnyWithAo(document, int(state.range(0)));
     VtkView view;
     VoxelScene scene(view);
     scene.rebuildAll(document.grid(), &*document.ao());
@@ -207,12 +215,48 @@ void BM_AoUpdateAfterClick(benchmark::State& state)
     state.counters["faces"] = double(document.ao()->faceCount());
 }
 
+/// With View > AO Shading on, the GUI thread's response to one stroke step
+/// of a sphere brush of radius range(1) (its faces unknown to the AO until
+/// the update lands, so drawn with borrowed values): Document::apply and
+/// VoxelScene::update of the touched chunks; the undo, untimed, between.
+void BM_StrokeWithAoShown(benchmark::State& state)
+{
+    Document document;
+    openBunnyWithAo(document, int(state.range(0)));
+    VtkView view;
+    VoxelScene scene(view);
+    scene.rebuildAll(document.grid(), &*document.ao());
+    Brush brush;
+    brush.radius = int(state.range(1));
+    brush.shape = BrushShape::Sphere;
+    std::vector<VoxelChange> paint, undo;
+    for (const Index3& v : brush.footprint(document.tree(), paintTarget(document.tree())))
+        if (!document.tree().isSolid(v.x, v.y, v.z)) {
+            paint.push_back({v, true});
+            undo.push_back({v, false});
+        }
+    std::vector<Index3> touched;
+    for (const VoxelChange& c : paint)
+        touched.push_back(c.voxel);
+    for (auto _ : state) {
+        document.apply(paint);
+        scene.update(document.grid(), touched, &*document.ao());
+        state.PauseTiming();
+        document.apply(undo);
+        scene.update(document.grid(), touched, &*document.ao());
+        state.ResumeTiming();
+    }
+    setCounters(state, document.tree(), scene.faceCount(), scene.triangleCount());
+    state.counters["painted"] = double(paint.size());
+}
+
 } // namespace
 
 BENCHMARK(BM_ChunkMesherFullBuild)->Arg(256)->Arg(512)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SceneRebuildAll)->Arg(256)->Arg(512)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PaintClickUpdate)->Arg(512)->Arg(1024)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_AoUpdateAfterClick)->Arg(256)->Arg(512)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_StrokeWithAoShown)->Args({512, 8})->Args({512, 32})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PickAfterEdit)->Arg(512)->Arg(1024)->Unit(benchmark::kMillisecond);
 
 int main(int argc, char** argv)

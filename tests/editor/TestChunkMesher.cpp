@@ -80,7 +80,7 @@ private slots:
     void fullChunkShowsOnlyItsSurface();
     void affectedChunks();
     void shadesAreTheAoValuesOfTheFaces();
-    void facesTheAoDoesNotKnowAreUnshaded();
+    void facesTheAoDoesNotKnowBorrowNearbyShades();
     void chunksNear();
 };
 
@@ -381,23 +381,75 @@ void TestChunkMesher::shadesAreTheAoValuesOfTheFaces()
     QVERIFY(*ao.value({23, 1, 30}, 2) < *ao.value({2, 1, 2}, 2));
 }
 
-void TestChunkMesher::facesTheAoDoesNotKnowAreUnshaded()
+namespace {
+
+/// The shade of every face of chunk 0 of `tree` with `ao` by (voxel, face),
+/// after checking that the faces `ao` knows are drawn with their values.
+std::map<std::pair<Index3, int>, float> shadesOfChunkZero(const Octree& tree, const AmbientOcclusion& ao)
 {
-    Octree tree = floorAndTower();
-    AmbientOcclusion ao;
-    ao.compute(tree);
-    tree.setSolid(10, 2, 10, true); // after the AO: its faces are unknown to it
     Octree::Cursor cursor;
     const ChunkMesh mesh = ChunkMesher::build(tree, cursor, {0, 0, 0}, &ao);
-    std::size_t unknown = 0;
+    std::map<std::pair<Index3, int>, float> shades;
     for (std::size_t f = 0; f < mesh.cellCount(); ++f) {
-        const auto [voxel, face] = faceOf(mesh, f, {0, 0, 0});
-        if (voxel == Index3{10, 2, 10}) {
-            QCOMPARE(mesh.shades[f], 1.0f);
-            ++unknown;
+        const auto key = faceOf(mesh, f, {0, 0, 0});
+        if (const std::optional<float> known = ao.value(key.first, key.second); known && *known != mesh.shades[f])
+            return {}; // a known face drawn with another value: the caller's checks fail
+        shades[key] = mesh.shades[f];
+    }
+    return shades;
+}
+
+} // namespace
+
+void TestChunkMesher::facesTheAoDoesNotKnowBorrowNearbyShades()
+{
+    // Faces made after the AO was computed (its update still on its way)
+    // are drawn with the values of the faces they cover or uncover, or of
+    // the faces around the empty cell they face, not fully lit.
+    const Octree before = floorAndTower();
+    AmbientOcclusion ao;
+    ao.compute(before);
+    const auto value = [&](Index3 v, int face) { return ao.value(v, face).value(); };
+    {
+        // A voxel painted on the floor at the tower's foot (the tower's -x
+        // side is x = 24): its +x side touches the tower.
+        Octree tree = before;
+        tree.setSolid(23, 2, 30, true);
+        const auto shades = shadesOfChunkZero(tree, ao);
+        QVERIFY(!shades.empty());
+        const float top = value({23, 1, 30}, 2); // the floor face it covers
+        QVERIFY(top < 0.9f);
+        QCOMPARE(shades.at({{23, 2, 30}, 2}), top);
+        QCOMPARE(shades.at({{23, 2, 30}, 1}), value({24, 2, 30}, 1)); // -x: the tower face it covers
+        // +-z: the floor face and the tower face around the cell in front.
+        QCOMPARE(shades.at({{23, 2, 30}, 4}), (value({23, 1, 31}, 2) + value({24, 2, 31}, 1)) / 2.0f);
+        QCOMPARE(shades.at({{23, 2, 30}, 5}), (value({23, 1, 29}, 2) + value({24, 2, 29}, 1)) / 2.0f);
+        QVERIFY(!shades.contains({{23, 2, 30}, 0})); // against the tower
+        QVERIFY(!shades.contains({{23, 2, 30}, 3})); // on the floor
+    }
+    {
+        // A floor voxel erased at the same place: the pit's five faces are
+        // new, and the only known face around is the erased voxel's top.
+        Octree tree = before;
+        tree.setSolid(23, 1, 30, false);
+        const auto shades = shadesOfChunkZero(tree, ao);
+        QVERIFY(!shades.empty());
+        const float erasedTop = value({23, 1, 30}, 2);
+        const std::pair<Index3, int> pit[] = {
+            {{23, 0, 30}, 2}, {{22, 1, 30}, 0}, {{24, 1, 30}, 1}, {{23, 1, 29}, 4}, {{23, 1, 31}, 5}};
+        for (const auto& face : pit) {
+            QVERIFY(!ao.value(face.first, face.second));
+            QCOMPARE(shades.at(face), erasedTop);
         }
     }
-    QCOMPARE(unknown, std::size_t(5)); // its bottom face rests on the floor
+    {
+        // Nothing known around: fully lit.
+        Octree tree = before;
+        tree.setSolid(8, 20, 8, true); // floating in the open
+        const auto shades = shadesOfChunkZero(tree, ao);
+        for (int face = 0; face < 6; ++face)
+            QCOMPARE(shades.at({{8, 20, 8}, face}), 1.0f);
+    }
 }
 
 void TestChunkMesher::chunksNear()
