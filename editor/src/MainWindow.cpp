@@ -105,6 +105,8 @@ MainWindow::MainWindow(QWidget* parent)
     connect(mOctreePanel, &OctreePanel::overlayToggled, this, &MainWindow::setOverlayLevel);
     connect(mAoShading, &AoShading::message, this,
             [this](const QString& text) { statusBar()->showMessage(text, 5000); });
+    // Shaded chunks are drawn as a quad per face: the triangle count changes.
+    connect(mAoShading, &AoShading::shadingChanged, this, &MainWindow::scheduleRefresh);
 
     createActions();
     createMenus();

@@ -16,6 +16,7 @@
 #include <voxtree/ProjectFile.h>
 
 #include <QAction>
+#include <QLabel>
 #include <QPushButton>
 #include <QStatusBar>
 #include <QTemporaryDir>
@@ -131,10 +132,21 @@ void TestAoShading::shadingDarkensOccludedFacesAndOffRestores()
     // way: plain faces are drawn as merged rectangles, shaded ones as unit
     // quads, and the two tessellations cover edge pixels differently.)
     QVERIFY2(brighter <= pixels / 5000, qPrintable(QString::number(brighter)));
+    // The status bar counts what is drawn: two triangles per face now.
+    const auto* memory = mWindow->findChild<QLabel*>(QStringLiteral("memoryLabel"));
+    QVERIFY(memory);
+    const auto trianglesShown = [&] {
+        return memory->text().contains(
+            QStringLiteral(" as %L1 triangles ").arg(qulonglong(mWindow->scene().triangleCount())));
+    };
+    QCOMPARE(mWindow->scene().triangleCount(), 2 * mWindow->scene().faceCount());
+    QVERIFY2(QTest::qWaitFor(trianglesShown, 5000), qPrintable(memory->text()));
 
     toggle()->trigger();
     QVERIFY(!toggle()->isChecked());
     QVERIFY(!mWindow->scene().shaded());
+    QVERIFY(mWindow->scene().triangleCount() < mWindow->scene().faceCount()); // merged rectangles
+    QVERIFY2(QTest::qWaitFor(trianglesShown, 5000), qPrintable(memory->text()));
     QVERIFY(mWindow->document().ao()); // kept: it still matches, and is saved with the project
     QCOMPARE(test::differingFraction(frame(), plain, 0), 0.0);
 }
