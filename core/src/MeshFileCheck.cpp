@@ -150,6 +150,32 @@ void checkFits(const std::filesystem::path& path, const std::string& promise, st
 
 // ------------------------------------------------------------------- OBJ
 
+/// True for an OBJ face vertex reference: v, v/t, v//n or v/t/n, each an
+/// optionally signed integer, the vertex index present (OpenMesh's reader
+/// aborts the process on a face line none of whose references has one,
+/// and silently drops the references that lack it).
+bool isFaceVertex(std::string_view t)
+{
+    int part = 0;
+    std::size_t i = 0;
+    while (true) {
+        if (i < t.size() && (t[i] == '-' || t[i] == '+'))
+            ++i;
+        const std::size_t digits = i;
+        while (i < t.size() && t[i] >= '0' && t[i] <= '9')
+            ++i;
+        if (part == 0 && i == digits)
+            return false; // no vertex index
+        if (part > 0 && i == digits && i > 0 && (t[i - 1] == '-' || t[i - 1] == '+'))
+            return false; // a sign without digits
+        if (i == t.size())
+            return true;
+        if (t[i] != '/' || ++part > 2)
+            return false;
+        ++i;
+    }
+}
+
 void checkObj(const std::filesystem::path& path, MeshFileCheck::Facts& f)
 {
     std::ifstream in(path, std::ios::binary);
@@ -180,6 +206,15 @@ void checkObj(const std::filesystem::path& path, MeshFileCheck::Facts& f)
                 f.doubles.push_back(p);
         } else if (key == "f") {
             ++faces;
+            for (std::string_view refs = rest.substr(0, rest.find('#'));;) {
+                const std::string_view t = nextToken(refs);
+                if (t.empty())
+                    break;
+                if (!isFaceVertex(t))
+                    fail(path, "face " + std::to_string(faces) + " (line " + std::to_string(lineNo) +
+                                   ") has a vertex reference without a vertex index: '" + excerpt(std::string(t)) +
+                                   "' (expected v, v/t, v//n or v/t/n)");
+            }
         }
     }
     f.declaredFaces = std::int64_t(faces);
@@ -518,8 +553,12 @@ void checkPly(const std::filesystem::path& path, const std::string& head, MeshFi
         } else if (key == "format") {
             expect(tokens == 3);
             format = std::string(nextToken(line));
+            // PLY has one version, 1.0; OpenMesh reads it as a float and
+            // loops for ever on one that does not fit (fuzz-meshimport).
+            const std::string_view v = nextToken(line);
             double version = 0;
-            expect(parseDouble(nextToken(line), version) == Num::Ok);
+            if (parseDouble(v, version) != Num::Ok || version != 1.0)
+                fail(path, "PLY format version '" + excerpt(std::string(v)) + "' is not 1.0, the only PLY version");
         } else if (key == "element") {
             expect(tokens == 3);
             PlyElement e;

@@ -230,6 +230,8 @@ private slots:
                                               << "";
         QTest::newRow("ply without end_header") << "bad_no_end_header.ply"
                                                 << "end_header";
+        QTest::newRow("ply version out of float range") << "bad_version.ply"
+                                                        << "PLY format version '1e39' is not 1.0";
         QTest::newRow("utf-16 with bom") << "bad_utf16.obj"
                                          << "UTF-16";
         QTest::newRow("utf-16 without bom") << "bad_utf16_nobom.obj"
@@ -250,6 +252,9 @@ private slots:
                                     << "no triangles";
         QTest::newRow("bad index") << "bad_index.obj"
                                    << "refers to vertex 99";
+        QTest::newRow("face reference without vertex index") << "bad_face_reference.obj"
+                                                             << "face 2 (line 11) has a vertex reference without a "
+                                                                "vertex index: '/1'";
         QTest::newRow("garbage obj") << "bad_garbage.obj"
                                      << "NUL bytes";
         QTest::newRow("garbage stl") << "bad_garbage.stl"

@@ -1,8 +1,9 @@
-# Fuzz tests of the project loader and the octree codec (CTest label fuzz).
+# Fuzz tests of the project loader, the octree codec and the mesh importer
+# (CTest label fuzz).
 # This file serves two configurations:
 #
 # - VOXTREE_FUZZ=ON, compiler clang: builds the libFuzzer targets
-#   fuzz-projectfile and fuzz-octree with ASan and UBSan, instruments the core
+#   fuzz-projectfile, fuzz-octree and fuzz-meshimport with ASan and UBSan, instruments the core
 #   library for them, and registers tests that run them.
 # - any other build with VOXTREE_BUILD_TESTS: builds replay drivers (the same
 #   fuzz targets with a plain main()) that run the seed corpora as the tests
@@ -14,9 +15,10 @@
 #
 # Seeds live in corpus/<name>/; reproducers of bugs found go to crashes/.
 
-set(voxtree_fuzz_targets projectfile octree)
+set(voxtree_fuzz_targets projectfile octree meshimport)
 set(voxtree_fuzz_source_projectfile FuzzProjectFile.cpp)
 set(voxtree_fuzz_source_octree FuzzOctree.cpp)
+set(voxtree_fuzz_source_meshimport FuzzMeshImporter.cpp)
 
 # Bounds of one CI run of a fuzzer: run time, memory, time per input.
 set(voxtree_fuzz_options -max_total_time=30 -rss_limit_mb=2048 -malloc_limit_mb=1024 -timeout=10)
@@ -60,7 +62,7 @@ add_executable(fuzz-make-corpus MakeCorpus.cpp)
 target_link_libraries(fuzz-make-corpus PRIVATE Voxtree::core)
 set_target_properties(fuzz-make-corpus PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
 add_custom_target(fuzz-corpus
-  COMMAND fuzz-make-corpus ${CMAKE_CURRENT_SOURCE_DIR}/corpus
+  COMMAND fuzz-make-corpus ${CMAKE_CURRENT_SOURCE_DIR}/corpus ${PROJECT_SOURCE_DIR}/tests/data/meshes
   COMMENT "Rewriting the fuzz seed corpora in ${CMAKE_CURRENT_SOURCE_DIR}/corpus"
   VERBATIM)
 
@@ -78,7 +80,7 @@ endif()
 find_program(VOXTREE_FUZZ_CLANGXX NAMES clang++ clang++-19 clang++-18 clang++-17 clang++-16 clang++-15 clang++-14
   DOC "clang++ used to build the libFuzzer targets (VOXTREE_FUZZ_WITH_CLANG)")
 if(NOT VOXTREE_FUZZ_CLANGXX)
-  message(STATUS "clang++ not found: skipping the fuzz tests fuzz.projectfile and fuzz.octree "
+  message(STATUS "clang++ not found: skipping the fuzz tests fuzz.projectfile, fuzz.octree and fuzz.meshimport "
                  "(the fuzz.*-replay tests still run the seed corpora)")
   return()
 endif()
@@ -99,6 +101,7 @@ ExternalProject_Add(voxtree-fuzz-clang
   BUILD_ALWAYS ON
   INSTALL_COMMAND ""
   BUILD_BYPRODUCTS ${clang_build}/tests/fuzz/fuzz-projectfile ${clang_build}/tests/fuzz/fuzz-octree
+    ${clang_build}/tests/fuzz/fuzz-meshimport
   USES_TERMINAL_CONFIGURE ON
   USES_TERMINAL_BUILD ON)
 

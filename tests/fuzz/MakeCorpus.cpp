@@ -1,20 +1,27 @@
 // Writes the seed corpora of the fuzz targets:
 //   <dir>/projectfile/*.vxt  small valid project files and a few broken ones
 //   <dir>/octree/*.bin       one level byte (levels - 1) + Octree::encode()
-// Usage: fuzz-make-corpus <dir>   (the build's `fuzz-corpus` target runs it on
-// tests/fuzz/corpus). Output is deterministic; every file stays under 4 KiB.
+//   <dir>/meshimport/*       the mesh test fixtures (tests/data/meshes), each
+//                            after one byte: its extension's index in
+//                            MeshImporter::extensions()
+// Usage: fuzz-make-corpus <dir> <mesh fixtures dir>  (the build's
+// `fuzz-corpus` target runs it on tests/fuzz/corpus and tests/data/meshes).
+// Output is deterministic; every file stays under 4 KiB.
 // Each seed is checked on the way: valid ones must decode back to what was
 // written, broken ones must be refused with a voxtree::Error.
 #include <voxtree/AmbientOcclusion.h>
 #include <voxtree/Crc32.h>
 #include <voxtree/Error.h>
+#include <voxtree/MeshImporter.h>
 #include <voxtree/ProjectFile.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -320,20 +327,45 @@ void makeTrees(const fs::path& dir)
     }
 }
 
+/// The mesh fixtures, good and bad, as fuzz-meshimport inputs (in name
+/// order, so the output is deterministic).
+void makeMeshes(const fs::path& dir, const fs::path& fixtures)
+{
+    const auto& extensions = MeshImporter::extensions();
+    std::vector<fs::path> files;
+    for (const fs::directory_entry& e : fs::directory_iterator(fixtures))
+        if (e.is_regular_file())
+            files.push_back(e.path());
+    std::sort(files.begin(), files.end());
+    for (const fs::path& file : files) {
+        const auto ext = std::find(extensions.begin(), extensions.end(), file.extension().string());
+        if (ext == extensions.end())
+            continue; // README.md, generate.py
+        std::ifstream in(file, std::ios::binary);
+        Bytes bytes{std::uint8_t(ext - extensions.begin())};
+        bytes.insert(bytes.end(), std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+        if (!in.eof() && in.fail())
+            die("cannot read " + file.string());
+        write(dir / file.filename(), bytes);
+    }
+}
+
 } // namespace
 
 int main(int argc, char** argv)
 {
-    if (argc != 2) {
-        std::fprintf(stderr, "usage: %s OUTPUT-DIRECTORY\n", argv[0]);
+    if (argc != 3) {
+        std::fprintf(stderr, "usage: %s OUTPUT-DIRECTORY MESH-FIXTURES-DIRECTORY\n", argv[0]);
         return 2;
     }
     const fs::path out(argv[1]);
     try {
         fs::create_directories(out / "projectfile");
         fs::create_directories(out / "octree");
+        fs::create_directories(out / "meshimport");
         makeProjects(out / "projectfile");
         makeTrees(out / "octree");
+        makeMeshes(out / "meshimport", argv[2]);
     } catch (const std::exception& e) {
         die(e.what());
     }

@@ -1,7 +1,7 @@
 #pragma once
-// Reads mesh files into TriangleMesh through OpenMesh: OBJ, OFF (ASCII and
-// binary), STL (ASCII and binary), PLY (ASCII and binary, either byte
-// order) and OM. Polygons are split into triangles (fan from the first
+// Reads mesh files into TriangleMesh through OpenMesh: OBJ, ASCII OFF
+// (binary and n-dimensional OFF are refused, with a message saying so), STL
+// (ASCII and binary), PLY (ASCII and binary, either byte order) and OM. Polygons are split into triangles (fan from the first
 // vertex, which is exact for convex polygons).
 //
 // Files from the wild are checked on both sides of OpenMesh:
@@ -9,7 +9,9 @@
 //   binary garbage where text is expected, and its header must not promise
 //   more elements than its size can hold (PLY element counts, OFF counts,
 //   the binary STL triangle count, OM header counts). Text formats are
-//   scanned for non-finite coordinates, refused with the vertex number.
+//   scanned for non-finite coordinates, refused with the vertex number, and
+//   OBJ face references for their syntax (v, v/t, v//n or v/t/n: OpenMesh
+//   aborts the process on some malformed ones).
 // - after: faces referring to missing vertices, zero triangles (points or
 //   lines only), non-finite coordinates; degenerate triangles are counted in
 //   the report and dropped.

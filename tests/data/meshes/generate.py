@@ -106,6 +106,7 @@ write('bad_huge.ply', 'ply\nformat ascii 1.0\nelement vertex 9999999999999999999
 write('bad_absurd.off', 'OFF\n2000000000 1 0\n0 0 0\n')
 write('bad_truncated.ply', ply_binary(V, T)[:-30], 'wb')
 write('bad_no_end_header.ply', 'ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n')
+write('bad_version.ply', 'ply\nformat binary_big_endian 1e39\nelement vertex 3\nproperty float x\nend_header\n' + '\0' * 12)
 with open('bad_utf16.obj', 'wb') as f:
     f.write(obj(V, Q).encode('utf-16'))  # with byte-order mark
 with open('bad_utf16_nobom.obj', 'wb') as f:
@@ -118,6 +119,7 @@ write('bad_nan_binary.ply', ply_binary([(0, 0, 0), (1, 0, 0), (0, float('inf'), 
 write('bad_points.obj', obj(V, []))
 write('bad_lines.obj', obj(V, []) + 'l 1 2\nl 2 3\n')
 write('bad_index.obj', obj(V, [(0, 1, 2)]) + 'f 1 2 99\n')
+write('bad_face_reference.obj', obj(V, [(0, 1, 2)]) + 'f /1 /2 /3\n')
 rnd = random.Random(3)
 garbage = bytes(rnd.randrange(256) for _ in range(3000))
 write('bad_garbage.obj', garbage, 'wb')
