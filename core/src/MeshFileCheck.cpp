@@ -597,6 +597,18 @@ void checkPly(const std::filesystem::path& path, const std::string& head, MeshFi
                            excerpt(std::string(key)) + "'");
         }
     }
+    // Each element once, each with properties: an element of none would
+    // cost nothing in the size check below however many it declares
+    // (fuzz-meshimport: a second, empty 'vertex' element of 2e8 items).
+    for (std::size_t i = 0; i < elements.size(); ++i) {
+        const PlyElement& e = elements[i];
+        if (e.props.empty() && e.count > 0)
+            fail(path, "PLY element '" + excerpt(e.name) + "' declares " + std::to_string(e.count) +
+                           " items but no properties");
+        for (std::size_t j = 0; j < i; ++j)
+            if (elements[j].name == e.name)
+                fail(path, "PLY header declares the element '" + excerpt(e.name) + "' twice");
+    }
     const bool ascii = format == "ascii";
     const bool little = format == "binary_little_endian";
     if (!ascii && !little && format != "binary_big_endian")

@@ -232,6 +232,11 @@ private slots:
                                                 << "end_header";
         QTest::newRow("ply version out of float range") << "bad_version.ply"
                                                         << "PLY format version '1e39' is not 1.0";
+        QTest::newRow("ply element without properties") << "bad_twice.ply"
+                                                        << "PLY element 'vertex' declares 200000000 items but no "
+                                                           "properties";
+        QTest::newRow("ply element declared twice") << "bad_duplicate.ply"
+                                                    << "PLY header declares the element 'vertex' twice";
         QTest::newRow("utf-16 with bom") << "bad_utf16.obj"
                                          << "UTF-16";
         QTest::newRow("utf-16 without bom") << "bad_utf16_nobom.obj"

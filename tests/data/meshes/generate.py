@@ -107,6 +107,8 @@ write('bad_absurd.off', 'OFF\n2000000000 1 0\n0 0 0\n')
 write('bad_truncated.ply', ply_binary(V, T)[:-30], 'wb')
 write('bad_no_end_header.ply', 'ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n')
 write('bad_version.ply', 'ply\nformat binary_big_endian 1e39\nelement vertex 3\nproperty float x\nend_header\n' + '\0' * 12)
+write('bad_twice.ply', 'ply\nformat ascii 1.0\nelement vertex 0\nelement vertex 200000000\nend_header\n0 0 0\n')
+write('bad_duplicate.ply', 'ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nelement vertex 1\nproperty float x\nend_header\n0\n0\n')
 with open('bad_utf16.obj', 'wb') as f:
     f.write(obj(V, Q).encode('utf-16'))  # with byte-order mark
 with open('bad_utf16_nobom.obj', 'wb') as f:
