@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <cstdio>
 #include <exception>
 #include <mutex>
 #include <sstream>
@@ -483,7 +484,24 @@ double voxelSizeWith(const Voxelizer::Options& o, const TriangleMesh::Bounds& bo
     const double longest = std::max({size.x, size.y, size.z});
     if (!(longest > 0.0))
         throw Error(Error::Kind::InvalidArgument, "the mesh has no extent to divide into voxels; give a voxel size");
-    return std::clamp(longest / o.resolution, GridFrame::kMinVoxelSize, GridFrame::kMaxVoxelSize);
+    const double voxel = longest / o.resolution;
+    if (voxel >= GridFrame::kMinVoxelSize && voxel <= GridFrame::kMaxVoxelSize)
+        return voxel;
+    // Never a silently different resolution: say which ones fit.
+    const auto g = [](double v) {
+        char buf[32];
+        std::snprintf(buf, sizeof buf, "%g", v);
+        return std::string(buf);
+    };
+    const double lo = std::max(1.0, std::ceil(longest / GridFrame::kMaxVoxelSize));
+    const double hi = std::min(double(nodeSize(kMaxLevels)), std::floor(longest / GridFrame::kMinVoxelSize));
+    std::string message = "at resolution " + std::to_string(o.resolution) + " the voxels would be " + g(voxel) +
+                          " m (the mesh's longest side is " + g(longest) + " m), outside the supported sizes " +
+                          g(GridFrame::kMinVoxelSize) + " to " + g(GridFrame::kMaxVoxelSize) + " m; ";
+    message += lo <= hi ? "use a resolution from " + std::to_string(std::int64_t(lo)) + " to " +
+                              std::to_string(std::int64_t(hi)) + ", or scale the mesh"
+                        : "scale the mesh";
+    throw Error(Error::Kind::InvalidArgument, message);
 }
 
 } // namespace

@@ -740,6 +740,36 @@ private slots:
         QCOMPARE(Voxelizer::voxelSizeFor(m, byRes), std::max({size.x, size.y, size.z}) / 40.0);
         byRes.resolution = 0;
         QVERIFY_THROWS_EXCEPTION(Error, Voxelizer::voxelSizeFor(m, byRes));
+        // A resolution whose voxels would fall outside the supported sizes
+        // is refused with the range that fits, never silently changed.
+        // (true when voxelSizeFor, estimate and voxelize all refuse it with
+        // an InvalidArgument whose message contains `expected`)
+        const auto refused = [&](const TriangleMesh& mesh, int resolution, const char* expected) {
+            Voxelizer::Options r = opts(Voxelizer::Mode::Conservative, 0.0);
+            r.resolution = resolution;
+            const auto says = [&](auto&& call) {
+                try {
+                    call();
+                } catch (const Error& err) {
+                    return err.kind() == Error::Kind::InvalidArgument && QString(err.what()).contains(expected);
+                }
+                return false;
+            };
+            return says([&] { Voxelizer::voxelSizeFor(mesh, r); }) && says([&] { Voxelizer::estimate(mesh, r); }) &&
+                   says([&] { Voxelizer::voxelize(mesh, r); });
+        };
+        // Sides chosen away from exact quotients, so the ranges do not hang
+        // on a rounding: 1.00005e13 m fits resolutions 10001 .. 2^21,
+        // 155.5 nm fits 1 .. 155.
+        const TriangleMesh huge = box({0, 0, 0}, {1.00005e13, 1, 1});
+        QVERIFY(refused(huge, 10000, "use a resolution from 10001 to 2097152"));
+        byRes.resolution = 10001;
+        QVERIFY(Voxelizer::voxelSizeFor(huge, byRes) <= GridFrame::kMaxVoxelSize);
+        const TriangleMesh tiny = box({0, 0, 0}, {1.555e-7, 1e-8, 1e-8});
+        QVERIFY(refused(tiny, 156, "use a resolution from 1 to 155"));
+        byRes.resolution = 155;
+        QVERIFY(Voxelizer::voxelSizeFor(tiny, byRes) >= GridFrame::kMinVoxelSize);
+        QVERIFY(refused(box({0, 0, 0}, {1e16, 1, 1}), 2097152, "scale the mesh")); // fits no resolution
         // Too fine for 21 levels.
         QVERIFY_THROWS_EXCEPTION(Error, Voxelizer::estimate(m, opts(Voxelizer::Mode::Conservative, 1e-6)));
         QVERIFY_THROWS_EXCEPTION(Error, Voxelizer::voxelize(TriangleMesh(), o));

@@ -57,7 +57,9 @@ public:
         /// Voxel size in metres; when 0, `resolution` decides.
         double voxelSize = 0.0;
         /// Voxels across the longest side of the mesh's bounds (used when
-        /// voxelSize is 0): voxelSize = longest side / resolution.
+        /// voxelSize is 0): voxelSize = longest side / resolution, which
+        /// must lie within GridFrame's voxel sizes (else InvalidArgument,
+        /// naming the resolutions that fit; never a silently other size).
         int resolution = 0;
         /// Worker threads; 0 means std::thread::hardware_concurrency().
         unsigned threads = 0;
