@@ -349,6 +349,17 @@ void checkOff(const std::filesystem::path& path, const std::string& head, MeshFi
         fail(path, "is n-dimensional OFF (nOFF), which is not supported");
     if (!f.binary)
         checkText(path, head, "OFF");
+    {
+        // OpenMesh reads the counts from the line after the keyword's and
+        // ignores the rest of the keyword's line: counts there would be
+        // taken from the first vertex, or from nothing (fuzz-meshimport:
+        // 'OFF 0 0 1' made it reserve 1 GB).
+        const std::size_t eol = std::min(head.find('\n', pos), head.size());
+        const std::string_view rest = trim(std::string_view(head).substr(pos, eol - pos));
+        if (!rest.empty() && rest[0] != '#')
+            fail(path, "has its counts on the OFF keyword's line ('" + excerpt(std::string(rest)) +
+                           "'), which OpenMesh's reader skips; put them on the next line");
+    }
     std::uint64_t nv = 0, nf = 0;
     const std::string_view tv = token(), tf = token();
     if (!parseCount(tv, nv) || !parseCount(tf, nf))

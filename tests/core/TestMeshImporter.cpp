@@ -226,6 +226,8 @@ private slots:
                                         << "invalid count";
         QTest::newRow("absurd off count") << "bad_absurd.off"
                                           << "promises 2000000000 vertices and 1 faces";
+        QTest::newRow("off counts on the keyword's line") << "bad_same_line.off"
+                                                          << "has its counts on the OFF keyword's line ('3 1 0')";
         QTest::newRow("truncated binary ply") << "bad_truncated.ply"
                                               << "";
         QTest::newRow("ply without end_header") << "bad_no_end_header.ply"

@@ -104,6 +104,7 @@ write('bad_absurd.ply', 'ply\nformat ascii 1.0\nelement vertex 4000000000\nprope
 write('bad_huge.ply', 'ply\nformat ascii 1.0\nelement vertex 99999999999999999999999\nproperty float x\n'
       'end_header\n')
 write('bad_absurd.off', 'OFF\n2000000000 1 0\n0 0 0\n')
+write('bad_same_line.off', 'OFF 3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n')
 write('bad_truncated.ply', ply_binary(V, T)[:-30], 'wb')
 write('bad_no_end_header.ply', 'ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n')
 write('bad_version.ply', 'ply\nformat binary_big_endian 1e39\nelement vertex 3\nproperty float x\nend_header\n' + '\0' * 12)
