@@ -70,7 +70,8 @@ void Octree::claimGenerations()
 }
 
 Octree::Octree(int levels)
-    : mLevels(levels), mTop(std::max(levels, 3)), mTableLevel(mTop >= 5 ? std::max(3, mTop - kTableDepth) : 0)
+    : mLevels(levels), mTop(std::max(levels, 3)), mOutside(~((std::uint64_t{1} << (levels & 63)) - 1)),
+      mTableLevel(mTop >= 5 ? std::max(3, mTop - kTableDepth) : 0)
 {
     if (levels < kMinLevels || levels > kMaxLevels)
         throw Error(Error::Kind::InvalidArgument, "an octree has " + std::to_string(kMinLevels) + " to " +
@@ -160,18 +161,19 @@ double Octree::estimateFillBytes(const Box& box) const
 
 // Copies get pools without spare capacity, so their headroom is rechecked.
 Octree::Octree(const Octree& o)
-    : mLevels(o.mLevels), mTop(o.mTop), mPools(o.mPools), mSolid(o.mSolid), mStoredWords(o.mStoredWords),
-      mBudget(o.mBudget), mEditsBeforeHeadroomCheck(0), mTableLevel(o.mTableLevel), mTable(o.mTable)
+    : mLevels(o.mLevels), mTop(o.mTop), mOutside(o.mOutside), mPools(o.mPools), mSolid(o.mSolid),
+      mStoredWords(o.mStoredWords), mBudget(o.mBudget), mEditsBeforeHeadroomCheck(0), mTableLevel(o.mTableLevel),
+      mTable(o.mTable)
 {
     claimGenerations();
     mTableGeneration = o.tableFresh() ? mGeneration : mGeneration - 1;
 }
 
 Octree::Octree(Octree&& o) noexcept
-    : mLevels(o.mLevels), mTop(o.mTop), mPools(std::move(o.mPools)), mSolid(o.mSolid), mStoredWords(o.mStoredWords),
-      mBudget(o.mBudget), mEditsBeforeHeadroomCheck(o.mEditsBeforeHeadroomCheck), mGeneration(o.mGeneration),
-      mGenerationEnd(o.mGenerationEnd), mTableLevel(o.mTableLevel), mTable(std::move(o.mTable)),
-      mTableGeneration(o.mTableGeneration)
+    : mLevels(o.mLevels), mTop(o.mTop), mOutside(o.mOutside), mPools(std::move(o.mPools)), mSolid(o.mSolid),
+      mStoredWords(o.mStoredWords), mBudget(o.mBudget), mEditsBeforeHeadroomCheck(o.mEditsBeforeHeadroomCheck),
+      mGeneration(o.mGeneration), mGenerationEnd(o.mGenerationEnd), mTableLevel(o.mTableLevel),
+      mTable(std::move(o.mTable)), mTableGeneration(o.mTableGeneration)
 {
     o.claimGenerations(); // the moved-from tree never shares a generation with this one
 }
@@ -184,6 +186,7 @@ Octree& Octree::operator=(Octree&& o) noexcept
         const bool fresh = o.tableFresh();
         mLevels = o.mLevels;
         mTop = o.mTop;
+        mOutside = o.mOutside;
         mPools = std::move(o.mPools);
         mSolid = o.mSolid;
         mStoredWords = o.mStoredWords;
@@ -218,6 +221,7 @@ Octree::Cursor& Octree::Cursor::operator=(const Cursor& other)
         mNodeY = other.mNodeY;
         mNodeZ = other.mNodeZ;
         mNodeLevel = other.mNodeLevel;
+        mNodeMask = other.mNodeMask;
         mNodeWord = other.mNodeWord;
         mNodeBrick = other.mNodeBrick;
         mX = other.mX;
@@ -256,6 +260,7 @@ void Octree::prepare(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t 
         if (!c.mCacheStore)
             c.mCacheStore = std::make_unique<Cursor::BrickCache>();
         c.mCacheStore->entry.fill({kNoBrick, 0, 0});
+        c.mCacheStore->record.fill({kNoBrick, 0, 0});
         c.mCache = c.mCacheStore.get();
         c.mUniformStamp = 0;
     }
@@ -270,22 +275,10 @@ void Octree::standOnSlowBrick(Cursor& c, std::uint32_t x, std::uint32_t y, std::
         c.mCacheFirst = nullptr;
     }
     if (c.mCache) {
-        Cursor::CacheEntry& e = c.mCache->entry[brickSlot(x >> 2, y >> 2, z >> 2)];
+        Cursor::CacheEntry& e = c.mCache->entry[brickSlot(brickKey(x, y, z))];
         e.key = brickKey(x, y, z);
         e.idx = idx;
     }
-}
-
-bool Octree::cachedUniform(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z, bool& solid)
-{
-    if (!c.mCache)
-        return false;
-    const Cursor::CacheEntry& e = c.mCache->entry[brickSlot(x >> 2, y >> 2, z >> 2)];
-    if (e.key != brickKey(x, y, z) || e.idx < Cursor::kUniformTag || e.stamp != c.mUniformStamp)
-        return false;
-    solid = (e.idx & 32u) != 0;
-    standOnUniform(c, x, y, z, int(e.idx & 31u), solid, false);
-    return true;
 }
 
 void Octree::forgetUniforms(Cursor& c)
@@ -311,9 +304,39 @@ void Octree::refreshBricksNear(Cursor& c, std::uint32_t x, std::uint32_t y, std:
     const std::uint32_t bx = (x >> 2) & ~1u, by = (y >> 2) & ~1u, bz = (z >> 2) & ~1u;
     for (unsigned i = 0; i < 8; ++i) {
         const std::uint32_t cx = bx | (i & 1u), cy = by | ((i >> 1) & 1u), cz = bz | (i >> 2);
-        Cursor::CacheEntry& e = c.mCache->entry[brickSlot(cx, cy, cz)];
+        const std::uint64_t key = brickKey(cx << 2, cy << 2, cz << 2);
+        Cursor::CacheEntry& e = c.mCache->entry[brickSlot(key)];
         const bool here = (cm >> i) & 1u;
-        if (e.key == brickKey(cx << 2, cy << 2, cz << 2)) {
+        if (e.key == key) {
+            if (here)
+                e.idx = next;
+            else
+                e.key = kNoBrick;
+        }
+        next += here ? 1u : 0u;
+    }
+}
+
+void Octree::refreshRecordsNear(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z) const
+{
+    // As refreshBricksNear, one level up: level-3 records move or vanish
+    // only with the children block of their level-4 parent, and the
+    // cursor's edit changed at most the one around (x, y, z).
+    if (!c.mCache)
+        return;
+    constexpr int kParent = kRecordLevel + 1;
+    const bool stored = c.mValid <= kParent; // the level-4 node is still on the cursor's path
+    VOXTREE_ASSERT(!stored || c.mKnown >= kParent);
+    const std::uint64_t r = stored ? pool(kParent)[c.mIdx[std::size_t(kParent)]] : 0;
+    const unsigned cm = childMaskOf(r);
+    std::uint32_t next = firstChildOf(r);
+    const std::uint32_t nx = (x >> kParent) << kParent, ny = (y >> kParent) << kParent, nz = (z >> kParent) << kParent;
+    for (unsigned i = 0; i < 8; ++i) {
+        const std::uint32_t cx = nx | ((i & 1u) << kRecordLevel), cy = ny | (((i >> 1) & 1u) << kRecordLevel),
+                            cz = nz | ((i >> 2) << kRecordLevel);
+        Cursor::CacheEntry& e = c.mCache->record[recordSlot(cx, cy, cz)];
+        const bool here = (cm >> i) & 1u;
+        if (e.key == recordKey(cx, cy, cz)) {
             if (here)
                 e.idx = next;
             else
@@ -325,9 +348,17 @@ void Octree::refreshBricksNear(Cursor& c, std::uint32_t x, std::uint32_t y, std:
 
 int Octree::startDescent(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z) const
 {
-    // Resume below the deepest shared node; when that is above the table's
-    // level, the table gives the node at its level in one step.
+    // Resume below the deepest shared node; when that is above level 3,
+    // the record cache may hold the level-3 node, else the table gives the
+    // node at its level in one step.
     prepare(c, x, y, z);
+    if (c.mValid > kRecordLevel && c.mCache && mTop > kRecordLevel) {
+        if (const Cursor::CacheEntry& e = c.mCache->record[recordSlot(x, y, z)]; e.key == recordKey(x, y, z)) {
+            c.mIdx[std::size_t(kRecordLevel)] = e.idx;
+            c.mValid = c.mKnown = kRecordLevel;
+            return kRecordLevel;
+        }
+    }
     if (c.mValid > mTableLevel && tableFresh()) {
         if (const std::uint32_t e = mTable[tableIndex(x, y, z)]; e != NodePool::kNull) {
             c.mIdx[std::size_t(mTableLevel)] = e;
@@ -372,10 +403,10 @@ bool Octree::isSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_t
 {
     if (!inBounds(x, y, z))
         return false;
+    // (The inline isSolidAt asked the cursor's caches already.)
     const auto ux = std::uint32_t(x), uy = std::uint32_t(y), uz = std::uint32_t(z);
-    if (bool solid = false; c.mGeneration == mGeneration && cachedUniform(c, ux, uy, uz, solid))
-        return solid;
-    int level = startDescent(c, ux, uy, uz);
+    const int start = startDescent(c, ux, uy, uz);
+    int level = start;
     std::uint32_t idx = c.mIdx[std::size_t(level)];
     while (level > kBrickLevel) {
         const std::uint64_t r = pool(level)[idx];
@@ -383,6 +414,8 @@ bool Octree::isSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_t
         const bool full = (fullMaskOf(r) >> child) & 1u;
         if (full || !((childMaskOf(r) >> child) & 1u)) {
             c.mValid = level;
+            if (start > kRecordLevel)
+                rememberRecord(c);
             standOnUniform(c, ux, uy, uz, level - 1, full, true);
             return full;
         }
@@ -390,6 +423,8 @@ bool Octree::isSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_t
         c.mIdx[std::size_t(--level)] = idx;
     }
     c.mValid = kBrickLevel;
+    if (start > kRecordLevel)
+        rememberRecord(c);
     standOnSlowBrick(c, ux, uy, uz, idx);
     return (pool(kBrickLevel)[idx] >> brickBit(ux, uy, uz)) & 1u;
 }
@@ -413,8 +448,10 @@ std::uint32_t Octree::insertChild(const Cursor& c, int level, std::uint32_t pare
     if (n + 1 <= capacity) {
         for (unsigned i = n; i > rank; --i)
             w[first + i] = w[first + i - 1];
-        if (level - 1 == kBrickLevel && rank < n)
-            mBricksMoved = true;
+        if (rank < n) {
+            mBricksMoved |= level - 1 == kBrickLevel;
+            mRecordsMoved |= level - 1 == kRecordLevel;
+        }
     } else {
         capacity = grownCapacity(n + 1);
         first = below.allocate(capacity);
@@ -425,8 +462,10 @@ std::uint32_t Octree::insertChild(const Cursor& c, int level, std::uint32_t pare
             w[first + i + 1] = w[oldFirst + i];
         if (n > 0)
             below.release(oldFirst, capacityOf(r));
-        if (level - 1 == kBrickLevel && n > 0)
-            mBricksMoved = true;
+        if (n > 0) {
+            mBricksMoved |= level - 1 == kBrickLevel;
+            mRecordsMoved |= level - 1 == kRecordLevel;
+        }
     }
     w[first + rank] = word;
     ++mStoredWords;
@@ -473,8 +512,8 @@ void Octree::removeChild(const Cursor& c, int level, std::uint32_t parent, unsig
             w[first + i] = w[first + i + 1];
     }
     --mStoredWords;
-    if (level - 1 == kBrickLevel)
-        mBricksMoved = true;
+    mBricksMoved |= level - 1 == kBrickLevel;
+    mRecordsMoved |= level - 1 == kRecordLevel;
     const unsigned full = becomesFull ? fullMaskOf(r) | (1u << child) : fullMaskOf(r);
     const std::uint64_t updated = makeRecord(mask & ~(1u << child), full, first, capacity);
     pool(level)[parent] = updated;
@@ -570,6 +609,7 @@ void Octree::setSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_
     std::uint32_t idx = c.mIdx[std::size_t(level)];
     const std::uint64_t generationBefore = mGeneration;
     mBricksMoved = false;
+    mRecordsMoved = false;
     bool headroom = false;
     const auto ensureHeadroomOnce = [this, &c](bool& done) {
         if (!done) {
@@ -621,8 +661,11 @@ void Octree::setSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_
     if (mGeneration != generationBefore) {
         if (mBricksMoved)
             refreshBricksNear(c, ux, uy, uz);
+        if (mRecordsMoved)
+            refreshRecordsNear(c, ux, uy, uz);
         forgetUniforms(c);
     }
+    rememberRecord(c);
     if (c.mValid == kBrickLevel)
         standOnSlowBrick(c, ux, uy, uz, c.mIdx[std::size_t(kBrickLevel)]);
     c.mGeneration = mGeneration;

@@ -788,6 +788,104 @@ private slots:
         QVERIFY(t == fromModel(levels, m));
     }
 
+    void recordCacheFollowsEdits_data()
+    {
+        QTest::addColumn<int>("levels");
+        for (int levels : {4, 5, 8, 10, kMaxLevels})
+            QTest::newRow(qPrintable(QString("levels %1").arg(levels))) << levels;
+    }
+    void recordCacheFollowsEdits()
+    {
+        // A cursor's record cache (the level-3 nodes it passed) must follow
+        // its own edits that create, shift, move, collapse and prune level-3
+        // nodes in their level-4 parent's block, and be dropped after edits
+        // made elsewhere (another cursor, the tree's own setSolid, fillBox).
+        // Voxels are drawn from 4 places per 8^3 node of a 32^3 region (off
+        // the 16-aligned grid, at the far corner of the deepest tree), so
+        // level-3 nodes keep appearing and vanishing next to cached siblings.
+        QFETCH(int, levels);
+        Octree t(levels);
+        const std::int64_t n = t.size(), span = std::min<std::int64_t>(n, 32);
+        const std::int64_t base = std::max<std::int64_t>(0, n - span - 8 * (levels % 3));
+        const std::int64_t nodes = span / 8;
+        std::mt19937_64 rng(std::uint64_t(levels) * 104729 + 11);
+        const auto pick = [&](std::uint64_t range) { return std::int64_t(rng() % range); };
+        constexpr std::array<std::array<int, 3>, 4> kPlaces{{{0, 0, 0}, {7, 7, 7}, {3, 4, 5}, {6, 1, 2}}};
+        const auto place = [&]() {
+            const auto& o = kPlaces[std::size_t(pick(4))];
+            return Key{base + 8 * pick(std::uint64_t(nodes)) + o[0], base + 8 * pick(std::uint64_t(nodes)) + o[1],
+                       base + 8 * pick(std::uint64_t(nodes)) + o[2]};
+        };
+        const auto anywhere = [&]() {
+            return Key{base + pick(std::uint64_t(span)), base + pick(std::uint64_t(span)),
+                       base + pick(std::uint64_t(span))};
+        };
+        Model m;
+        Octree::Cursor a, b;
+        const auto edit = [&](Octree::Cursor* c, const Key& k, bool solid) {
+            const auto [x, y, z] = k;
+            if (c)
+                t.setSolid(*c, x, y, z, solid);
+            else
+                t.setSolid(x, y, z, solid);
+            if (solid)
+                m.insert(k);
+            else
+                m.erase(k);
+        };
+        for (int op = 0; op < 30000; ++op) {
+            const int r = int(rng() % 1000);
+            if (r < 10) {
+                // A whole 8^3 node through the cursor: collapses (or prunes) it.
+                const bool solid = r < 5;
+                const Key k = place();
+                const std::int64_t x0 = std::get<0>(k) & ~7, y0 = std::get<1>(k) & ~7, z0 = std::get<2>(k) & ~7;
+                for (std::int64_t z = z0; z < z0 + 8; ++z)
+                    for (std::int64_t y = y0; y < y0 + 8; ++y)
+                        for (std::int64_t x = x0; x < x0 + 8; ++x)
+                            edit(&a, {x, y, z}, solid);
+            } else if (r < 20) {
+                edit(&b, place(), rng() % 2 == 0);
+            } else if (r < 23) {
+                edit(nullptr, place(), rng() % 2 == 0);
+            } else if (r < 24) {
+                const auto [x, y, z] = anywhere();
+                const Box box{{x, y, z}, {std::min(x + 3, n - 1), std::min(y + 2, n - 1), std::min(z + 5, n - 1)}};
+                const bool solid = rng() % 2 == 0;
+                t.fillBox(box, solid);
+                for (std::int64_t zz = box.min.z; zz <= box.max.z; ++zz)
+                    for (std::int64_t yy = box.min.y; yy <= box.max.y; ++yy)
+                        for (std::int64_t xx = box.min.x; xx <= box.max.x; ++xx)
+                            solid ? void(m.insert({xx, yy, zz})) : void(m.erase({xx, yy, zz}));
+            } else if (r < 600) {
+                edit(&a, place(), rng() % 2 == 0);
+            } else {
+                Octree::Cursor& c = r < 950 ? a : b;
+                const Key k = r % 2 == 0 ? place() : anywhere();
+                const auto [x, y, z] = k;
+                QCOMPARE(t.isSolid(c, x, y, z), m.count(k) == 1);
+                if (r % 16 == 0) {
+                    Octree::Cursor fresh;
+                    const auto ux = std::uint32_t(x), uy = std::uint32_t(y), uz = std::uint32_t(z);
+                    const Octree::Probe p = t.probe(c, ux, uy, uz), q = t.probe(fresh, ux, uy, uz);
+                    QCOMPARE(p.solid, q.solid);
+                    QCOMPARE(p.level, q.level);
+                }
+            }
+        }
+        for (Octree::Cursor* c : {&a, &b})
+            for (const auto& [x, y, z] : m)
+                QVERIFY(t.isSolid(*c, x, y, z));
+        QVERIFY(t.validate());
+        QCOMPARE(t.solidVoxelCount(), std::uint64_t(m.size()));
+        const Octree direct = fromModel(levels, m);
+        QVERIFY(t == direct);
+        QCOMPARE(t.bytes(), direct.bytes());
+        QCOMPARE(t.nodesPerLevel(), direct.nodesPerLevel());
+        if (levels <= 10)
+            QCOMPARE(t.nodesPerLevel(), referenceCounts(levels, m));
+    }
+
     void cursorCacheFollowsManyBricks()
     {
         // More bricks than the cursor's cache holds, rows that collide in

@@ -78,7 +78,7 @@ public:
     Box bounds() const { return {{0, 0, 0}, {size() - 1, size() - 1, size() - 1}}; }
     bool inBounds(std::int64_t x, std::int64_t y, std::int64_t z) const
     {
-        return ((std::uint64_t(x) | std::uint64_t(y) | std::uint64_t(z)) >> mLevels) == 0;
+        return ((std::uint64_t(x) | std::uint64_t(y) | std::uint64_t(z)) & mOutside) == 0;
     }
 
     /// False outside the grid: nothing is solid there.
@@ -94,7 +94,11 @@ public:
     /// kArmAfter descents, a direct-mapped cache of the kCacheSize bricks it
     /// reached last (64 KiB, allocated then), so that a scan alternating
     /// between many places (the two sides of a shell, the 32 bricks of a
-    /// row) finds them again in one step. Any structural edit made without
+    /// row) finds them again in one step, and beside it one of the
+    /// kRecordCacheSize level-3 records it passed (16 KiB), so that a
+    /// descent to a brick not cached yet (a first visit, or a brick to
+    /// create) under a level-3 node seen before starts there, one step above
+    /// the brick. Any structural edit made without
     /// this cursor invalidates all of it, which the cursor notices and
     /// recovers from by itself; its own edits keep it current. Use one
     /// cursor per thread. Copies start without the brick cache.
@@ -110,6 +114,8 @@ public:
         static constexpr int kCacheBits = 12;
         static constexpr std::size_t kCacheSize = std::size_t{1} << kCacheBits;
         static constexpr std::uint32_t kArmAfter = 64;
+        static constexpr int kRecordCacheBits = 10;
+        static constexpr std::size_t kRecordCacheSize = std::size_t{1} << kRecordCacheBits;
 
     private:
         friend class Octree;
@@ -117,13 +123,15 @@ public:
         std::uint64_t mGeneration = ~std::uint64_t{0};
         /// The node the last access ended in: the voxels v with ((v ^ mNode)
         /// >> mNodeLevel) == 0 on every axis (64-bit, so no coordinate out
-        /// of the grid ever matches). mNodeWord is its brick in pool(2), or
+        /// of the grid ever matches), i.e. ((v ^ mNode) & mNodeMask) == 0
+        /// (mNodeMask == ~0 << mNodeLevel). mNodeWord is its brick in pool(2), or
         /// kAllSolid / kNoneSolid for a uniform node (then mNodeLevel >= 2
         /// is its level); mNodeBrick is the same brick, writable, or null
         /// when the node is uniform or the grid is smaller than a brick.
         /// mNodeX == ~0: no node.
         std::uint64_t mNodeX = ~std::uint64_t{0}, mNodeY = ~std::uint64_t{0}, mNodeZ = ~std::uint64_t{0};
         int mNodeLevel = kBrickLevel;
+        std::uint64_t mNodeMask = ~std::uint64_t{0} << kBrickLevel;
         const std::uint64_t* mNodeWord = &kNoneSolid;
         std::uint64_t* mNodeBrick = nullptr;
         /// The path: mIdx[mValid..mKnown] are the stored ancestors of (mX,
@@ -134,10 +142,12 @@ public:
         int mValid = 0;
         int mKnown = 0;
         std::array<std::uint32_t, kMaxLevels + 3> mIdx{};
-        /// The brick cache: entry brickSlot(bx, by, bz) holds brickKey() (or
-        /// kNoBrick) of a brick this cursor reached and what it found there:
-        /// in idx, the brick's pool(2) index, or kUniformTag | solid << 5 |
-        /// level for the uniform node of that level holding the brick.
+        /// The brick cache: entry brickSlot(brickKey(..)) holds what this
+        /// cursor found at a brick it reached: key brickKey() and in idx the
+        /// brick's pool(2) index, or key brickKey() | kUniformKey and in idx
+        /// solid << 5 | level for the uniform node of that level holding
+        /// the brick (kNoBrick: nothing), so that a brick lookup is one
+        /// key comparison.
         /// Valid under mGeneration like the path. The cursor's own
         /// structural edits re-point the brick entries of the level-3 node
         /// whose children they moved (refreshBricksNear) and retire every
@@ -151,10 +161,16 @@ public:
             std::uint32_t idx;
             std::uint32_t stamp;
         };
+        /// record[recordSlot(..)] holds recordKey() (or kNoBrick) of a
+        /// level-3 node under the root that this cursor passed, and in idx
+        /// its pool(3) index (stamp unused). Valid under mGeneration like
+        /// the path; the cursor's own edits that move or drop level-3
+        /// records (the children block of one level-4 node) re-point or
+        /// drop the entries of that node's 8 children (refreshRecordsNear).
         struct BrickCache {
             std::array<CacheEntry, kCacheSize> entry;
+            std::array<CacheEntry, kRecordCacheSize> record;
         };
-        static constexpr std::uint32_t kUniformTag = NodePool::kIndexLimit;
         std::uint32_t mUniformStamp = 0;
         std::unique_ptr<BrickCache> mCacheStore;
         BrickCache* mCache = nullptr;
@@ -173,8 +189,9 @@ public:
         // holds, or the brick the cursor stands on, that stays partial.
         if (cursor.mGeneration == mGeneration) {
             std::uint64_t* w = nullptr;
-            if (cursor.mCache && inBounds(x, y, z))
-                w = cachedBrick(cursor, std::uint32_t(x), std::uint32_t(y), std::uint32_t(z));
+            if (std::uint32_t idx; cursor.mCache && inBounds(x, y, z) &&
+                                   cachedBrick(cursor, std::uint32_t(x), std::uint32_t(y), std::uint32_t(z), idx))
+                w = pool(kBrickLevel).data() + idx;
             if (!w) {
                 const std::uint64_t diff = (std::uint64_t(x) ^ cursor.mNodeX) | (std::uint64_t(y) ^ cursor.mNodeY) |
                                            (std::uint64_t(z) ^ cursor.mNodeZ);
@@ -386,17 +403,35 @@ private:
 
     /// Key of the brick holding (x, y, z) in the cursor's brick cache: the
     /// brick coordinates, 19 bits each for the deepest tree.
-    static constexpr std::uint64_t brickKey(std::uint32_t x, std::uint32_t y, std::uint32_t z)
+    static constexpr std::uint64_t brickKey(std::uint64_t x, std::uint64_t y, std::uint64_t z)
     {
-        return std::uint64_t(x >> 2) | (std::uint64_t(y >> 2) << 20) | (std::uint64_t(z >> 2) << 40);
+        return (x >> 2) | ((y >> 2) << 20) | ((z >> 2) << 40);
     }
-    /// Entry of the brick of brick coordinates (bx, by, bz) in the cache.
-    static constexpr std::size_t brickSlot(std::uint32_t bx, std::uint32_t by, std::uint32_t bz)
+    /// Entry of the brick of key brickKey(..) in the cache: bx ^ by << 4 ^
+    /// bz << 8 in the low 12 bits (and the brick coordinates' high bits
+    /// folded in), so bricks next to each other along x share cache lines of
+    /// entries. (On the shell's scan order it leaves 5% fewer misses than
+    /// the multiplicative hash it replaced, at 5 instructions.)
+    static constexpr std::size_t brickSlot(std::uint64_t key)
     {
-        return (bx ^ (by * 0x9E37u) ^ (bz * 0x85EBu)) & (Cursor::kCacheSize - 1);
+        return std::size_t(key ^ (key >> 16) ^ (key >> 32)) & (Cursor::kCacheSize - 1);
     }
     static_assert(kMaxLevels - kBrickLevel < 20, "brick keys hold 20 bits per axis");
+    /// Key and entry of the level-3 node holding (x, y, z) in the cursor's
+    /// record cache (Cursor::BrickCache::record).
+    static constexpr std::uint64_t recordKey(std::uint32_t x, std::uint32_t y, std::uint32_t z)
+    {
+        return std::uint64_t(x >> 3) | (std::uint64_t(y >> 3) << 20) | (std::uint64_t(z >> 3) << 40);
+    }
+    static constexpr std::size_t recordSlot(std::uint32_t x, std::uint32_t y, std::uint32_t z)
+    {
+        return ((x >> 3) ^ ((y >> 3) * 0x9E37u) ^ ((z >> 3) * 0x85EBu)) & (Cursor::kRecordCacheSize - 1);
+    }
+    /// Level of the records the record cache holds (below the root only).
+    static constexpr int kRecordLevel = 3;
     static constexpr std::uint64_t kNoBrick = ~std::uint64_t{0};
+    /// Set in the keys of uniform entries (never in a brickKey, never alone).
+    static constexpr std::uint64_t kUniformKey = std::uint64_t{1} << 62;
     /// isSolid's inline fast paths; with kStand, the cursor is left on the
     /// node that answered (probe reads it), else the cursor's node may stay
     /// where it was when a partial brick of the cache answers.
@@ -405,55 +440,57 @@ private:
         // (Generations are unique across all trees, so they also tell
         // whether the cursor was last used on this tree.)
         if (cursor.mGeneration == mGeneration) {
-            const auto ux = std::uint32_t(x), uy = std::uint32_t(y), uz = std::uint32_t(z);
-            const unsigned bit = brickBit(ux, uy, uz);
+            // All in 64 bits: the coordinates are compared as given, and
+            // once inBounds they fit the 32-bit forms the storage uses.
+            const auto ox = std::uint64_t(x), oy = std::uint64_t(y), oz = std::uint64_t(z);
+            const unsigned bit = unsigned((ox & 3u) | ((oy & 3u) << 2) | ((oz & 3u) << 4)); // brickBit
             // While the cursor stands on a partial brick (scans of surfaces,
             // where consecutive voxels alternate between bricks), the cache
             // answers first: one well-predicted test instead of a node test
             // that fails every other voxel.
-            if (cursor.mCacheFirst && inBounds(x, y, z))
-                if (std::uint64_t* w = cachedBrick(cursor, ux, uy, uz)) {
+            if (cursor.mCacheFirst && ((ox | oy | oz) & mOutside) == 0) {
+                const std::uint64_t key = brickKey(ox, oy, oz);
+                const Cursor::CacheEntry& e = cursor.mCacheFirst->entry[brickSlot(key)];
+                if (e.key == key) {
+                    const std::uint64_t* w = pool(kBrickLevel).data() + e.idx;
                     if constexpr (kStand)
-                        standOnBrick(cursor, x, y, z, w);
+                        standOnBrick(cursor, x, y, z, const_cast<std::uint64_t*>(w));
                     return (*w >> bit) & 1u;
                 }
+            }
             // The node the last access ended in (a partial brick or a
             // uniform node), then a brick or uniform node of the cache.
-            const std::uint64_t diff = (std::uint64_t(x) ^ cursor.mNodeX) | (std::uint64_t(y) ^ cursor.mNodeY) |
-                                       (std::uint64_t(z) ^ cursor.mNodeZ);
-            if ((diff >> cursor.mNodeLevel) == 0)
+            const std::uint64_t diff = (ox ^ cursor.mNodeX) | (oy ^ cursor.mNodeY) | (oz ^ cursor.mNodeZ);
+            if ((diff & cursor.mNodeMask) == 0)
                 return (*cursor.mNodeWord >> bit) & 1u;
             if (cursor.mCache && inBounds(x, y, z))
-                if (const std::uint64_t* w = cachedNode(cursor, ux, uy, uz))
+                if (const std::uint64_t* w = cachedNode(cursor, std::uint32_t(x), std::uint32_t(y), std::uint32_t(z)))
                     return (*w >> bit) & 1u;
         }
         return isSolidSlow(cursor, x, y, z);
     }
-    /// The partial brick holding (x, y, z) (inside the grid) when the
-    /// cursor's armed cache holds it, else null.
-    std::uint64_t* cachedBrick(const Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z) const
+    /// Whether the cursor's armed cache holds the partial brick holding
+    /// (x, y, z) (inside the grid); then idx is its pool(2) index.
+    static bool cachedBrick(const Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z, std::uint32_t& idx)
     {
-        const Cursor::CacheEntry& e = c.mCache->entry[brickSlot(x >> 2, y >> 2, z >> 2)];
-        if (e.key != brickKey(x, y, z) || e.idx >= Cursor::kUniformTag)
-            return nullptr;
-        return const_cast<std::uint64_t*>(pool(kBrickLevel).data()) + e.idx;
+        const Cursor::CacheEntry& e = c.mCache->entry[brickSlot(brickKey(x, y, z))];
+        idx = e.idx;
+        return e.key == brickKey(x, y, z);
     }
     /// When the cursor's armed cache holds the brick of (x, y, z) (inside
     /// the grid), or a current uniform node holding it: makes that the
     /// cursor's node and returns its word; else null.
     const std::uint64_t* cachedNode(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z) const
     {
-        const Cursor::CacheEntry& e = c.mCache->entry[brickSlot(x >> 2, y >> 2, z >> 2)];
-        if (e.key != brickKey(x, y, z))
-            return nullptr;
-        if (e.idx < Cursor::kUniformTag)
+        const Cursor::CacheEntry& e = c.mCache->entry[brickSlot(brickKey(x, y, z))];
+        const std::uint64_t key = brickKey(x, y, z);
+        if (e.key == key)
             return standOnBrick(c, x, y, z, const_cast<std::uint64_t*>(pool(kBrickLevel).data()) + e.idx);
-        if (e.stamp != c.mUniformStamp)
+        if (e.key != (key | kUniformKey) || e.stamp != c.mUniformStamp)
             return nullptr;
         standOnUniform(c, x, y, z, int(e.idx & 31u), (e.idx & 32u) != 0, false);
         return c.mNodeWord;
     }
-    static bool cachedUniform(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z, bool& solid);
     static void forgetUniforms(Cursor& c);
     /// Makes brick w, holding (x, y, z), the cursor's node; returns w.
     static std::uint64_t* standOnBrick(Cursor& c, std::int64_t x, std::int64_t y, std::int64_t z, std::uint64_t* w)
@@ -462,6 +499,7 @@ private:
         c.mNodeY = std::uint64_t(y);
         c.mNodeZ = std::uint64_t(z);
         c.mNodeLevel = kBrickLevel;
+        c.mNodeMask = ~std::uint64_t{0} << kBrickLevel;
         c.mNodeWord = w;
         c.mNodeBrick = w;
         c.mCacheFirst = c.mCache;
@@ -475,17 +513,28 @@ private:
         c.mNodeY = y;
         c.mNodeZ = z;
         c.mNodeLevel = level;
+        c.mNodeMask = ~std::uint64_t{0} << level;
         c.mNodeWord = solid ? &kAllSolid : &kNoneSolid;
         c.mNodeBrick = nullptr;
         c.mCacheFirst = nullptr;
         if (remember && c.mCache) {
-            Cursor::CacheEntry& e = c.mCache->entry[brickSlot(x >> 2, y >> 2, z >> 2)];
-            e.key = brickKey(x, y, z);
-            e.idx = Cursor::kUniformTag | (solid ? 32u : 0u) | std::uint32_t(level);
+            Cursor::CacheEntry& e = c.mCache->entry[brickSlot(brickKey(x, y, z))];
+            e.key = brickKey(x, y, z) | kUniformKey;
+            e.idx = (solid ? 32u : 0u) | std::uint32_t(level);
             e.stamp = c.mUniformStamp;
         }
     }
     void refreshBricksNear(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z) const;
+    void refreshRecordsNear(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z) const;
+    /// Enters the cursor's level-3 node (c.mIdx[3], on its path) in its record cache.
+    void rememberRecord(Cursor& c) const
+    {
+        if (c.mCache && mTop > kRecordLevel && c.mValid <= kRecordLevel) {
+            Cursor::CacheEntry& e = c.mCache->record[recordSlot(c.mX, c.mY, c.mZ)];
+            e.key = recordKey(c.mX, c.mY, c.mZ);
+            e.idx = c.mIdx[std::size_t(kRecordLevel)];
+        }
+    }
 
     NodePool& pool(int level) { return mPools[std::size_t(level)]; }
     const NodePool& pool(int level) const { return mPools[std::size_t(level)]; }
@@ -527,7 +576,8 @@ private:
     void recount();
 
     int mLevels;
-    int mTop; ///< storage level of the root: max(mLevels, 3)
+    int mTop;               ///< storage level of the root: max(mLevels, 3)
+    std::uint64_t mOutside; ///< ~(size() - 1): the bits no coordinate inside the grid has (inBounds)
     std::array<NodePool, kMaxLevels + 1> mPools;
     std::uint64_t mSolid = 0;
     std::size_t mStoredWords = 1; ///< records and bricks stored, root included (bytes())
@@ -535,6 +585,9 @@ private:
     /// shifted (or lost a brick): the cursor's cache entries of the bricks
     /// around the edit need re-pointing (refreshBricksNear).
     bool mBricksMoved = false;
+    /// Likewise for level-3 records (a children block of a level-4 node):
+    /// the cursor's record cache entries need re-pointing (refreshRecordsNear).
+    bool mRecordsMoved = false;
     std::size_t mBudget = defaultMemoryBudget();
     int mEditsBeforeHeadroomCheck = 0; ///< structural point edits the pools can still take without growing
     /// Bumped by every structural change; cursors compare it. Drawn from
