@@ -297,23 +297,22 @@ void Octree::refreshBricksNear(Cursor& c, std::uint32_t x, std::uint32_t y, std:
     // new places, and drop those no longer stored.
     if (!c.mCache)
         return;
+    // Only the children mMovedBricks names moved or vanished.
     const bool stored = c.mValid <= 3; // the level-3 node is still on the cursor's path
     const std::uint64_t r = stored ? pool(3)[c.mIdx[3]] : 0;
     const unsigned cm = childMaskOf(r);
-    std::uint32_t next = firstChildOf(r);
     const std::uint32_t bx = (x >> 2) & ~1u, by = (y >> 2) & ~1u, bz = (z >> 2) & ~1u;
-    for (unsigned i = 0; i < 8; ++i) {
+    for (unsigned moved = mMovedBricks; moved != 0; moved &= moved - 1) {
+        const auto i = unsigned(std::countr_zero(moved));
         const std::uint32_t cx = bx | (i & 1u), cy = by | ((i >> 1) & 1u), cz = bz | (i >> 2);
         const std::uint64_t key = brickKey(cx << 2, cy << 2, cz << 2);
         Cursor::CacheEntry& e = c.mCache->entry[brickSlot(key)];
-        const bool here = (cm >> i) & 1u;
         if (e.key == key) {
-            if (here)
-                e.idx = next;
+            if ((cm >> i) & 1u)
+                e.idx = childSlot(r, i);
             else
                 e.key = kNoBrick;
         }
-        next += here ? 1u : 0u;
     }
 }
 
@@ -329,20 +328,18 @@ void Octree::refreshRecordsNear(Cursor& c, std::uint32_t x, std::uint32_t y, std
     VOXTREE_ASSERT(!stored || c.mKnown >= kParent);
     const std::uint64_t r = stored ? pool(kParent)[c.mIdx[std::size_t(kParent)]] : 0;
     const unsigned cm = childMaskOf(r);
-    std::uint32_t next = firstChildOf(r);
     const std::uint32_t nx = (x >> kParent) << kParent, ny = (y >> kParent) << kParent, nz = (z >> kParent) << kParent;
-    for (unsigned i = 0; i < 8; ++i) {
+    for (unsigned moved = mMovedRecords; moved != 0; moved &= moved - 1) {
+        const auto i = unsigned(std::countr_zero(moved));
         const std::uint32_t cx = nx | ((i & 1u) << kRecordLevel), cy = ny | (((i >> 1) & 1u) << kRecordLevel),
                             cz = nz | ((i >> 2) << kRecordLevel);
         Cursor::CacheEntry& e = c.mCache->record[recordSlot(cx, cy, cz)];
-        const bool here = (cm >> i) & 1u;
         if (e.key == recordKey(cx, cy, cz)) {
-            if (here)
-                e.idx = next;
+            if ((cm >> i) & 1u)
+                e.idx = childSlot(r, i);
             else
                 e.key = kNoBrick;
         }
-        next += here ? 1u : 0u;
     }
 }
 
@@ -448,10 +445,7 @@ std::uint32_t Octree::insertChild(const Cursor& c, int level, std::uint32_t pare
     if (n + 1 <= capacity) {
         for (unsigned i = n; i > rank; --i)
             w[first + i] = w[first + i - 1];
-        if (rank < n) {
-            mBricksMoved |= level - 1 == kBrickLevel;
-            mRecordsMoved |= level - 1 == kRecordLevel;
-        }
+        noteMoved(level, mask & ~((1u << child) - 1u)); // the later siblings
     } else {
         capacity = grownCapacity(n + 1);
         first = below.allocate(capacity);
@@ -462,10 +456,7 @@ std::uint32_t Octree::insertChild(const Cursor& c, int level, std::uint32_t pare
             w[first + i + 1] = w[oldFirst + i];
         if (n > 0)
             below.release(oldFirst, capacityOf(r));
-        if (n > 0) {
-            mBricksMoved |= level - 1 == kBrickLevel;
-            mRecordsMoved |= level - 1 == kRecordLevel;
-        }
+        noteMoved(level, mask);
     }
     w[first + rank] = word;
     ++mStoredWords;
@@ -512,8 +503,8 @@ void Octree::removeChild(const Cursor& c, int level, std::uint32_t parent, unsig
             w[first + i] = w[first + i + 1];
     }
     --mStoredWords;
-    mBricksMoved |= level - 1 == kBrickLevel;
-    mRecordsMoved |= level - 1 == kRecordLevel;
+    // The removed child, and the siblings after it (in place) or all (moved).
+    noteMoved(level, n == 1 || first == oldFirst ? mask & ~((1u << child) - 1u) : mask);
     const unsigned full = becomesFull ? fullMaskOf(r) | (1u << child) : fullMaskOf(r);
     const std::uint64_t updated = makeRecord(mask & ~(1u << child), full, first, capacity);
     pool(level)[parent] = updated;
@@ -608,8 +599,8 @@ void Octree::setSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_
     int level = startDescent(c, ux, uy, uz);
     std::uint32_t idx = c.mIdx[std::size_t(level)];
     const std::uint64_t generationBefore = mGeneration;
-    mBricksMoved = false;
-    mRecordsMoved = false;
+    mMovedBricks = 0;
+    mMovedRecords = 0;
     bool headroom = false;
     const auto ensureHeadroomOnce = [this, &c](bool& done) {
         if (!done) {
@@ -659,9 +650,9 @@ void Octree::setSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_
             collapseOrPrune(c, kBrickLevel, after == kAllBits);
     }
     if (mGeneration != generationBefore) {
-        if (mBricksMoved)
+        if (mMovedBricks)
             refreshBricksNear(c, ux, uy, uz);
-        if (mRecordsMoved)
+        if (mMovedRecords)
             refreshRecordsNear(c, ux, uy, uz);
         forgetUniforms(c);
     }

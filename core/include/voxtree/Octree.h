@@ -581,13 +581,20 @@ private:
     std::array<NodePool, kMaxLevels + 1> mPools;
     std::uint64_t mSolid = 0;
     std::size_t mStoredWords = 1; ///< records and bricks stored, root included (bytes())
-    /// Set by insertChild / removeChild when a block of bricks moved or
-    /// shifted (or lost a brick): the cursor's cache entries of the bricks
-    /// around the edit need re-pointing (refreshBricksNear).
-    bool mBricksMoved = false;
-    /// Likewise for level-3 records (a children block of a level-4 node):
-    /// the cursor's record cache entries need re-pointing (refreshRecordsNear).
-    bool mRecordsMoved = false;
+    /// Set by insertChild / removeChild in a point edit: the children of the
+    /// level-3 node around the edit whose bricks moved (a block moved or
+    /// shifted) or vanished, so the cursor's cache entries of those bricks
+    /// need re-pointing (refreshBricksNear); likewise the level-3 children
+    /// of the level-4 node (refreshRecordsNear).
+    unsigned mMovedBricks = 0;
+    unsigned mMovedRecords = 0;
+    void noteMoved(int level, unsigned children)
+    {
+        if (level - 1 == kBrickLevel)
+            mMovedBricks |= children;
+        else if (level - 1 == kRecordLevel)
+            mMovedRecords |= children;
+    }
     std::size_t mBudget = defaultMemoryBudget();
     int mEditsBeforeHeadroomCheck = 0; ///< structural point edits the pools can still take without growing
     /// Bumped by every structural change; cursors compare it. Drawn from
