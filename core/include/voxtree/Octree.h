@@ -149,8 +149,9 @@ public:
         /// the brick (kNoBrick: nothing), so that a brick lookup is one
         /// key comparison.
         /// Valid under mGeneration like the path. The cursor's own
-        /// structural edits re-point the brick entries of the level-3 node
-        /// whose children they moved (refreshBricksNear) and retire every
+        /// structural edits re-point the entries of the bricks they moved
+        /// (and drop those of the bricks they removed) in the level-3 node
+        /// around the edit (refreshBricksNear), and retire every
         /// uniform entry (only entries with stamp == mUniformStamp are
         /// uniform nodes the storage holds now).
         /// mCache is mCacheStore once armed, else null (a reset disarms it;
@@ -165,8 +166,9 @@ public:
         /// level-3 node under the root that this cursor passed, and in idx
         /// its pool(3) index (stamp unused). Valid under mGeneration like
         /// the path; the cursor's own edits that move or drop level-3
-        /// records (the children block of one level-4 node) re-point or
-        /// drop the entries of that node's 8 children (refreshRecordsNear).
+        /// records (in the children block of one level-4 node) re-point the
+        /// entries of the records that moved and drop those of the records
+        /// that vanished (refreshRecordsNear).
         struct BrickCache {
             std::array<CacheEntry, kCacheSize> entry;
             std::array<CacheEntry, kRecordCacheSize> record;
