@@ -58,18 +58,25 @@ struct Axes {
     /// parallel axis it is the index the ray keeps (clip() requires the
     /// origin in [0, size) there), also for rays entering at t > 0.
     std::int64_t start[3];
+    /// 3 << 2a for every axis a the ray moves down: a wide walk counts a
+    /// cell's local coordinates along the ray (WideFrame::ahead), and
+    /// `ahead ^ flip` is the cell's own x | y << 2 | z << 4.
+    std::uint32_t flip;
 
     Axes() = default;
     explicit Axes(const LocalRay& ray)
     {
+        flip = 0;
         for (int a = 0; a < 3; ++a) {
             o[a] = ray.origin()[a];
             d[a] = ray.direction()[a];
             inv[a] = ray.inverse(a);
             step[a] = ray.step(a);
-            up[a] = step[a] > 0 ? 1 : 0;
+            up[a] = std::int64_t(step[a] > 0);
             const auto whole = std::int64_t(o[a]); // |o| <= kMaxOrigin; floor(o) when o >= 0
-            start[a] = whole - std::int64_t(step[a] < 0 && double(whole) == o[a]);
+            // (& rather than &&: no branch on the signs, which vary from ray to ray)
+            start[a] = whole - std::int64_t(int(step[a] < 0) & int(double(whole) == o[a]));
+            flip |= std::uint32_t(step[a] < 0) * (3u << (2 * a));
         }
     }
     double cross(int a, std::int64_t b) const { return (double(b) - o[a]) * inv[a]; }
@@ -95,6 +102,30 @@ struct Axes {
         }
         t = std::max(tEnter, 0.0);
         return t < tExit && t <= maxT;
+    }
+
+    /// When the ray's whole segment [0, maxT] stays 2 voxels or more inside
+    /// the grid [0, size)^3 on every axis (its end computed as
+    /// origin + maxT * direction): the smallest even level >= 4 whose node
+    /// holds that segment with the margin; otherwise -1 (also for an
+    /// infinite maxT). Then clip() would give t = 0 and a tExit above maxT,
+    /// and a walk started at t = 0 never leaves that node before maxT: it
+    /// would have to step at a time <= maxT through one of the node's
+    /// planes, at least 2 voxels beyond the segment's end, while the
+    /// rounding of a crossing time or of the end point is a tiny fraction
+    /// of a voxel for origins within LocalRay::kMaxOrigin (< 2^-6 voxel).
+    int segmentLevel(std::int64_t size, double maxT) const
+    {
+        std::uint64_t spread = 0;
+        for (int a = 0; a < 3; ++a) {
+            const double e = o[a] + maxT * d[a]; // NaN for 0 * infinity: -1
+            const double lo = std::min(o[a], e) - 2.0, hi = std::max(o[a], e) + 2.0;
+            if (!(lo >= 0.0 && hi < double(size)))
+                return -1;
+            spread |= std::uint64_t(lo) ^ std::uint64_t(hi);
+        }
+        const int bits = spread == 0 ? 0 : 64 - __builtin_clzll(spread);
+        return std::max(4, bits + (bits & 1));
     }
 };
 
@@ -217,8 +248,9 @@ inline double stepLimit(double tExit, double maxT)
 /// The traversal on a snapshot's ray index (OctreeSnapshot::WideNode): a
 /// hierarchical DDA that keeps, per level of the path, the current cell and
 /// the times at which the ray leaves it on each axis, so a step is one
-/// comparison of three times and one bit test, and entering a cell costs
-/// three crossings per axis, with no search and no data-dependent loop.
+/// comparison of three times, one crossing and one bit test, and entering a
+/// cell costs three crossings per axis (one on the axis it is entered
+/// through), with no search and no data-dependent loop.
 /// Every time is LocalRay::crossing()'s formula and every decision a
 /// comparison of such times with the voxelAfter() rule, so the hit is the
 /// one the generic traversal (and the brute-force tests) give, bit for bit:
@@ -234,6 +266,162 @@ inline double stepLimit(double tExit, double maxT)
 ///   voxelAfter() rule), and its exit time is one of those crossings or the
 ///   node's own; on a parallel axis the cell holds floor(origin).
 ///
+/// Frame k of a walk's path: the node of level top - 2k (the last one a
+/// brick, whose cells are voxels), its current cell's min corner, the times
+/// the ray leaves that cell, and the cell's local coordinates in the node
+/// (0..3, x | y << 2 | z << 4) counted along the ray (3 - c on an axis it
+/// moves down; Axes::flip turns them back), so that a step on axis a adds
+/// 1 << 2a and leaves the node exactly when the coordinate there was 3.
+struct WideFrame {
+    const OctreeSnapshot::WideNode* node;
+    std::int64_t cell[3];
+    double tMax[3];
+    std::uint32_t ahead;
+};
+
+constexpr int kMaxWideFrames = (kMaxLevels + 2) / 2 + 1;
+
+/// Axis a of entering the node with min corner `base` (cells 2^cellBits wide),
+/// which the ray leaves at nodeExit[a], with the ray inside it at t.
+inline void enterAxis(const Axes& ax, double t, WideFrame& f, int cellBits, const std::int64_t* base,
+                      const double* nodeExit, int a)
+{
+    const std::int64_t s = nodeSize(cellBits);
+    if (ax.step[a] == 0) {
+        f.cell[a] = ax.start[a] & ~(s - 1);
+        f.tMax[a] = std::numeric_limits<double>::infinity();
+        f.ahead |= (std::uint32_t(ax.start[a] >> cellBits) & 3u) << (2 * a); // not flipped
+        return;
+    }
+    const double c1 = ax.cross(a, base[a] + s), c2 = ax.cross(a, base[a] + 2 * s), c3 = ax.cross(a, base[a] + 3 * s);
+    const int crossed = int(c1 <= t) + int(c2 <= t) + int(c3 <= t);
+    const double exits[4] = {nodeExit[a], c1, c2, c3};
+    // Moving up the planes come in the order c1, c2, c3; moving down
+    // c3, c2, c1, and cell g exits at its min plane.
+    // (3 - crossed == crossed ^ 3 for crossed in 0..3.)
+    const std::int64_t g = crossed ^ (3 - 3 * ax.up[a]);
+    f.cell[a] = base[a] + g * s;
+    f.tMax[a] = exits[(g + ax.up[a]) & 3];
+    f.ahead |= std::uint32_t(crossed) << (2 * a);
+}
+
+/// Into the node of nodeLevel with min corner `base`, which the ray leaves
+/// at times nodeExit: the cell holding the ray at t. `through` is the axis
+/// the ray entered the node through at t (the crossing of its near plane on
+/// that axis is t), or -1 when unknown: on that axis no inner plane is
+/// crossed yet (their crossings are later: farther planes), so the cell is
+/// the near one and its exit the first inner plane's crossing, which is
+/// enterAxis()'s result for one crossing instead of three.
+inline void enterNode(const Axes& ax, double t, WideFrame& f, int nodeLevel, const std::int64_t* base,
+                      const double* nodeExit, int through)
+{
+    const int cellBits = nodeLevel - 2;
+    f.ahead = 0;
+    if (through < 0) {
+        for (int a = 0; a < 3; ++a)
+            enterAxis(ax, t, f, cellBits, base, nodeExit, a);
+        return;
+    }
+    const int a = through;
+    const std::int64_t s = nodeSize(cellBits);
+    f.cell[a] = base[a] + (3 - 3 * ax.up[a]) * s;              // enterAxis()'s g for crossed = 0
+    f.tMax[a] = ax.cross(a, base[a] + (3 - 2 * ax.up[a]) * s); // c1 moving up, c3 moving down
+    enterAxis(ax, t, f, cellBits, base, nodeExit, int(a == 0));
+    enterAxis(ax, t, f, cellBits, base, nodeExit, 2 - int(a == 2));
+}
+
+/// enterNode() at t = 0 with the ray in the grid: the cell is the one
+/// holding Axes::start (the voxel the ray occupies just after t = 0, which
+/// is what enterAxis()'s count of crossed planes finds), and its exit time
+/// is the crossing of its exit plane, the same plane and formula as
+/// enterAxis()'s, so the frame is bitwise enterNode()'s, for one crossing per
+/// axis instead of three and no comparison.
+inline void enterAtStart(const Axes& ax, WideFrame& f, int nodeLevel)
+{
+    const int cellBits = nodeLevel - 2;
+    const std::int64_t s = nodeSize(cellBits);
+    std::uint32_t local = 0;
+    for (int a = 0; a < 3; ++a) {
+        f.cell[a] = ax.start[a] & ~(s - 1);
+        f.tMax[a] = ax.step[a] == 0 ? std::numeric_limits<double>::infinity() : ax.cross(a, f.cell[a] + ax.up[a] * s);
+        local |= (std::uint32_t(ax.start[a] >> cellBits) & 3u) << (2 * a);
+    }
+    f.ahead = local ^ ax.flip;
+}
+
+/// Steps frame g's cell along axis a (not parallel), one cell of 2^cellBits voxels.
+inline void advance(const Axes& ax, WideFrame& g, int cellBits, int a)
+{
+    g.ahead += 1u << (2 * a);
+    g.cell[a] += ax.step[a] * nodeSize(cellBits);
+    g.tMax[a] = ax.cross(a, g.cell[a] + ax.up[a] * nodeSize(cellBits));
+}
+
+/// The step out of frame g's cell at t = g.tMax[A], the earliest of its
+/// exit times: false, the cell stepped along A and any axis tied with it
+/// (through an edge or a corner diagonally), or true, one of them leaves
+/// the node (g untouched). A is a constant, so that each axis has its own
+/// code (no index to compute, well predicted branches).
+template <int A> inline bool leavesNode(const Axes& ax, WideFrame& g, int cellBits, double t)
+{
+    constexpr int B = A == 0 ? 1 : 0, C = A == 2 ? 1 : 2;
+    constexpr std::uint32_t kLast = 3u << (2 * A); // coordinate 3 along the ray: the node's last cell
+    const double* m = g.tMax;
+    if (std::min(m[B], m[C]) == t) { // a tie (rare)
+        const bool tieB = m[B] == t, tieC = m[C] == t;
+        const auto last = [&](int a) { return ((g.ahead >> (2 * a)) & 3u) == 3u; };
+        if ((g.ahead & kLast) == kLast || (tieB && last(B)) || (tieC && last(C)))
+            return true;
+        advance(ax, g, cellBits, A);
+        if (tieB)
+            advance(ax, g, cellBits, B);
+        if (tieC)
+            advance(ax, g, cellBits, C);
+        return false;
+    }
+    if ((g.ahead & kLast) == kLast)
+        return true;
+    advance(ax, g, cellBits, A);
+    return false;
+}
+
+/// Leaves the current (empty) cell of frame k at t, the earliest of its exit
+/// times: the axes whose exit time is t step together; when one of them
+/// leaves the frame's node, the parent frame steps instead (see above), and
+/// so on up. Returns the first axis stepped: one the next cell is entered
+/// through.
+inline int stepOut(const Axes& ax, WideFrame* path, int& k, int& level, double t)
+{
+    for (;;) {
+        WideFrame& g = path[k];
+        const double* m = g.tMax;
+        const int cellBits = level - 2;
+        int first;
+        bool out;
+        if (m[1] < m[0]) {
+            if (m[2] < m[1])
+                first = 2, out = leavesNode<2>(ax, g, cellBits, t);
+            else
+                first = 1, out = leavesNode<1>(ax, g, cellBits, t);
+        } else if (m[2] < m[0]) {
+            first = 2, out = leavesNode<2>(ax, g, cellBits, t);
+        } else {
+            first = 0, out = leavesNode<0>(ax, g, cellBits, t);
+        }
+        if (!out)
+            return first;
+        VOXTREE_ASSERT(k > 0); // the node is left: its parent cell steps
+        --k;
+        level += 2;
+    }
+}
+
+/// The bit, in its wide node, of the cell of 2^cellBits voxels holding Axes::start.
+inline std::uint64_t startCellBit(const Axes& ax, int cellBits)
+{
+    return cellBit(ax.start, cellBits);
+}
+
 /// One walk is one ray's whole state, so that castMany() can advance several
 /// in turn: run() stops after each descent into a child node (having
 /// prefetched it), so the next ray's work overlaps that cache miss; the
@@ -243,7 +431,7 @@ inline double stepLimit(double tExit, double maxT)
 class WideWalk {
 public:
     /// Clips the ray and enters the root; false when it is already done
-    /// (missed the grid or starts after maxT: no hit).
+    /// (missed the grid, starts after maxT, or ends in its first cell).
     /// Bit L of pauseLevels set: the walk pauses after each descent into a
     /// node of level L (wide nodes, or 2 for bricks), having prefetched it.
     bool begin(const OctreeSnapshot& snap, const LocalRay& ray, double maxT, std::uint32_t pauseLevels);
@@ -262,19 +450,6 @@ public:
     std::uint64_t visited() const { return mVisited; }
 
 private:
-    static constexpr int kMaxFrames = (kMaxLevels + 2) / 2 + 1;
-    /// Frame k of the path: the node of level top - 2k (the last one a
-    /// brick, whose cells are voxels), its current cell's min corner and
-    /// the times the ray leaves that cell.
-    struct Frame {
-        const OctreeSnapshot::WideNode* node;
-        std::int64_t cell[3];
-        double tMax[3];
-    };
-
-    static void enter(const Axes& ax, double t, Frame& f, int nodeLevel, const std::int64_t* base,
-                      const double* nodeExit);
-    static void enterAtStart(const Axes& ax, Frame& f, int nodeLevel);
     bool hitIn(const std::int64_t* cell, std::int64_t s);
 
     const OctreeSnapshot* mSnap = nullptr;
@@ -282,55 +457,14 @@ private:
     Axes mAx;
     double mT = 0.0, mLimit = 0.0;         ///< the time reached, stepLimit()
     int mK = 0, mLevel = 0;                ///< the current frame and its node's level
+    int mThrough = -1;                     ///< the axis the current cell was entered through, or -1
     const std::uint64_t* mBrick = nullptr; ///< the brick of the last frame, at level 2
     std::uint32_t mPauseLevels = 0;
     const void* mNext = nullptr; ///< the node the walk reads first when it resumes
     std::uint64_t mVisited = 0;
     std::optional<LocalRayHit> mResult;
-    Frame mPath[kMaxFrames];
+    WideFrame mPath[kMaxWideFrames];
 };
-
-/// Into the node of nodeLevel with min corner `base`, which the ray leaves
-/// at times nodeExit: the cell holding the ray at t.
-inline void WideWalk::enter(const Axes& ax, double t, Frame& f, int nodeLevel, const std::int64_t* base,
-                            const double* nodeExit)
-{
-    constexpr double kInf = std::numeric_limits<double>::infinity();
-    const std::int64_t s = nodeSize(nodeLevel - 2);
-    for (int a = 0; a < 3; ++a) {
-        if (ax.step[a] == 0) {
-            f.cell[a] = ax.start[a] & ~(s - 1);
-            f.tMax[a] = kInf;
-            continue;
-        }
-        const double c1 = ax.cross(a, base[a] + s), c2 = ax.cross(a, base[a] + 2 * s),
-                     c3 = ax.cross(a, base[a] + 3 * s);
-        const int crossed = int(c1 <= t) + int(c2 <= t) + int(c3 <= t);
-        const double exits[4] = {nodeExit[a], c1, c2, c3};
-        // Moving up the planes come in the order c1, c2, c3; moving down
-        // c3, c2, c1, and cell g exits at its min plane.
-        // (3 - crossed == crossed ^ 3 for crossed in 0..3.)
-        const std::int64_t g = crossed ^ (3 - 3 * ax.up[a]);
-        f.cell[a] = base[a] + g * s;
-        f.tMax[a] = exits[(g + ax.up[a]) & 3];
-    }
-}
-
-/// enter() at t = 0 with the ray in the grid: the cell is the one holding
-/// Axes::start (the voxel the ray occupies just after t = 0, which is what
-/// enter()'s count of crossed planes finds), and its exit time is the
-/// crossing of its exit plane, the same plane and formula as enter()'s, so
-/// the frame is bitwise enter()'s, for one crossing per axis instead of three
-/// and no comparison.
-inline void WideWalk::enterAtStart(const Axes& ax, Frame& f, int nodeLevel)
-{
-    constexpr double kInf = std::numeric_limits<double>::infinity();
-    const std::int64_t s = nodeSize(nodeLevel - 2);
-    for (int a = 0; a < 3; ++a) {
-        f.cell[a] = ax.start[a] & ~(s - 1);
-        f.tMax[a] = ax.step[a] == 0 ? kInf : ax.cross(a, f.cell[a] + ax.up[a] * s);
-    }
-}
 
 /// The hit in the solid cell [cell, cell + s) per axis, entered at mT.
 inline bool WideWalk::hitIn(const std::int64_t* cell, std::int64_t s)
@@ -368,31 +502,61 @@ inline bool WideWalk::begin(const OctreeSnapshot& snap, const LocalRay& ray, dou
     mAx = Axes(ray);
     mVisited = 0;
     mResult.reset();
-    double tExit = 0.0;
-    if (!mAx.clip(snap.size(), maxT, mT, tExit))
-        return false;
-    mLimit = stepLimit(tExit, maxT);
+    mT = 0.0;
+    mThrough = -1;
     const int top = snap.wideTopLevel();
-    mPath[0].node = &snap.wideNodes(top)[0];
-    mNext = mPath[0].node;
-    if (mT == 0.0) {
-        enterAtStart(mAx, mPath[0], top);
+    const OctreeSnapshot::WideNode* node = &snap.wideNodes(top)[0];
+    int level = top;
+    const int inside = mAx.segmentLevel(snap.size(), maxT);
+    if (inside >= 0) {
+        // As traverseWideSingle(), but not into a pause level (its node
+        // may miss the cache: run() reads it after the prefetch).
+        mLimit = stepLimit(kInf, maxT);
+        for (; level > inside && !((pauseLevels >> (level - 2)) & 1u); level -= 2) {
+            const int cellBits = level - 2;
+            const std::uint64_t bit = startCellBit(mAx, cellBits);
+            const OctreeSnapshot::WideNode& n = *node;
+            if (!(n.occupied & bit)) {
+                ++mVisited;
+                return false; // no hit
+            }
+            if (n.full & bit) {
+                const std::int64_t s = nodeSize(cellBits);
+                const std::int64_t cell[3] = {mAx.start[0] & ~(s - 1), mAx.start[1] & ~(s - 1),
+                                              mAx.start[2] & ~(s - 1)};
+                hitIn(cell, s);
+                return false;
+            }
+            node = &snap.wideNodes(cellBits)[n.first + popcount64((n.occupied & ~n.full) & (bit - 1))];
+        }
+        mPath[0].node = node;
+        enterAtStart(mAx, mPath[0], level);
     } else {
-        const std::int64_t zero[3] = {0, 0, 0};
-        double rootExit[3];
-        for (int a = 0; a < 3; ++a)
-            rootExit[a] = mAx.step[a] == 0 ? kInf : mAx.cross(a, mAx.step[a] > 0 ? nodeSize(top) : 0);
-        enter(mAx, mT, mPath[0], top, zero, rootExit);
+        double tExit = 0.0;
+        if (!mAx.clip(snap.size(), maxT, mT, tExit))
+            return false;
+        mLimit = stepLimit(tExit, maxT);
+        mPath[0].node = node;
+        if (mT == 0.0) {
+            enterAtStart(mAx, mPath[0], top);
+        } else {
+            const std::int64_t zero[3] = {0, 0, 0};
+            double rootExit[3];
+            for (int a = 0; a < 3; ++a)
+                rootExit[a] = mAx.step[a] == 0 ? kInf : mAx.cross(a, mAx.step[a] > 0 ? nodeSize(top) : 0);
+            enterNode(mAx, mT, mPath[0], top, zero, rootExit, -1);
+        }
     }
+    mNext = node;
     mK = 0;
-    mLevel = top;
+    mLevel = level;
     return true;
 }
 
 inline bool WideWalk::run()
 {
     // The hot state in locals (written back when the walk stops).
-    int k = mK, level = mLevel;
+    int k = mK, level = mLevel, through = mThrough;
     const std::uint64_t* brick = mBrick;
     // The brick's bits: a walk in a brick resumes just after descending.
     std::uint64_t bits = level == OctreeSnapshot::kBrickLevel ? *brick : 0;
@@ -404,15 +568,17 @@ inline bool WideWalk::run()
     const auto stop = [&] {
         mK = k;
         mLevel = level;
+        mThrough = through;
         mBrick = brick;
         mT = t;
         mVisited = visited;
     };
     for (;;) {
-        Frame& f = mPath[k];
+        WideFrame& f = mPath[k];
+        const std::uint32_t cell = f.ahead ^ ax.flip;
         if (level > OctreeSnapshot::kBrickLevel) {
             const int cellBits = level - 2;
-            const std::uint64_t bit = cellBit(f.cell, cellBits);
+            const std::uint64_t bit = std::uint64_t{1} << kWideCell[cell];
             const OctreeSnapshot::WideNode& n = *f.node;
             if (n.occupied & bit) {
                 if (n.full & bit) {
@@ -420,7 +586,7 @@ inline bool WideWalk::run()
                     return hitIn(f.cell, nodeSize(cellBits));
                 }
                 const std::uint32_t slot = n.first + popcount64((n.occupied & ~n.full) & (bit - 1));
-                Frame& child = mPath[k + 1];
+                WideFrame& child = mPath[k + 1];
                 const bool pause = (mPauseLevels >> cellBits) & 1u;
                 if (cellBits > OctreeSnapshot::kBrickLevel) {
                     child.node = &mSnap->wideNodes(cellBits)[slot];
@@ -432,7 +598,7 @@ inline bool WideWalk::run()
                 if (t == 0.0) // only before the first step (see enterAtStart)
                     enterAtStart(ax, child, cellBits);
                 else
-                    enter(ax, t, child, cellBits, f.cell, f.tMax);
+                    enterNode(ax, t, child, cellBits, f.cell, f.tMax, through);
                 ++k;
                 level = cellBits;
                 if (pause) {
@@ -443,13 +609,11 @@ inline bool WideWalk::run()
                     bits = *brick;
                 continue;
             }
-        } else if ((bits >> brickBit(std::uint32_t(f.cell[0]), std::uint32_t(f.cell[1]), std::uint32_t(f.cell[2]))) &
-                   1u) {
+        } else if ((bits >> cell) & 1u) { // brickBit() of the voxel
             stop();
             return hitIn(f.cell, 1);
         }
-        // An empty cell: leave it at the earliest exit time, the tied axes
-        // together, and leave every node it steps out of the same way.
+        // An empty cell: leave it at the earliest exit time.
         ++visited;
         const double tNext = std::min(f.tMax[0], std::min(f.tMax[1], f.tMax[2]));
         if (!(tNext < limit)) {
@@ -457,33 +621,7 @@ inline bool WideWalk::run()
             return true; // no hit
         }
         t = tNext;
-        for (;;) {
-            Frame& g = mPath[k];
-            const std::int64_t s = nodeSize(level - 2);
-            const auto leave = [&](int a) {
-                const std::int64_t before = g.cell[a], after = before + ax.step[a] * s;
-                g.cell[a] = after;
-                g.tMax[a] = ax.cross(a, after + ax.up[a] * s);
-                return before ^ after;
-            };
-            // The first axis to leave, then any tied with it (rare, so
-            // tested once for both and well predicted).
-            const double* m = g.tMax;
-            const int first = m[1] < m[0] ? (m[2] < m[1] ? 2 : 1) : (m[2] < m[0] ? 2 : 0);
-            const int other1 = int(first == 0), other2 = 2 - int(first == 2);
-            std::int64_t moved = leave(first);
-            if (std::min(g.tMax[other1], g.tMax[other2]) == t) { // a tie
-                if (g.tMax[other1] == t)
-                    moved |= leave(other1);
-                if (g.tMax[other2] == t)
-                    moved |= leave(other2);
-            }
-            if ((moved >> level) == 0)
-                break; // still inside the node
-            VOXTREE_ASSERT(k > 0);
-            --k;
-            level += 2;
-        }
+        through = stepOut(ax, mPath, k, level, t);
     }
 }
 
@@ -499,7 +637,6 @@ std::optional<LocalRayHit> traverseWideSingle(const OctreeSnapshot& snap, const 
     const std::int64_t size = snap.size();
     const Axes ax(ray);
     const int* step = ax.step;
-    const std::int64_t* up = ax.up;
     const std::int64_t* start = ax.start;
     const auto cross = [&](int a, std::int64_t b) { return ax.cross(a, b); };
     std::uint64_t visited = 0;
@@ -508,55 +645,7 @@ std::optional<LocalRayHit> traverseWideSingle(const OctreeSnapshot& snap, const 
             *steps = visited;
         return r;
     };
-
-    double t = 0.0, tExit = kInf;
-    if (!ax.clip(size, maxT, t, tExit))
-        return done(std::nullopt);
-    const double limit = stepLimit(tExit, maxT);
-    const int top = snap.wideTopLevel();
-
-    // The path: frame k is the node of level top - 2k (the last one a
-    // brick, whose cells are voxels), its current cell's min corner and
-    // the times the ray leaves that cell.
-    struct Frame {
-        const OctreeSnapshot::WideNode* node;
-        std::int64_t cell[3];
-        double tMax[3];
-    };
-    constexpr int kMaxFrames = (kMaxLevels + 2) / 2 + 1;
-    Frame path[kMaxFrames];
-    const std::span<const std::uint64_t> bricks = snap.bricks();
-    std::uint64_t brick = 0;
-
-    // Into the node of nodeLevel with min corner `base`, which the ray
-    // leaves at times nodeExit: the cell holding the ray at t.
-    const auto enter = [&](Frame& f, int nodeLevel, const std::int64_t* base, const double* nodeExit) {
-        const std::int64_t s = nodeSize(nodeLevel - 2);
-        for (int a = 0; a < 3; ++a) {
-            if (step[a] == 0) {
-                f.cell[a] = start[a] & ~(s - 1);
-                f.tMax[a] = kInf;
-                continue;
-            }
-            const double c1 = cross(a, base[a] + s), c2 = cross(a, base[a] + 2 * s), c3 = cross(a, base[a] + 3 * s);
-            const int crossed = int(c1 <= t) + int(c2 <= t) + int(c3 <= t);
-            const double exits[4] = {nodeExit[a], c1, c2, c3};
-            // Moving up the planes come in the order c1, c2, c3; moving down
-            // c3, c2, c1, and cell g exits at its min plane.
-            // (3 - crossed == crossed ^ 3 for crossed in 0..3.)
-            const std::int64_t g = crossed ^ (3 - 3 * up[a]);
-            f.cell[a] = base[a] + g * s;
-            f.tMax[a] = exits[(g + up[a]) & 3];
-        }
-    };
-    // enter() at t = 0 (see WideWalk::enterAtStart).
-    const auto enterAtStart = [&](Frame& f, int nodeLevel) {
-        const std::int64_t s = nodeSize(nodeLevel - 2);
-        for (int a = 0; a < 3; ++a) {
-            f.cell[a] = start[a] & ~(s - 1);
-            f.tMax[a] = step[a] == 0 ? kInf : cross(a, f.cell[a] + up[a] * s);
-        }
-    };
+    double t = 0.0;
     // The hit in the solid cell [cell, cell + s) per axis, entered at t.
     const auto hitIn = [&](const std::int64_t* cell, std::int64_t s) {
         std::int64_t w[3];
@@ -565,78 +654,89 @@ std::optional<LocalRayHit> traverseWideSingle(const OctreeSnapshot& snap, const 
         return done(enteredHit(w, step, t, cross));
     };
 
-    path[0].node = &snap.wideNodes(top)[0];
-    if (t == 0.0) {
-        enterAtStart(path[0], top);
+    const int top = snap.wideTopLevel();
+    WideFrame path[kMaxWideFrames];
+    const OctreeSnapshot::WideNode* node = &snap.wideNodes(top)[0];
+    int level = top; // of frame k's node
+    double limit = 0.0;
+    const int inside = ax.segmentLevel(size, maxT);
+    if (inside >= 0) {
+        // The nodes of the levels above `inside` hold the whole segment:
+        // the walk would never leave their start cells (see segmentLevel),
+        // so they get no frame and no exit times, only the start cell's bit;
+        // what happens there is what the walk would do (an empty cell: one
+        // cell visited, then the segment ends; a full one: the hit at 0).
+        limit = stepLimit(kInf, maxT); // tExit > maxT
+        for (; level > inside; level -= 2) {
+            const int cellBits = level - 2;
+            const std::uint64_t bit = startCellBit(ax, cellBits);
+            const OctreeSnapshot::WideNode& n = *node;
+            if (!(n.occupied & bit)) {
+                ++visited;
+                return done(std::nullopt);
+            }
+            if (n.full & bit) {
+                const std::int64_t s = nodeSize(cellBits);
+                const std::int64_t cell[3] = {start[0] & ~(s - 1), start[1] & ~(s - 1), start[2] & ~(s - 1)};
+                return hitIn(cell, s);
+            }
+            node = &snap.wideNodes(cellBits)[n.first + popcount64((n.occupied & ~n.full) & (bit - 1))];
+        }
+        path[0].node = node;
+        enterAtStart(ax, path[0], level);
     } else {
-        const std::int64_t zero[3] = {0, 0, 0};
-        double rootExit[3];
-        for (int a = 0; a < 3; ++a)
-            rootExit[a] = step[a] == 0 ? kInf : cross(a, step[a] > 0 ? nodeSize(top) : 0);
-        enter(path[0], top, zero, rootExit);
+        double tExit = kInf;
+        if (!ax.clip(size, maxT, t, tExit))
+            return done(std::nullopt);
+        limit = stepLimit(tExit, maxT);
+        path[0].node = node;
+        if (t == 0.0) {
+            enterAtStart(ax, path[0], top);
+        } else {
+            const std::int64_t zero[3] = {0, 0, 0};
+            double rootExit[3];
+            for (int a = 0; a < 3; ++a)
+                rootExit[a] = step[a] == 0 ? kInf : cross(a, step[a] > 0 ? nodeSize(top) : 0);
+            enterNode(ax, t, path[0], top, zero, rootExit, -1);
+        }
     }
-    int k = 0, level = top; // the current frame and its node's level
+    const std::span<const std::uint64_t> bricks = snap.bricks();
+    std::uint64_t brick = 0;
+    int k = 0, through = -1; // the current frame, the axis its cell was entered through
     for (;;) {
-        Frame& f = path[k];
+        WideFrame& f = path[k];
+        const std::uint32_t cell = f.ahead ^ ax.flip;
         if (level > OctreeSnapshot::kBrickLevel) {
             const int cellBits = level - 2;
-            const std::uint64_t bit = cellBit(f.cell, cellBits);
+            const std::uint64_t bit = std::uint64_t{1} << kWideCell[cell];
             const OctreeSnapshot::WideNode& n = *f.node;
             if (n.occupied & bit) {
                 if (n.full & bit)
                     return hitIn(f.cell, nodeSize(cellBits));
                 const std::uint32_t slot = n.first + popcount64((n.occupied & ~n.full) & (bit - 1));
-                Frame& child = path[k + 1];
+                WideFrame& child = path[k + 1];
                 if (cellBits > OctreeSnapshot::kBrickLevel)
                     child.node = &snap.wideNodes(cellBits)[slot];
                 else
                     brick = bricks[slot];
                 if (t == 0.0) // only before the first step
-                    enterAtStart(child, cellBits);
+                    enterAtStart(ax, child, cellBits);
                 else
-                    enter(child, cellBits, f.cell, f.tMax);
+                    enterNode(ax, t, child, cellBits, f.cell, f.tMax, through);
                 ++k;
                 level = cellBits;
                 continue;
             }
-        } else if ((brick >> brickBit(std::uint32_t(f.cell[0]), std::uint32_t(f.cell[1]), std::uint32_t(f.cell[2]))) &
-                   1u) {
+        } else if ((brick >> cell) & 1u) { // brickBit() of the voxel
             return hitIn(f.cell, 1);
         }
-        // An empty cell: leave it at the earliest exit time, the tied axes
-        // together, and leave every node it steps out of the same way.
+        // An empty cell: leave it at the earliest exit time.
         ++visited;
         const double tNext = std::min(f.tMax[0], std::min(f.tMax[1], f.tMax[2]));
         if (!(tNext < limit))
             return done(std::nullopt);
         t = tNext;
-        for (;;) {
-            Frame& g = path[k];
-            const std::int64_t s = nodeSize(level - 2);
-            const auto leave = [&](int a) {
-                const std::int64_t before = g.cell[a], after = before + step[a] * s;
-                g.cell[a] = after;
-                g.tMax[a] = cross(a, after + up[a] * s);
-                return before ^ after;
-            };
-            // The first axis to leave, then any tied with it (rare, so
-            // tested once for both and well predicted).
-            const double* m = g.tMax;
-            const int first = m[1] < m[0] ? (m[2] < m[1] ? 2 : 1) : (m[2] < m[0] ? 2 : 0);
-            const int other1 = int(first == 0), other2 = 2 - int(first == 2);
-            std::int64_t moved = leave(first);
-            if (std::min(g.tMax[other1], g.tMax[other2]) == t) { // a tie
-                if (g.tMax[other1] == t)
-                    moved |= leave(other1);
-                if (g.tMax[other2] == t)
-                    moved |= leave(other2);
-            }
-            if ((moved >> level) == 0)
-                break; // still inside the node
-            VOXTREE_ASSERT(k > 0);
-            --k;
-            level += 2;
-        }
+        through = stepOut(ax, path, k, level, t);
     }
 }
 
