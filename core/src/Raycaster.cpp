@@ -362,12 +362,13 @@ inline void advance(const Axes& ax, WideFrame& g, int cellBits, int a)
 /// (through an edge or a corner diagonally), or true, one of them leaves
 /// the node (g untouched). A is a constant, so that each axis has its own
 /// code (no index to compute, well predicted branches).
-template <int A> inline bool leavesNode(const Axes& ax, WideFrame& g, int cellBits, double t)
+template <int A> inline bool leavesNode(const Axes& ax, WideFrame& g, int cellBits, double t, bool& tied)
 {
     constexpr int B = A == 0 ? 1 : 0, C = A == 2 ? 1 : 2;
     constexpr std::uint32_t kLast = 3u << (2 * A); // coordinate 3 along the ray: the node's last cell
     const double* m = g.tMax;
     if (std::min(m[B], m[C]) == t) { // a tie (rare)
+        tied = true;
         const bool tieB = m[B] == t, tieC = m[C] == t;
         const auto last = [&](int a) { return ((g.ahead >> (2 * a)) & 3u) == 3u; };
         if ((g.ahead & kLast) == kLast || (tieB && last(B)) || (tieC && last(C)))
@@ -389,9 +390,16 @@ template <int A> inline bool leavesNode(const Axes& ax, WideFrame& g, int cellBi
 /// times: the axes whose exit time is t step together; when one of them
 /// leaves the frame's node, the parent frame steps instead (see above), and
 /// so on up. Returns the first axis stepped: one the next cell is entered
-/// through.
-inline int stepOut(const Axes& ax, WideFrame* path, int& k, int& level, double t)
+/// through. `reusable` receives the last frame that the step left along that
+/// axis alone (no tie on the way), or k when there is none: such a frame
+/// still holds, on the two other axes, the cell and exit time the ray has
+/// just after t (it crossed no plane of theirs at t), and its next node
+/// (the same parent's next cell, or below it) has the same planes on those
+/// axes, so re-entering it needs only the entry axis (enterNext()).
+inline int stepOut(const Axes& ax, WideFrame* path, int& k, int& level, double t, int& reusable)
 {
+    const int from = k;
+    bool tied = false;
     for (;;) {
         WideFrame& g = path[k];
         const double* m = g.tMax;
@@ -400,20 +408,33 @@ inline int stepOut(const Axes& ax, WideFrame* path, int& k, int& level, double t
         bool out;
         if (m[1] < m[0]) {
             if (m[2] < m[1])
-                first = 2, out = leavesNode<2>(ax, g, cellBits, t);
+                first = 2, out = leavesNode<2>(ax, g, cellBits, t, tied);
             else
-                first = 1, out = leavesNode<1>(ax, g, cellBits, t);
+                first = 1, out = leavesNode<1>(ax, g, cellBits, t, tied);
         } else if (m[2] < m[0]) {
-            first = 2, out = leavesNode<2>(ax, g, cellBits, t);
+            first = 2, out = leavesNode<2>(ax, g, cellBits, t, tied);
         } else {
-            first = 0, out = leavesNode<0>(ax, g, cellBits, t);
+            first = 0, out = leavesNode<0>(ax, g, cellBits, t, tied);
         }
-        if (!out)
+        if (!out) {
+            reusable = tied ? k : from;
             return first;
+        }
         VOXTREE_ASSERT(k > 0); // the node is left: its parent cell steps
         --k;
         level += 2;
     }
+}
+
+/// Into the node of nodeLevel with min corner `base`, entered at t through
+/// axis a, in a frame that stepOut() left reusable: enterNode()'s frame,
+/// bitwise (axis a as there; the other two kept, see stepOut()).
+inline void enterNext(const Axes& ax, WideFrame& f, int nodeLevel, const std::int64_t* base, int a)
+{
+    const std::int64_t s = nodeSize(nodeLevel - 2);
+    f.cell[a] = base[a] + (3 - 3 * ax.up[a]) * s;
+    f.tMax[a] = ax.cross(a, base[a] + (3 - 2 * ax.up[a]) * s);
+    f.ahead &= ~(3u << (2 * a));
 }
 
 /// The bit, in its wide node, of the cell of 2^cellBits voxels holding Axes::start.
@@ -458,6 +479,7 @@ private:
     double mT = 0.0, mLimit = 0.0;         ///< the time reached, stepLimit()
     int mK = 0, mLevel = 0;                ///< the current frame and its node's level
     int mThrough = -1;                     ///< the axis the current cell was entered through, or -1
+    int mReusable = 0;                     ///< see stepOut()
     const std::uint64_t* mBrick = nullptr; ///< the brick of the last frame, at level 2
     std::uint32_t mPauseLevels = 0;
     const void* mNext = nullptr; ///< the node the walk reads first when it resumes
@@ -504,6 +526,7 @@ inline bool WideWalk::begin(const OctreeSnapshot& snap, const LocalRay& ray, dou
     mResult.reset();
     mT = 0.0;
     mThrough = -1;
+    mReusable = 0;
     const int top = snap.wideTopLevel();
     const OctreeSnapshot::WideNode* node = &snap.wideNodes(top)[0];
     int level = top;
@@ -556,7 +579,7 @@ inline bool WideWalk::begin(const OctreeSnapshot& snap, const LocalRay& ray, dou
 inline bool WideWalk::run()
 {
     // The hot state in locals (written back when the walk stops).
-    int k = mK, level = mLevel, through = mThrough;
+    int k = mK, level = mLevel, through = mThrough, reusable = mReusable;
     const std::uint64_t* brick = mBrick;
     // The brick's bits: a walk in a brick resumes just after descending.
     std::uint64_t bits = level == OctreeSnapshot::kBrickLevel ? *brick : 0;
@@ -564,11 +587,12 @@ inline bool WideWalk::run()
     const double limit = mLimit;
     std::uint64_t visited = mVisited;
     // A copy: the compiler then knows the path's stores cannot change it.
-    const Axes ax = mAx;
+    const Axes& __restrict ax = mAx;
     const auto stop = [&] {
         mK = k;
         mLevel = level;
         mThrough = through;
+        mReusable = reusable;
         mBrick = brick;
         mT = t;
         mVisited = visited;
@@ -597,6 +621,8 @@ inline bool WideWalk::run()
                 }
                 if (t == 0.0) // only before the first step (see enterAtStart)
                     enterAtStart(ax, child, cellBits);
+                else if (k + 1 <= reusable)
+                    enterNext(ax, child, cellBits, f.cell, through);
                 else
                     enterNode(ax, t, child, cellBits, f.cell, f.tMax, through);
                 ++k;
@@ -621,7 +647,7 @@ inline bool WideWalk::run()
             return true; // no hit
         }
         t = tNext;
-        through = stepOut(ax, mPath, k, level, t);
+        through = stepOut(ax, mPath, k, level, t, reusable);
     }
 }
 
@@ -703,6 +729,36 @@ std::optional<LocalRayHit> traverseWideSingle(const OctreeSnapshot& snap, const 
     const std::span<const std::uint64_t> bricks = snap.bricks();
     std::uint64_t brick = 0;
     int k = 0, through = -1; // the current frame, the axis its cell was entered through
+    int reusable = 0;        // see stepOut()
+    if (t == 0.0) {
+        // Down the start cells (before the first step, enterAtStart()), so
+        // that the loop below has no test of t == 0 in its descents.
+        for (;;) {
+            const WideFrame& f = path[k];
+            const std::uint32_t cell = f.ahead ^ ax.flip;
+            if (level == OctreeSnapshot::kBrickLevel) {
+                if ((brick >> cell) & 1u)
+                    return hitIn(f.cell, 1);
+                break;
+            }
+            const int cellBits = level - 2;
+            const std::uint64_t bit = std::uint64_t{1} << kWideCell[cell];
+            const OctreeSnapshot::WideNode& n = *f.node;
+            if (!(n.occupied & bit))
+                break; // the loop below tests it again and steps out of it
+            if (n.full & bit)
+                return hitIn(f.cell, nodeSize(cellBits));
+            const std::uint32_t slot = n.first + popcount64((n.occupied & ~n.full) & (bit - 1));
+            WideFrame& child = path[k + 1];
+            if (cellBits > OctreeSnapshot::kBrickLevel)
+                child.node = &snap.wideNodes(cellBits)[slot];
+            else
+                brick = bricks[slot];
+            enterAtStart(ax, child, cellBits);
+            ++k;
+            level = cellBits;
+        }
+    }
     for (;;) {
         WideFrame& f = path[k];
         const std::uint32_t cell = f.ahead ^ ax.flip;
@@ -719,8 +775,8 @@ std::optional<LocalRayHit> traverseWideSingle(const OctreeSnapshot& snap, const 
                     child.node = &snap.wideNodes(cellBits)[slot];
                 else
                     brick = bricks[slot];
-                if (t == 0.0) // only before the first step
-                    enterAtStart(ax, child, cellBits);
+                if (k + 1 <= reusable) // t > 0 (see above)
+                    enterNext(ax, child, cellBits, f.cell, through);
                 else
                     enterNode(ax, t, child, cellBits, f.cell, f.tMax, through);
                 ++k;
@@ -736,7 +792,7 @@ std::optional<LocalRayHit> traverseWideSingle(const OctreeSnapshot& snap, const 
         if (!(tNext < limit))
             return done(std::nullopt);
         t = tNext;
-        through = stepOut(ax, path, k, level, t);
+        through = stepOut(ax, path, k, level, t, reusable);
     }
 }
 
