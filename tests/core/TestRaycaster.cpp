@@ -17,6 +17,7 @@
 #include <limits>
 #include <optional>
 #include <random>
+#include <tuple>
 #include <vector>
 
 using namespace voxtree;
@@ -905,6 +906,265 @@ private slots:
         }
         QCOMPARE(steps, singleSteps);
         QVERIFY2(hits > 100 && hits < 270, qPrintable(QString::number(hits)));
+    }
+
+    void shortSegmentsInsideTheGrid_data()
+    {
+        QTest::addColumn<int>("levels");
+        for (int levels : {3, 4, 5, 6, 8, 10, kMaxLevels})
+            QTest::addRow("levels %d", levels) << levels;
+    }
+    void shortSegmentsInsideTheGrid()
+    {
+        // Segments [0, maxT] that stay 2 voxels or more inside the grid: the
+        // walks give no exit times to the nodes above the one holding the
+        // segment and do not clip the ray. Segments ending exactly on node
+        // planes of every level (a voxel entered exactly at maxT is a hit),
+        // one ulp before and after them, exactly 2 voxels from the grid's
+        // faces and an ulp closer, from inside full nodes of the levels above
+        // (a hit at 0) and in empty ones, through node edges and corners
+        // (ties): castLocal and castMany give the brute force's hits, bit for
+        // bit, and visit the same number of cells.
+        QFETCH(int, levels);
+        std::mt19937_64 rng(9100 + std::uint64_t(levels));
+        Octree t(levels);
+        const std::int64_t n = t.size();
+        std::uniform_int_distribution<std::int64_t> coord(0, n - 1);
+        for (std::int64_t i = 0; i < std::min<std::int64_t>(400, n * n * n / 8); ++i)
+            t.setSolid(coord(rng), coord(rng), coord(rng), true);
+        for (int b = 0; b < 5; ++b) { // full nodes of several levels, up to 2^8
+            const int l = 1 + int(rng() % std::uint64_t(std::min(levels - 2, 8)));
+            const std::int64_t s = nodeSize(l);
+            const Index3 lo{coord(rng) & ~(s - 1), coord(rng) & ~(s - 1), coord(rng) & ~(s - 1)};
+            t.fillBox({lo, {lo.x + s - 1, lo.y + s - 1, lo.z + s - 1}});
+        }
+        const OctreeSnapshot snap(t);
+        const std::vector<Box> leaves = leafBoxes(t);
+        std::vector<LocalRay> rays;
+        std::vector<double> maxT;
+        std::normal_distribution<double> g;
+        const double lo = 2.0, hi = double(n) - 2.0; // origins 2 voxels inside
+        int inside = 0;
+        for (int i = 0; i < 1500; ++i) {
+            const Box& leaf = leaves[std::size_t(rng() % leaves.size())];
+            glm::dvec3 o;
+            for (int a = 0; a < 3; ++a) {
+                const std::int64_t vc = a == 0 ? leaf.min.x : a == 1 ? leaf.min.y : leaf.min.z;
+                const std::int64_t s = nodeSize(int(rng() % std::uint64_t(levels + 1)));
+                switch (rng() % 4) {
+                case 0: // on a node plane near the leaf
+                    o[a] = double((vc & ~(s - 1)) + (rng() % 2 ? s : 0));
+                    break;
+                case 1: // in the leaf (inside a full node: a hit at 0)
+                    o[a] = double(vc) + 0.5;
+                    break;
+                case 2:
+                    o[a] = std::uniform_real_distribution<double>(0.0, double(n))(rng);
+                    break;
+                default:
+                    o[a] = double(vc) + std::uniform_real_distribution<double>(-20.0, 20.0)(rng);
+                }
+                o[a] = std::clamp(o[a], lo, hi);
+            }
+            glm::dvec3 d;
+            do {
+                const int kind = int(rng() % 4);
+                for (int a = 0; a < 3; ++a)
+                    d[a] = kind == 0   ? g(rng)
+                           : kind == 1 ? double(int(rng() % 3) - 1) // axis and diagonal: ties at edges and corners
+                           : kind == 2 ? double(int(rng() % 5) - 2) * (rng() % 2 ? 1.0 : 4.0)
+                                       : double(a == 0   ? leaf.min.x
+                                                : a == 1 ? leaf.min.y
+                                                         : leaf.min.z) +
+                                             0.5 - o[a];
+            } while (d == glm::dvec3(0.0));
+            const LocalRay ray(o, d);
+            // The end: a node plane of a random level along a moving axis,
+            // the plane 2 voxels from the grid's face there, or anywhere
+            // within 70 voxels; exactly, or an ulp before or after.
+            int a = int(rng() % 3);
+            while (ray.parallel(a))
+                a = (a + 1) % 3;
+            const double along = std::uniform_real_distribution<double>(0.0, std::min(70.0, double(n) / 3.0))(rng);
+            const std::int64_t s = nodeSize(int(rng() % std::uint64_t(std::min(levels, 8) + 1)));
+            double end = 0.0;
+            switch (rng() % 4) {
+            case 3: { // where the ray enters its first solid voxel
+                const auto first = bruteForceLeaves(leaves, ray, kInf);
+                end = first ? first->t : along;
+                break;
+            }
+            case 0: {
+                const double p = o[a] + along * ray.direction()[a];
+                end = ray.crossing(a, std::int64_t(std::floor(p / double(s))) * s + (ray.step(a) > 0 ? s : 0));
+                break;
+            }
+            case 1:
+                end = ray.crossing(a, ray.step(a) > 0 ? n - 2 : 2);
+                break;
+            default:
+                end = along;
+            }
+            if (!(end >= 0.0))
+                end = along;
+            switch (rng() % 3) {
+            case 0:
+                end = std::nextafter(end, kInf);
+                break;
+            case 1:
+                end = std::max(0.0, std::nextafter(end, 0.0));
+                break;
+            }
+            rays.push_back(ray);
+            maxT.push_back(end);
+            bool in = true;
+            for (int b = 0; b < 3; ++b) {
+                const double e = o[b] + end * ray.direction()[b];
+                in = in && std::min(o[b], e) >= 2.0 && std::max(o[b], e) < double(n) - 2.0;
+            }
+            inside += in;
+        }
+        std::vector<std::optional<LocalRayHit>> many(rays.size());
+        std::uint64_t steps = 0, singleSteps = 0;
+        Raycaster::castMany(snap, rays, maxT, many, &steps);
+        OctreeSnapshot::Cursor cursor;
+        int hits = 0, atStart = 0, atEnd = 0;
+        for (std::size_t i = 0; i < rays.size(); ++i) {
+            std::uint64_t st = 0;
+            const auto single = Raycaster::castLocal(snap, rays[i], maxT[i], cursor, &st);
+            singleSteps += st;
+            const auto expected = bruteForceLeaves(leaves, rays[i], maxT[i]);
+            QVERIFY2(same(single, expected), qPrintable(QStringLiteral("ray %1 (maxT %2): castLocal %3, expected %4")
+                                                            .arg(i)
+                                                            .arg(maxT[i], 0, 'g', 17)
+                                                            .arg(describe(single), describe(expected))));
+            QVERIFY2(same(many[i], expected), qPrintable(QStringLiteral("ray %1 (maxT %2): castMany %3, expected %4")
+                                                             .arg(i)
+                                                             .arg(maxT[i], 0, 'g', 17)
+                                                             .arg(describe(many[i]), describe(expected))));
+            hits += expected.has_value();
+            atStart += expected && expected->t == 0.0;
+            atEnd += expected && expected->t == maxT[i] && maxT[i] > 0.0;
+        }
+        QCOMPARE(steps, singleSteps);
+        QVERIFY2(inside > (levels <= 4 ? 150 : 400) && hits > 150 && atStart > 20 && atEnd > 20,
+                 qPrintable(QStringLiteral("%1 segments inside, %2 hits, %3 at t = 0, %4 at maxT")
+                                .arg(inside)
+                                .arg(hits)
+                                .arg(atStart)
+                                .arg(atEnd)));
+    }
+
+    void nextNodesAlongEdgesAndCorners_data()
+    {
+        QTest::addColumn<int>("levels");
+        for (int levels : {1, 2, 4, 7, 10, kMaxLevels})
+            QTest::addRow("levels %d", levels) << levels;
+    }
+    void nextNodesAlongEdgesAndCorners()
+    {
+        // Long rays through sparse voxels that step from node to node of
+        // every level, along one axis (the next node keeps the other axes'
+        // cells) and through the edges and corners of nodes (ties: one axis
+        // leaves a node while another only leaves a cell), from lattice
+        // points (on node planes, their edges and corners) in directions
+        // with small integer components, from inside the grid and from
+        // outside it: castLocal and castMany give the brute force's hits.
+        QFETCH(int, levels);
+        std::mt19937_64 rng(9200 + std::uint64_t(levels));
+        Octree t(levels);
+        const std::int64_t n = t.size();
+        std::uniform_int_distribution<std::int64_t> coord(0, n - 1);
+        for (std::int64_t i = 0; i < std::min<std::int64_t>(250, std::max<std::int64_t>(1, n * n * n / 16)); ++i)
+            t.setSolid(coord(rng), coord(rng), coord(rng), true);
+        const OctreeSnapshot snap(t);
+        const std::vector<Box> leaves = leafBoxes(t);
+        std::vector<LocalRay> rays;
+        std::vector<double> maxT;
+        for (int i = 0; i < 1200; ++i) {
+            const std::int64_t s = nodeSize(int(rng() % std::uint64_t(std::max(levels - 1, 1) + 1)));
+            glm::dvec3 d;
+            do {
+                for (int a = 0; a < 3; ++a)
+                    d[a] = double(int(rng() % 7) - 3);
+            } while (d == glm::dvec3(0.0));
+            glm::dvec3 o;
+            if (i % 2) {
+                for (int a = 0; a < 3; ++a) // a corner of a node of level log2(s), in or just outside the grid
+                    o[a] = double(std::clamp<std::int64_t>((coord(rng) & ~(s - 1)) + (rng() % 8 == 0 ? -s : 0), -s, n));
+            } else { // a lattice point m steps back from a corner of a solid voxel: through that corner
+                const Index3 v = leaves[std::size_t(rng() % leaves.size())].min;
+                const double m = double(1 + rng() % std::uint64_t(std::min<std::int64_t>(n, 64)));
+                o = glm::dvec3(double(v.x), double(v.y), double(v.z)) + double(rng() % 2) - m * d;
+            }
+            rays.emplace_back(o, d);
+            maxT.push_back(rng() % 3 == 0 ? double(s) * double(1 + rng() % 8) : kInf);
+        }
+        std::vector<std::optional<LocalRayHit>> many(rays.size());
+        std::uint64_t steps = 0, singleSteps = 0;
+        Raycaster::castMany(snap, rays, maxT, many, &steps);
+        OctreeSnapshot::Cursor cursor;
+        int hits = 0;
+        for (std::size_t i = 0; i < rays.size(); ++i) {
+            std::uint64_t st = 0;
+            const auto single = Raycaster::castLocal(snap, rays[i], maxT[i], cursor, &st);
+            singleSteps += st;
+            const auto expected = bruteForceLeaves(leaves, rays[i], maxT[i]);
+            QVERIFY2(same(single, expected), qPrintable(QStringLiteral("ray %1: castLocal %2, expected %3")
+                                                            .arg(i)
+                                                            .arg(describe(single), describe(expected))));
+            QVERIFY2(same(many[i], expected), qPrintable(QStringLiteral("ray %1: castMany %2, expected %3")
+                                                             .arg(i)
+                                                             .arg(describe(many[i]), describe(expected))));
+            hits += expected.has_value();
+        }
+        QCOMPARE(steps, singleSteps);
+        QVERIFY2(hits > 20, qPrintable(QString::number(hits)));
+    }
+
+    void worldRaysFarOutWithTinyAndHugeVoxels()
+    {
+        // Raycaster::cast in world units on frames a million metres out (1 mm
+        // voxels) and 2^40 voxels out (1 km voxels), short and long rays from
+        // inside the grid: each hit is the brute force's on the same local
+        // ray (LocalRay::fromWorld), distance = t * voxel size.
+        std::mt19937_64 rng(9300);
+        for (const auto& [size, origin, levels] :
+             {std::tuple{0.001, std::int64_t{1'000'000'000}, 12}, std::tuple{1000.0, std::int64_t{1} << 40, 9},
+              std::tuple{0.001, -(std::int64_t{1} << 40), kMaxLevels}}) {
+            VoxelGrid grid(levels, GridFrame(size, {origin, -origin, origin / 2}));
+            const std::int64_t n = grid.tree().size();
+            std::uniform_int_distribution<std::int64_t> coord(0, n - 1);
+            for (int i = 0; i < 300; ++i)
+                grid.tree().setSolid(coord(rng), coord(rng), coord(rng), true);
+            grid.tree().fillBox({{n / 3, n / 3, n / 3}, {n / 3 + 40, n / 3 + 40, n / 3 + 40}});
+            const Raycaster rc(grid);
+            const std::vector<Box> leaves = leafBoxes(grid.tree());
+            std::normal_distribution<double> g;
+            int hits = 0;
+            for (int i = 0; i < 300; ++i) {
+                const Box& leaf = leaves[std::size_t(rng() % leaves.size())];
+                const Index3 v{leaf.min.x + std::int64_t(rng() % 60) - 30, leaf.min.y + std::int64_t(rng() % 60) - 30,
+                               leaf.min.z + std::int64_t(rng() % 60) - 30};
+                const glm::dvec3 centre = grid.frame().voxelCentre(v);
+                const glm::dvec3 d =
+                    i % 2 ? glm::dvec3(g(rng), g(rng), g(rng)) : grid.frame().voxelCentre(leaf.min) - centre;
+                const glm::dvec3 dir = d == glm::dvec3(0.0) ? glm::dvec3(0.0, 1.0, 0.0) : d;
+                const double maxDistance = i % 3 ? size * 48.0 : kInf;
+                const auto got = rc.cast(centre, dir, maxDistance);
+                const LocalRay local = LocalRay::fromWorld(grid.frame(), centre, dir);
+                const auto expected = bruteForceLeaves(leaves, local, maxDistance / size);
+                QVERIFY2(got.has_value() == expected.has_value(),
+                         qPrintable(QStringLiteral("ray %1: expected %2").arg(i).arg(describe(expected))));
+                if (!got)
+                    continue;
+                ++hits;
+                QCOMPARE(got->voxel, expected->voxel);
+                QCOMPARE(got->normal, expected->normal);
+                QCOMPARE(got->distance, expected->t * size);
+            }
+            QVERIFY2(hits > 100, qPrintable(QString::number(hits)));
+        }
     }
 
     void castManyChecksItsSpans()
