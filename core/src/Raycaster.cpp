@@ -225,6 +225,18 @@ constexpr std::array<std::uint8_t, 64> kWideCell = [] {
     return t;
 }();
 
+/// The bit of a node's cell with local coordinates x | y << 2 | z << 4:
+/// entry c for a wide node (OctreeSnapshot::wideCell()), 64 + c for a
+/// brick (brickBit(): c itself), so that one look-up serves both levels.
+constexpr std::array<std::uint8_t, 128> kCellBit = [] {
+    std::array<std::uint8_t, 128> t{};
+    for (unsigned i = 0; i < 64; ++i) {
+        t[i] = kWideCell[i];
+        t[64 + i] = std::uint8_t(i);
+    }
+    return t;
+}();
+
 /// The bit of the cell with min corner `cell` in a wide node whose cells
 /// are 2^cellBits voxels wide.
 inline std::uint64_t cellBit(const std::int64_t* cell, int cellBits)
@@ -481,6 +493,8 @@ private:
     int mThrough = -1;                     ///< the axis the current cell was entered through, or -1
     int mReusable = 0;                     ///< see stepOut()
     const std::uint64_t* mBrick = nullptr; ///< the brick of the last frame, at level 2
+    /// That brick as the frame's node: its voxels are full or empty cells.
+    OctreeSnapshot::WideNode mBrickNode;
     std::uint32_t mPauseLevels = 0;
     const void* mNext = nullptr; ///< the node the walk reads first when it resumes
     std::uint64_t mVisited = 0;
@@ -581,8 +595,12 @@ inline bool WideWalk::run()
     // The hot state in locals (written back when the walk stops).
     int k = mK, level = mLevel, through = mThrough, reusable = mReusable;
     const std::uint64_t* brick = mBrick;
-    // The brick's bits: a walk in a brick resumes just after descending.
-    std::uint64_t bits = level == OctreeSnapshot::kBrickLevel ? *brick : 0;
+    if (level == OctreeSnapshot::kBrickLevel) {
+        // A walk in a brick resumes just after descending (and may have
+        // been copied to another lane since: point the frame at this one).
+        mBrickNode.occupied = mBrickNode.full = *brick;
+        mPath[k].node = &mBrickNode;
+    }
     double t = mT;
     const double limit = mLimit;
     std::uint64_t visited = mVisited;
@@ -599,16 +617,16 @@ inline bool WideWalk::run()
     };
     for (;;) {
         WideFrame& f = mPath[k];
-        const std::uint32_t cell = f.ahead ^ ax.flip;
-        if (level > OctreeSnapshot::kBrickLevel) {
+        const std::uint32_t cell = (f.ahead ^ ax.flip) | (std::uint32_t(level == OctreeSnapshot::kBrickLevel) << 6);
+        const std::uint64_t bit = std::uint64_t{1} << kCellBit[cell];
+        const OctreeSnapshot::WideNode& n = *f.node;
+        if (n.occupied & bit) {
             const int cellBits = level - 2;
-            const std::uint64_t bit = std::uint64_t{1} << kWideCell[cell];
-            const OctreeSnapshot::WideNode& n = *f.node;
-            if (n.occupied & bit) {
-                if (n.full & bit) {
-                    stop();
-                    return hitIn(f.cell, nodeSize(cellBits));
-                }
+            if (n.full & bit) { // (every solid voxel of a brick)
+                stop();
+                return hitIn(f.cell, nodeSize(cellBits));
+            }
+            {
                 const std::uint32_t slot = n.first + popcount64((n.occupied & ~n.full) & (bit - 1));
                 WideFrame& child = mPath[k + 1];
                 const bool pause = (mPauseLevels >> cellBits) & 1u;
@@ -618,6 +636,7 @@ inline bool WideWalk::run()
                 } else {
                     brick = &mSnap->bricks()[slot];
                     mNext = brick;
+                    child.node = &mBrickNode;
                 }
                 if (t == 0.0) // only before the first step (see enterAtStart)
                     enterAtStart(ax, child, cellBits);
@@ -632,12 +651,9 @@ inline bool WideWalk::run()
                     return false;
                 }
                 if (level == OctreeSnapshot::kBrickLevel)
-                    bits = *brick;
+                    mBrickNode.occupied = mBrickNode.full = *brick;
                 continue;
             }
-        } else if ((bits >> cell) & 1u) { // brickBit() of the voxel
-            stop();
-            return hitIn(f.cell, 1);
         }
         // An empty cell: leave it at the earliest exit time.
         ++visited;
@@ -727,33 +743,30 @@ std::optional<LocalRayHit> traverseWideSingle(const OctreeSnapshot& snap, const 
         }
     }
     const std::span<const std::uint64_t> bricks = snap.bricks();
-    std::uint64_t brick = 0;
-    int k = 0, through = -1; // the current frame, the axis its cell was entered through
-    int reusable = 0;        // see stepOut()
+    OctreeSnapshot::WideNode brick; // the last frame's brick as its node: voxels are full or empty cells
+    int k = 0, through = -1;        // the current frame, the axis its cell was entered through
+    int reusable = 0;               // see stepOut()
     if (t == 0.0) {
         // Down the start cells (before the first step, enterAtStart()), so
         // that the loop below has no test of t == 0 in its descents.
         for (;;) {
             const WideFrame& f = path[k];
-            const std::uint32_t cell = f.ahead ^ ax.flip;
-            if (level == OctreeSnapshot::kBrickLevel) {
-                if ((brick >> cell) & 1u)
-                    return hitIn(f.cell, 1);
-                break;
-            }
-            const int cellBits = level - 2;
-            const std::uint64_t bit = std::uint64_t{1} << kWideCell[cell];
+            const std::uint32_t cell = (f.ahead ^ ax.flip) | (std::uint32_t(level == OctreeSnapshot::kBrickLevel) << 6);
+            const std::uint64_t bit = std::uint64_t{1} << kCellBit[cell];
             const OctreeSnapshot::WideNode& n = *f.node;
             if (!(n.occupied & bit))
                 break; // the loop below tests it again and steps out of it
+            const int cellBits = level - 2;
             if (n.full & bit)
                 return hitIn(f.cell, nodeSize(cellBits));
             const std::uint32_t slot = n.first + popcount64((n.occupied & ~n.full) & (bit - 1));
             WideFrame& child = path[k + 1];
-            if (cellBits > OctreeSnapshot::kBrickLevel)
+            if (cellBits > OctreeSnapshot::kBrickLevel) {
                 child.node = &snap.wideNodes(cellBits)[slot];
-            else
-                brick = bricks[slot];
+            } else {
+                brick.occupied = brick.full = bricks[slot];
+                child.node = &brick;
+            }
             enterAtStart(ax, child, cellBits);
             ++k;
             level = cellBits;
@@ -761,30 +774,28 @@ std::optional<LocalRayHit> traverseWideSingle(const OctreeSnapshot& snap, const 
     }
     for (;;) {
         WideFrame& f = path[k];
-        const std::uint32_t cell = f.ahead ^ ax.flip;
-        if (level > OctreeSnapshot::kBrickLevel) {
+        const std::uint32_t cell = (f.ahead ^ ax.flip) | (std::uint32_t(level == OctreeSnapshot::kBrickLevel) << 6);
+        const std::uint64_t bit = std::uint64_t{1} << kCellBit[cell];
+        const OctreeSnapshot::WideNode& n = *f.node;
+        if (n.occupied & bit) {
             const int cellBits = level - 2;
-            const std::uint64_t bit = std::uint64_t{1} << kWideCell[cell];
-            const OctreeSnapshot::WideNode& n = *f.node;
-            if (n.occupied & bit) {
-                if (n.full & bit)
-                    return hitIn(f.cell, nodeSize(cellBits));
-                const std::uint32_t slot = n.first + popcount64((n.occupied & ~n.full) & (bit - 1));
-                WideFrame& child = path[k + 1];
-                if (cellBits > OctreeSnapshot::kBrickLevel)
-                    child.node = &snap.wideNodes(cellBits)[slot];
-                else
-                    brick = bricks[slot];
-                if (k + 1 <= reusable) // t > 0 (see above)
-                    enterNext(ax, child, cellBits, f.cell, through);
-                else
-                    enterNode(ax, t, child, cellBits, f.cell, f.tMax, through);
-                ++k;
-                level = cellBits;
-                continue;
+            if (n.full & bit) // (every solid voxel of a brick)
+                return hitIn(f.cell, nodeSize(cellBits));
+            const std::uint32_t slot = n.first + popcount64((n.occupied & ~n.full) & (bit - 1));
+            WideFrame& child = path[k + 1];
+            if (cellBits > OctreeSnapshot::kBrickLevel) {
+                child.node = &snap.wideNodes(cellBits)[slot];
+            } else {
+                brick.occupied = brick.full = bricks[slot];
+                child.node = &brick;
             }
-        } else if ((brick >> cell) & 1u) { // brickBit() of the voxel
-            return hitIn(f.cell, 1);
+            if (k + 1 <= reusable) // t > 0 (see above)
+                enterNext(ax, child, cellBits, f.cell, through);
+            else
+                enterNode(ax, t, child, cellBits, f.cell, f.tMax, through);
+            ++k;
+            level = cellBits;
+            continue;
         }
         // An empty cell: leave it at the earliest exit time.
         ++visited;
