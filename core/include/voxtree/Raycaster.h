@@ -32,12 +32,16 @@
 //   ray leaves through it; the world entry point lies exactly on the entered
 //   face's plane.
 // Cost: O(nodes crossed). On a snapshot the DDA walks its 64-tree ray
-// index (OctreeSnapshot::WideNode): it keeps the current cell and its exit
-// times at every level of the path, so a step is a comparison of three times,
-// one crossing and a bit test, and entering a node 3 crossings per axis
-// (one for a ray that starts in the grid: its path down from the root is
-// set up from the start voxel's index). On the live tree each step is a
-// probe resumed from the cursor's path.
+// index (OctreeSnapshot::WideNode): it keeps the current cell, its exit
+// times and its coordinates in the node at every level of the path, so a
+// step is a comparison of three times, one crossing and a bit test, and
+// entering a node 3 crossings per axis, one on the axis it is entered
+// through, and only that one when the step went along one axis (the node
+// after the one the ray left: the other axes' cells and times carry over);
+// a ray that starts in the grid sets up its path from the start voxel's
+// index, and one whose whole segment [0, maxT] lies in a node (2 voxels
+// inside the grid) keeps no exit times above it. On the live tree each
+// step is a probe resumed from the cursor's path.
 
 #include <voxtree/GridFrame.h>
 #include <voxtree/LocalRay.h>
