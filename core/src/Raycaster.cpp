@@ -122,7 +122,7 @@ struct Axes {
             const double lo = std::min(o[a], e) - 2.0, hi = std::max(o[a], e) + 2.0;
             if (!(lo >= 0.0 && hi < double(size)))
                 return -1;
-            spread |= std::uint64_t(lo) ^ std::uint64_t(hi);
+            spread |= std::uint64_t(std::int64_t(lo) ^ std::int64_t(hi)); // both in [0, size): no unsigned conversion
         }
         const int bits = spread == 0 ? 0 : 64 - __builtin_clzll(spread);
         return std::max(4, bits + (bits & 1));
