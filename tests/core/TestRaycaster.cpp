@@ -930,7 +930,8 @@ private slots:
         Octree t(levels);
         const std::int64_t n = t.size();
         std::uniform_int_distribution<std::int64_t> coord(0, n - 1);
-        for (std::int64_t i = 0; i < std::min<std::int64_t>(400, n * n * n / 8); ++i)
+        const std::int64_t voxels = n > 1024 ? 400 : std::min<std::int64_t>(400, n * n * n / 8); // n^3 < 2^63
+        for (std::int64_t i = 0; i < voxels; ++i)
             t.setSolid(coord(rng), coord(rng), coord(rng), true);
         for (int b = 0; b < 5; ++b) { // full nodes of several levels, up to 2^8
             const int l = 1 + int(rng() % std::uint64_t(std::min(levels - 2, 8)));
@@ -1075,7 +1076,9 @@ private slots:
         Octree t(levels);
         const std::int64_t n = t.size();
         std::uniform_int_distribution<std::int64_t> coord(0, n - 1);
-        for (std::int64_t i = 0; i < std::min<std::int64_t>(250, std::max<std::int64_t>(1, n * n * n / 16)); ++i)
+        const std::int64_t voxels =
+            n > 1024 ? 250 : std::min<std::int64_t>(250, std::max<std::int64_t>(1, n * n * n / 16)); // n^3 < 2^63
+        for (std::int64_t i = 0; i < voxels; ++i)
             t.setSolid(coord(rng), coord(rng), coord(rng), true);
         const OctreeSnapshot snap(t);
         const std::vector<Box> leaves = leafBoxes(t);
