@@ -1,8 +1,9 @@
 #pragma once
 // Reads mesh files into TriangleMesh through OpenMesh: OBJ, ASCII OFF
 // (binary and n-dimensional OFF are refused, with a message saying so), STL
-// (ASCII and binary), PLY (ASCII and binary, either byte order) and OM. Polygons are split into triangles (fan from the first
-// vertex, which is exact for convex polygons).
+// (ASCII and binary), PLY (ASCII and binary, either byte order) and OM.
+// Polygons are split into triangles by PolygonTriangulator (a fan for
+// convex polygons, ear clipping for concave ones).
 //
 // Files from the wild are checked on both sides of OpenMesh:
 // - before: the file must exist, be non-empty, not be UTF-16/32 text or
