@@ -1,10 +1,13 @@
 #!/usr/bin/env python3
 """Side-by-side table of a voxtree-bench-octree JSON report (stdlib only).
 
-Usage: octree_bench_table.py REPORT.json
+Usage: octree_bench_table.py REPORT.json [REPORT.json ...]
 
-REPORT.json is what voxtree-bench-octree writes with --benchmark_out=FILE
---benchmark_out_format=json (or prints with --benchmark_format=json).
+Each REPORT.json is what voxtree-bench-octree writes with --benchmark_out=FILE
+--benchmark_out_format=json (or prints with --benchmark_format=json);
+several reports (run-octree-bench.sh runs one process per workload; its
+--json file is a list of them) are read as one, the first one's context
+kept, every one's load average shown.
 Benchmarks are named <workload>/<op>/<system>. With --benchmark_repetitions
 each cell is the median over the repetitions, with the half-range in percent.
 """
@@ -19,11 +22,20 @@ OPS = ["insert", "insert-batch", "query", "iterate", "clear"]  # insert-batch: v
 BASELINE = "bitset"
 
 
-def load(path):
-    with open(path, encoding="utf-8") as f:
-        report = json.load(f)
+def load(paths):
+    context = None
+    benchmarks = []
+    for path in paths:
+        with open(path, encoding="utf-8") as f:
+            data = json.load(f)
+        for report in data if isinstance(data, list) else [data]:  # run-octree-bench.sh --json: a list
+            if context is None:
+                context = dict(report.get("context", {}))
+                context["load_avgs"] = []
+            context["load_avgs"].append(report.get("context", {}).get("load_avg", "?"))
+            benchmarks += report.get("benchmarks", [])
     runs = {}  # (workload, op, system) -> {"values": {counter: [..]}, "error": str|None}
-    for b in report.get("benchmarks", []):
+    for b in benchmarks:
         if b.get("run_type", "iteration") != "iteration":
             continue  # recompute aggregates from the repetitions ourselves
         name = b.get("run_name", b["name"]).split("/iterations:")[0]
@@ -37,7 +49,12 @@ def load(path):
         for key, value in b.items():
             if isinstance(value, (int, float)) and not isinstance(value, bool):
                 entry["values"].setdefault(key, []).append(float(value))
-    return report.get("context", {}), runs
+    return context or {}, runs
+
+
+def fmt_load(l):
+    """The 1-minute load average of a report's context."""
+    return f"{l[0]:.2f}" if isinstance(l, list) and l and isinstance(l[0], (int, float)) else str(l)
 
 
 def stat(runs, key, counter):
@@ -99,10 +116,10 @@ def table(rows, header):
 
 
 def main(argv):
-    if len(argv) != 2:
+    if len(argv) < 2:
         print(__doc__.strip(), file=sys.stderr)
         return 2
-    context, runs = load(argv[1])
+    context, runs = load(argv[1:])
     systems = [s for s in SYSTEMS if any(k[2] == s for k in runs)]
     errors = {}
 
@@ -134,9 +151,10 @@ def main(argv):
                                           for s in systems])
     print()
     print(f"voxtree-bench-octree  {context.get('date', '')}  host {context.get('host_name', '?')}  "
-          f"{context.get('num_cpus', '?')} CPUs  load avg {context.get('load_avg', '?')}  "
+          f"{context.get('num_cpus', '?')} CPUs  load avg {' then '.join(fmt_load(l) for l in context.get('load_avgs', ['?']))}  "
           f"benchmark library built as {context.get('library_build_type', '?')}")
     print("time: median CPU ns per voxel (±half-range over repetitions); (Nx) = ratio to the bitset in the same run")
+    print("(each workload in a process of its own)")
     print()
     print(table(rows, ["workload", "op"] + systems))
     extra = []
