@@ -589,11 +589,106 @@ void Octree::collapseOrPrune(Cursor& c, int level, bool full)
     }
 }
 
+bool Octree::setSolidUnderRecord(Cursor& c, std::uint32_t record, std::uint32_t x, std::uint32_t y, std::uint32_t z,
+                                 bool solid)
+{
+    // What the general path does for these two cases, without its path
+    // bookkeeping: no descent (the record is known), no collapse or prune,
+    // and only level 2 changes, so no level-3 record moves (the record
+    // cache and the node table, whose level is 3 or more, stay true).
+    const std::uint64_t r = pool(kRecordLevel)[record];
+    const unsigned child = childIndex(x, y, z, kBrickLevel);
+    const unsigned bit = 1u << child;
+    const std::uint64_t m = std::uint64_t{1} << brickBit(x, y, z);
+    const unsigned mask = childMaskOf(r);
+    std::uint32_t idx;
+    if (mask & bit) {
+        idx = childSlot(r, child);
+        std::uint64_t& w = pool(kBrickLevel)[idx];
+        const std::uint64_t after = solid ? (w | m) : (w & ~m);
+        if (after == 0 || after == kAllBits)
+            return false;
+        if (after != w) {
+            w = after;
+            mSolid = solid ? mSolid + 1 : mSolid - 1;
+        }
+    } else {
+        if (!solid || (fullMaskOf(r) & bit))
+            return false;
+        ensureHeadroom(); // may throw Error(Budget): nothing has changed yet
+        // A new brick of one voxel: into the block in place when it has
+        // room (the later siblings shift up one word), else into a block of
+        // grownCapacity(n + 1) words, as insertChild does.
+        NodePool& bricks = pool(kBrickLevel);
+        const auto n = unsigned(pop8(mask)), rank = unsigned(pop8(mask & (bit - 1u)));
+        std::uint32_t first = firstChildOf(r);
+        unsigned capacity = capacityOf(r), moved;
+        std::uint64_t* w;
+        if (n < capacity) {
+            w = bricks.data() + first;
+            for (unsigned i = n; i > rank; --i)
+                w[i] = w[i - 1];
+            moved = mask & ~(bit - 1u); // the later siblings
+        } else {
+            capacity = grownCapacity(n + 1);
+            const std::uint32_t oldFirst = first;
+            first = bricks.allocate(capacity);
+            w = bricks.data() + first;
+            const std::uint64_t* old = bricks.data() + oldFirst;
+            for (unsigned i = 0; i < rank; ++i)
+                w[i] = old[i];
+            for (unsigned i = rank; i < n; ++i)
+                w[i + 1] = old[i];
+            if (n > 0)
+                bricks.release(oldFirst, capacityOf(r));
+            moved = mask;
+        }
+        w[rank] = m;
+        idx = first + rank;
+        ++mStoredWords;
+        ++mSolid;
+        const std::uint64_t updated = makeRecord(mask | bit, fullMaskOf(r), first, capacity);
+        pool(kRecordLevel)[record] = updated;
+        const bool fresh = tableFresh();
+        bumpGeneration();
+        if (fresh)
+            mTableGeneration = mGeneration;
+        // Re-point the cursor's cache entries of the siblings that moved
+        // (refreshBricksNear). No uniform entry of another brick changed:
+        // the one of the new brick's slot is overwritten below.
+        const std::uint32_t bx = (x >> 2) & ~1u, by = (y >> 2) & ~1u, bz = (z >> 2) & ~1u;
+        for (; moved != 0; moved &= moved - 1) {
+            const auto i = unsigned(std::countr_zero(moved));
+            const std::uint64_t key = brickKey((bx | (i & 1u)) << 2, (by | ((i >> 1) & 1u)) << 2, (bz | (i >> 2)) << 2);
+            Cursor::CacheEntry& e = c.mCache->entry[brickSlot(key)];
+            if (e.key == key)
+                e.idx = childSlot(updated, i);
+        }
+    }
+    c.mX = x;
+    c.mY = y;
+    c.mZ = z;
+    c.mIdx[std::size_t(kRecordLevel)] = record;
+    c.mIdx[std::size_t(kBrickLevel)] = idx;
+    c.mValid = kBrickLevel;
+    c.mKnown = kRecordLevel;
+    standOnSlowBrick(c, x, y, z, idx);
+    c.mGeneration = mGeneration;
+    return true;
+}
+
 void Octree::setSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_t z, bool solid)
 {
     if (!inBounds(x, y, z))
         throwOutOfRange(x, y, z, size());
     const auto ux = std::uint32_t(x), uy = std::uint32_t(y), uz = std::uint32_t(z);
+    if (c.mGeneration == mGeneration && c.mCache) {
+        // The common case, a brick to create or one the brick cache missed
+        // under a level-3 node the cursor knows: the lean path.
+        const Cursor::CacheEntry& e = c.mCache->record[recordSlot(ux, uy, uz)];
+        if (e.key == recordKey(ux, uy, uz) && setSolidUnderRecord(c, e.idx, ux, uy, uz, solid))
+            return;
+    }
     if (!mTable.empty() && !tableFresh())
         refreshTable(); // a whole-tree edit or a copy left it stale
     int level = startDescent(c, ux, uy, uz);

@@ -886,6 +886,160 @@ private slots:
             QCOMPARE(t.nodesPerLevel(), referenceCounts(levels, m));
     }
 
+    void bricksUnderKnownRecords_data()
+    {
+        QTest::addColumn<int>("levels");
+        for (int levels : {4, 5, 8, 10, kMaxLevels})
+            QTest::newRow(qPrintable(QString("levels %1").arg(levels))) << levels;
+    }
+    void bricksUnderKnownRecords()
+    {
+        // The cursor's lean edit path: bricks created (in any child order,
+        // so in-place shifts before stored siblings and moves to a larger
+        // block) and bricks its brick cache lost, edited in place, under
+        // level-3 nodes its record cache knows. Interleaved with what it
+        // must leave to the general path (bricks that fill and collapse,
+        // or empty and prune, whole 8^3 nodes, full bricks to expand) and
+        // with edits through a second cursor and through the tree. The
+        // region holds more bricks than the brick cache (24^3 > 4096) and
+        // more level-3 nodes than the record cache, placed off the 8-grid
+        // at the far corner. Every answer of both cursors is checked against
+        // a model, often right after the edit that moved its brick.
+        QFETCH(int, levels);
+        Octree t(levels);
+        const std::int64_t n = t.size(), span = std::min<std::int64_t>(n, 96);
+        const std::int64_t base = std::max<std::int64_t>(0, n - span - 4 * (levels % 2));
+        const std::int64_t nodes = span / 8, hot = std::max<std::int64_t>(1, nodes / 3);
+        std::mt19937_64 rng(std::uint64_t(levels) * 7727 + 3);
+        const auto pick = [&](std::int64_t range) { return std::int64_t(rng() % std::uint64_t(range)); };
+        // A voxel of a random brick of one of the level-3 nodes of a small
+        // "hot" set (kept in the record cache), or of any node.
+        const auto voxel = [&](bool hotNode) {
+            const std::int64_t r = hotNode ? hot : nodes;
+            return Key{base + 8 * pick(r) + pick(8), base + 8 * pick(r) + pick(8), base + 8 * pick(r) + pick(8)};
+        };
+        Model m;
+        Octree::Cursor a, b;
+        const auto edit = [&](Octree::Cursor* c, const Key& k, bool solid) {
+            const auto [x, y, z] = k;
+            if (c)
+                t.setSolid(*c, x, y, z, solid);
+            else
+                t.setSolid(x, y, z, solid);
+            if (solid)
+                m.insert(k);
+            else
+                m.erase(k);
+        };
+        const auto check = [&](Octree::Cursor& c, const Key& k) {
+            const auto [x, y, z] = k;
+            QCOMPARE(t.isSolid(c, x, y, z), m.count(k) == 1);
+        };
+        const auto brick = [&](Octree::Cursor* c, const Key& k, bool solid) {
+            const std::int64_t x0 = std::get<0>(k) & ~3, y0 = std::get<1>(k) & ~3, z0 = std::get<2>(k) & ~3;
+            for (std::int64_t z = z0; z < z0 + 4; ++z)
+                for (std::int64_t y = y0; y < y0 + 4; ++y)
+                    for (std::int64_t x = x0; x < x0 + 4; ++x)
+                        edit(c, {x, y, z}, solid);
+        };
+        for (int op = 0; op < 60000; ++op) {
+            const int r = int(rng() % 1000);
+            const Key k = voxel(r % 4 != 0);
+            if (r < 500) {
+                edit(&a, k, true);
+                check(a, k);
+                // A sibling brick of the same level-3 node (it may have moved).
+                check(a, {std::get<0>(k) ^ 4, std::get<1>(k), std::get<2>(k)});
+            } else if (r < 650) {
+                edit(&a, k, false);
+                check(a, {std::get<0>(k), std::get<1>(k) ^ 4, std::get<2>(k)});
+            } else if (r < 660) {
+                brick(&a, k, r % 2 == 0); // fills (collapses) or empties (prunes) a brick
+            } else if (r < 663) {
+                // A whole 8^3 node, then one voxel cleared: a full node and a
+                // full brick to expand.
+                const std::int64_t x0 = std::get<0>(k) & ~7, y0 = std::get<1>(k) & ~7, z0 = std::get<2>(k) & ~7;
+                for (std::int64_t d = 0; d < 8; ++d)
+                    brick(&a, {x0 + 4 * (d & 1), y0 + 4 * ((d >> 1) & 1), z0 + 4 * (d >> 2)}, true);
+                edit(&a, k, false);
+                check(a, k);
+            } else if (r < 700) {
+                edit(&b, k, rng() % 3 != 0);
+            } else if (r < 710) {
+                edit(nullptr, k, rng() % 3 != 0);
+            } else {
+                Octree::Cursor& c = r < 950 ? a : b;
+                check(c, k);
+            }
+            if (op % 20000 == 19999) {
+                QVERIFY(t.validate());
+                QVERIFY(toModel(t) == m);
+            }
+        }
+        for (Octree::Cursor* c : {&a, &b})
+            for (const auto& [x, y, z] : m)
+                QVERIFY(t.isSolid(*c, x, y, z));
+        QVERIFY(t.validate());
+        QCOMPARE(t.solidVoxelCount(), std::uint64_t(m.size()));
+        const Octree direct = fromModel(levels, m);
+        QVERIFY(t == direct);
+        QCOMPARE(t.bytes(), direct.bytes());
+        QCOMPARE(t.nodesPerLevel(), direct.nodesPerLevel());
+        if (levels <= 10)
+            QCOMPARE(t.nodesPerLevel(), referenceCounts(levels, m));
+    }
+
+    void bricksOverBudgetLoseNothing()
+    {
+        // Bricks created by a cursor under level-3 nodes it knows, until
+        // the memory budget refuses one: the refused edit changes nothing,
+        // and the tree and the cursor go on working.
+        Octree t(10);
+        Octree::Cursor c;
+        Model m;
+        const auto corner = [](std::int64_t i) { return Key{8 * (i % 64), 8 * ((i / 64) % 64), 8 * (i / 4096)}; };
+        for (std::int64_t i = 0; i < 8192; ++i) {
+            const auto [x, y, z] = corner(i);
+            t.setSolid(c, x, y, z, true);
+            m.insert({x, y, z});
+        }
+        t.setMemoryBudget(t.reservedBytes());
+        bool refused = false;
+        Key last;
+        for (std::int64_t i = 0; i < 8192 && !refused; ++i) {
+            const auto [x0, y0, z0] = corner(i);
+            QVERIFY(t.isSolid(c, x0, y0, z0)); // the cursor now knows the node
+            for (std::int64_t d = 1; d < 8 && !refused; ++d) {
+                last = {x0 + 4 * (d & 1) + 1, y0 + 4 * ((d >> 1) & 1) + 2, z0 + 4 * (d >> 2) + 3};
+                const auto [x, y, z] = last;
+                try {
+                    t.setSolid(c, x, y, z, true);
+                    m.insert(last);
+                } catch (const Error& e) {
+                    QCOMPARE(e.kind(), Error::Kind::Budget);
+                    refused = true;
+                }
+            }
+        }
+        QVERIFY(refused);
+        const auto [lx, ly, lz] = last;
+        QVERIFY(!t.isSolid(c, lx, ly, lz));
+        QVERIFY(t.validate());
+        QVERIFY(toModel(t) == m);
+        for (const auto& [x, y, z] : m)
+            QVERIFY(t.isSolid(c, x, y, z));
+        // In-place edits need no memory; with a larger budget the refused
+        // brick goes in through the same cursor.
+        const auto [fx, fy, fz] = *m.begin();
+        t.setSolid(c, fx + 1, fy, fz, true);
+        m.insert({fx + 1, fy, fz});
+        t.setMemoryBudget(Octree::defaultMemoryBudget());
+        t.setSolid(c, lx, ly, lz, true);
+        m.insert(last);
+        QVERIFY(t.validate());
+        QVERIFY(t == fromModel(10, m));
+    }
+
     void cursorCacheFollowsManyBricks()
     {
         // More bricks than the cursor's cache holds, rows that collide in

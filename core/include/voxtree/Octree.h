@@ -543,6 +543,16 @@ private:
     void prepare(Cursor& cursor, std::uint32_t x, std::uint32_t y, std::uint32_t z) const;
     bool isSolidSlow(Cursor& cursor, std::int64_t x, std::int64_t y, std::int64_t z) const;
     void setSolidSlow(Cursor& cursor, std::int64_t x, std::int64_t y, std::int64_t z, bool solid);
+    /// setSolidSlow's lean path, for a current cursor whose record cache
+    /// holds `record`, the level-3 node holding (x, y, z): the voxel's brick
+    /// is stored (the brick cache missed it) and stays partial, or it is
+    /// absent and `solid` creates it in the record's children block. Leaves
+    /// the cursor as setSolidSlow would (on the brick, path through the
+    /// record) and returns true; returns false, having changed nothing, in
+    /// every other case (the brick fills or empties, a full brick, nothing to
+    /// clear), which the general path handles.
+    bool setSolidUnderRecord(Cursor& cursor, std::uint32_t record, std::uint32_t x, std::uint32_t y, std::uint32_t z,
+                             bool solid);
     int startDescent(Cursor& cursor, std::uint32_t x, std::uint32_t y, std::uint32_t z) const;
     void extendPath(Cursor& cursor) const;
     std::uint32_t insertChild(const Cursor& cursor, int level, std::uint32_t parent, unsigned child,
