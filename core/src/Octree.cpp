@@ -600,6 +600,7 @@ bool Octree::setSolidUnderRecord(Cursor& c, std::uint32_t record, std::uint32_t 
     const unsigned child = childIndex(x, y, z, kBrickLevel);
     const unsigned bit = 1u << child;
     const std::uint64_t m = std::uint64_t{1} << brickBit(x, y, z);
+    const std::uint64_t key = brickKey(x, y, z);
     const unsigned mask = childMaskOf(r);
     std::uint32_t idx;
     if (mask & bit) {
@@ -622,13 +623,14 @@ bool Octree::setSolidUnderRecord(Cursor& c, std::uint32_t record, std::uint32_t 
         NodePool& bricks = pool(kBrickLevel);
         const auto n = unsigned(pop8(mask)), rank = unsigned(pop8(mask & (bit - 1u)));
         std::uint32_t first = firstChildOf(r);
-        unsigned capacity = capacityOf(r), moved;
+        unsigned capacity = capacityOf(r), moved, movedRank;
         std::uint64_t* w;
         if (n < capacity) {
             w = bricks.data() + first;
             for (unsigned i = n; i > rank; --i)
                 w[i] = w[i - 1];
             moved = mask & ~(bit - 1u); // the later siblings
+            movedRank = rank;
         } else {
             capacity = grownCapacity(n + 1);
             const std::uint32_t oldFirst = first;
@@ -642,27 +644,28 @@ bool Octree::setSolidUnderRecord(Cursor& c, std::uint32_t record, std::uint32_t 
             if (n > 0)
                 bricks.release(oldFirst, capacityOf(r));
             moved = mask;
+            movedRank = 0;
         }
         w[rank] = m;
         idx = first + rank;
         ++mStoredWords;
         ++mSolid;
-        const std::uint64_t updated = makeRecord(mask | bit, fullMaskOf(r), first, capacity);
-        pool(kRecordLevel)[record] = updated;
+        pool(kRecordLevel)[record] = makeRecord(mask | bit, fullMaskOf(r), first, capacity);
         const bool fresh = tableFresh();
         bumpGeneration();
         if (fresh)
             mTableGeneration = mGeneration;
         // Re-point the cursor's cache entries of the siblings that moved
-        // (refreshBricksNear). No uniform entry of another brick changed:
-        // the one of the new brick's slot is overwritten below.
-        const std::uint32_t bx = (x >> 2) & ~1u, by = (y >> 2) & ~1u, bz = (z >> 2) & ~1u;
-        for (; moved != 0; moved &= moved - 1) {
+        // (refreshBricksNear): the one of old rank k is now at first + k, or
+        // first + k + 1 after the new brick. No uniform entry of another
+        // brick changed; the one of the new brick's slot is overwritten below.
+        const std::uint64_t key0 = key & ~kSiblingKeys[7]; // the key of child 0's brick
+        for (std::uint32_t at = first + movedRank; moved != 0; moved &= moved - 1, ++at) {
             const auto i = unsigned(std::countr_zero(moved));
-            const std::uint64_t key = brickKey((bx | (i & 1u)) << 2, (by | ((i >> 1) & 1u)) << 2, (bz | (i >> 2)) << 2);
-            Cursor::CacheEntry& e = c.mCache->entry[brickSlot(key)];
-            if (e.key == key)
-                e.idx = childSlot(updated, i);
+            const std::uint64_t k = key0 | kSiblingKeys[i];
+            Cursor::CacheEntry& e = c.mCache->entry[brickSlot(k)];
+            if (e.key == k)
+                e.idx = at + unsigned(i > child);
         }
     }
     c.mX = x;
@@ -672,7 +675,10 @@ bool Octree::setSolidUnderRecord(Cursor& c, std::uint32_t record, std::uint32_t 
     c.mIdx[std::size_t(kBrickLevel)] = idx;
     c.mValid = kBrickLevel;
     c.mKnown = kRecordLevel;
-    standOnSlowBrick(c, x, y, z, idx);
+    standOnBrick(c, x, y, z, pool(kBrickLevel).data() + idx);
+    Cursor::CacheEntry& e = c.mCache->entry[brickSlot(key)];
+    e.key = key;
+    e.idx = idx;
     c.mGeneration = mGeneration;
     return true;
 }

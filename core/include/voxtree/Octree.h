@@ -188,29 +188,29 @@ public:
     void setSolid(Cursor& cursor, std::int64_t x, std::int64_t y, std::int64_t z, bool solid)
     {
         // Fast paths, inline, as in isSolidAt: a partial brick the cache
-        // holds, or the brick the cursor stands on, that stays partial.
+        // holds, or the brick the cursor stands on, that stays partial. All
+        // in 64 bits (see isSolidAt).
         if (cursor.mGeneration == mGeneration) {
-            std::uint64_t* w = nullptr;
-            if (std::uint32_t idx; cursor.mCache && inBounds(x, y, z) &&
-                                   cachedBrick(cursor, std::uint32_t(x), std::uint32_t(y), std::uint32_t(z), idx))
-                w = pool(kBrickLevel).data() + idx;
-            if (!w) {
-                const std::uint64_t diff = (std::uint64_t(x) ^ cursor.mNodeX) | (std::uint64_t(y) ^ cursor.mNodeY) |
-                                           (std::uint64_t(z) ^ cursor.mNodeZ);
-                if ((diff >> kBrickLevel) == 0)
-                    w = cursor.mNodeBrick; // null when the cursor is not on a partial brick
+            const auto ox = std::uint64_t(x), oy = std::uint64_t(y), oz = std::uint64_t(z);
+            std::uint64_t* w;
+            if (cursor.mCache && ((ox | oy | oz) & mOutside) == 0 &&
+                cursor.mCache->entry[brickSlot(brickKey(ox, oy, oz))].key == brickKey(ox, oy, oz)) {
+                w = pool(kBrickLevel).data() + cursor.mCache->entry[brickSlot(brickKey(ox, oy, oz))].idx;
+            } else if ((((ox ^ cursor.mNodeX) | (oy ^ cursor.mNodeY) | (oz ^ cursor.mNodeZ)) >> kBrickLevel) == 0 &&
+                       cursor.mNodeBrick) {
+                w = cursor.mNodeBrick;
+            } else {
+                setSolidSlow(cursor, x, y, z, solid);
+                return;
             }
-            if (w) {
-                const std::uint64_t m = std::uint64_t{1}
-                                        << brickBit(std::uint32_t(x), std::uint32_t(y), std::uint32_t(z));
-                const std::uint64_t after = solid ? (*w | m) : (*w & ~m);
-                if (after == *w)
-                    return;
-                if (after != 0 && after != ~std::uint64_t{0}) { // no collapse or prune: stays a partial brick
-                    *w = after;
-                    mSolid = solid ? mSolid + 1 : mSolid - 1;
-                    return;
-                }
+            const std::uint64_t m = std::uint64_t{1} << ((ox & 3u) | ((oy & 3u) << 2) | ((oz & 3u) << 4)); // brickBit
+            const std::uint64_t before = *w, after = solid ? (before | m) : (before & ~m);
+            if (after == before)
+                return;
+            if (after != 0 && after != ~std::uint64_t{0}) { // no collapse or prune: stays a partial brick
+                *w = after;
+                mSolid = solid ? mSolid + 1 : mSolid - 1;
+                return;
             }
         }
         setSolidSlow(cursor, x, y, z, solid);
@@ -423,6 +423,14 @@ private:
         return std::size_t(key ^ (key >> 14) ^ (key >> 37)) & (Cursor::kCacheSize - 1);
     }
     static_assert(kMaxLevels - kBrickLevel < 20, "brick keys hold 20 bits per axis");
+    /// brickKey offsets of the 8 bricks of a level-3 node from its child 0's
+    /// (bit 0 of each axis' field).
+    static constexpr std::array<std::uint64_t, 8> kSiblingKeys = [] {
+        std::array<std::uint64_t, 8> k{};
+        for (unsigned i = 0; i < 8; ++i)
+            k[i] = std::uint64_t(i & 1u) | (std::uint64_t((i >> 1) & 1u) << 20) | (std::uint64_t(i >> 2) << 40);
+        return k;
+    }();
     /// Key and entry of the level-3 node holding (x, y, z) in the cursor's
     /// record cache (Cursor::BrickCache::record).
     static constexpr std::uint64_t recordKey(std::uint32_t x, std::uint32_t y, std::uint32_t z)
