@@ -95,10 +95,14 @@ public:
     /// reached last (64 KiB, allocated then), so that a scan alternating
     /// between many places (the two sides of a shell, the 32 bricks of a
     /// row) finds them again in one step, and beside it one of the
-    /// kRecordCacheSize level-3 records it passed (16 KiB), so that a
+    /// kRecordCacheSize level-3 records it passed (32 KiB), so that a
     /// descent to a brick not cached yet (a first visit, or a brick to
     /// create) under a level-3 node seen before starts there, one step above
-    /// the brick. Any structural edit made without
+    /// the brick (and a point edit there that creates the brick, or edits
+    /// it in place, takes a lean path: setSolidUnderRecord). Simulated on
+    /// the shell's insert order, 2048 entries miss 53k times per pass
+    /// (44.7k first visits of a level-3 node), 1024 missed 62k. Any
+    /// structural edit made without
     /// this cursor invalidates all of it, which the cursor notices and
     /// recovers from by itself; its own edits keep it current. Use one
     /// cursor per thread. Copies start without the brick cache.
@@ -114,7 +118,7 @@ public:
         static constexpr int kCacheBits = 12;
         static constexpr std::size_t kCacheSize = std::size_t{1} << kCacheBits;
         static constexpr std::uint32_t kArmAfter = 64;
-        static constexpr int kRecordCacheBits = 10;
+        static constexpr int kRecordCacheBits = 11;
         static constexpr std::size_t kRecordCacheSize = std::size_t{1} << kRecordCacheBits;
 
     private:
