@@ -683,12 +683,12 @@ bool Octree::setSolidUnderRecord(Cursor& c, std::uint32_t record, std::uint32_t 
     return true;
 }
 
-void Octree::setSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_t z, bool solid)
+void Octree::setSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_t z, bool solid, bool tryLean)
 {
     if (!inBounds(x, y, z))
         throwOutOfRange(x, y, z, size());
     const auto ux = std::uint32_t(x), uy = std::uint32_t(y), uz = std::uint32_t(z);
-    if (c.mGeneration == mGeneration && c.mCache) {
+    if (tryLean && c.mGeneration == mGeneration && c.mCache) {
         // The common case, a brick to create or one the brick cache missed
         // under a level-3 node the cursor knows: the lean path.
         const Cursor::CacheEntry& e = c.mCache->record[recordSlot(ux, uy, uz)];

@@ -216,6 +216,8 @@ public:
                 mSolid = solid ? mSolid + 1 : mSolid - 1;
                 return;
             }
+            setSolidSlow(cursor, x, y, z, solid, false); // the brick fills or empties: no lean path
+            return;
         }
         setSolidSlow(cursor, x, y, z, solid);
     }
@@ -558,7 +560,8 @@ private:
     const NodePool& pool(int level) const { return mPools[std::size_t(level)]; }
     void prepare(Cursor& cursor, std::uint32_t x, std::uint32_t y, std::uint32_t z) const;
     bool isSolidSlow(Cursor& cursor, std::int64_t x, std::int64_t y, std::int64_t z) const;
-    void setSolidSlow(Cursor& cursor, std::int64_t x, std::int64_t y, std::int64_t z, bool solid);
+    /// With tryLean, asks setSolidUnderRecord first.
+    void setSolidSlow(Cursor& cursor, std::int64_t x, std::int64_t y, std::int64_t z, bool solid, bool tryLean = true);
     /// setSolidSlow's lean path, for a current cursor whose record cache
     /// holds `record`, the level-3 node holding (x, y, z): the voxel's brick
     /// is stored (the brick cache missed it) and stays partial, or it is
