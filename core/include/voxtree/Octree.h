@@ -95,10 +95,14 @@ public:
     /// reached last (64 KiB, allocated then), so that a scan alternating
     /// between many places (the two sides of a shell, the 32 bricks of a
     /// row) finds them again in one step, and beside it one of the
-    /// kRecordCacheSize level-3 records it passed (16 KiB), so that a
+    /// kRecordCacheSize level-3 records it passed (32 KiB), so that a
     /// descent to a brick not cached yet (a first visit, or a brick to
     /// create) under a level-3 node seen before starts there, one step above
-    /// the brick. Any structural edit made without
+    /// the brick (and a point edit there that creates the brick, or edits
+    /// it in place, takes a lean path: setSolidUnderRecord). Simulated on
+    /// the shell's insert order, 2048 entries miss 53k times per pass
+    /// (44.7k first visits of a level-3 node), 1024 missed 62k. Any
+    /// structural edit made without
     /// this cursor invalidates all of it, which the cursor notices and
     /// recovers from by itself; its own edits keep it current. Use one
     /// cursor per thread. Copies start without the brick cache.
@@ -114,7 +118,7 @@ public:
         static constexpr int kCacheBits = 12;
         static constexpr std::size_t kCacheSize = std::size_t{1} << kCacheBits;
         static constexpr std::uint32_t kArmAfter = 64;
-        static constexpr int kRecordCacheBits = 10;
+        static constexpr int kRecordCacheBits = 11;
         static constexpr std::size_t kRecordCacheSize = std::size_t{1} << kRecordCacheBits;
 
     private:
@@ -188,30 +192,32 @@ public:
     void setSolid(Cursor& cursor, std::int64_t x, std::int64_t y, std::int64_t z, bool solid)
     {
         // Fast paths, inline, as in isSolidAt: a partial brick the cache
-        // holds, or the brick the cursor stands on, that stays partial.
+        // holds, or the brick the cursor stands on, that stays partial. All
+        // in 64 bits (see isSolidAt).
         if (cursor.mGeneration == mGeneration) {
-            std::uint64_t* w = nullptr;
-            if (std::uint32_t idx; cursor.mCache && inBounds(x, y, z) &&
-                                   cachedBrick(cursor, std::uint32_t(x), std::uint32_t(y), std::uint32_t(z), idx))
-                w = pool(kBrickLevel).data() + idx;
-            if (!w) {
-                const std::uint64_t diff = (std::uint64_t(x) ^ cursor.mNodeX) | (std::uint64_t(y) ^ cursor.mNodeY) |
-                                           (std::uint64_t(z) ^ cursor.mNodeZ);
-                if ((diff >> kBrickLevel) == 0)
-                    w = cursor.mNodeBrick; // null when the cursor is not on a partial brick
+            const auto ox = std::uint64_t(x), oy = std::uint64_t(y), oz = std::uint64_t(z);
+            std::uint64_t* w;
+            if (cursor.mCache && ((ox | oy | oz) & mOutside) == 0 &&
+                cursor.mCache->entry[brickSlot(brickKey(ox, oy, oz))].key == brickKey(ox, oy, oz)) {
+                w = pool(kBrickLevel).data() + cursor.mCache->entry[brickSlot(brickKey(ox, oy, oz))].idx;
+            } else if ((((ox ^ cursor.mNodeX) | (oy ^ cursor.mNodeY) | (oz ^ cursor.mNodeZ)) >> kBrickLevel) == 0 &&
+                       cursor.mNodeBrick) {
+                w = cursor.mNodeBrick;
+            } else {
+                setSolidSlow(cursor, x, y, z, solid);
+                return;
             }
-            if (w) {
-                const std::uint64_t m = std::uint64_t{1}
-                                        << brickBit(std::uint32_t(x), std::uint32_t(y), std::uint32_t(z));
-                const std::uint64_t after = solid ? (*w | m) : (*w & ~m);
-                if (after == *w)
-                    return;
-                if (after != 0 && after != ~std::uint64_t{0}) { // no collapse or prune: stays a partial brick
-                    *w = after;
-                    mSolid = solid ? mSolid + 1 : mSolid - 1;
-                    return;
-                }
+            const std::uint64_t m = std::uint64_t{1} << ((ox & 3u) | ((oy & 3u) << 2) | ((oz & 3u) << 4)); // brickBit
+            const std::uint64_t before = *w, after = solid ? (before | m) : (before & ~m);
+            if (after == before)
+                return;
+            if (after != 0 && after != ~std::uint64_t{0}) { // no collapse or prune: stays a partial brick
+                *w = after;
+                mSolid = solid ? mSolid + 1 : mSolid - 1;
+                return;
             }
+            setSolidSlow(cursor, x, y, z, solid, false); // the brick fills or empties: no lean path
+            return;
         }
         setSolidSlow(cursor, x, y, z, solid);
     }
@@ -409,16 +415,28 @@ private:
     {
         return (x >> 2) | ((y >> 2) << 20) | ((z >> 2) << 40);
     }
-    /// Entry of the brick of key brickKey(..) in the cache: bx ^ by << 4 ^
-    /// bz << 8 in the low 12 bits (and the brick coordinates' high bits
+    /// Entry of the brick of key brickKey(..) in the cache: bx ^ by << 6 ^
+    /// bz << 3 in the low 12 bits (and the brick coordinates' high bits
     /// folded in), so bricks next to each other along x share cache lines of
-    /// entries. (On the shell's scan order it leaves 5% fewer misses than
-    /// the multiplicative hash it replaced, at 5 instructions.)
+    /// entries, and no two bricks of a plane of 64 x 64 share an entry.
+    /// Simulated on the scan orders, a cache of 4096 entries misses 210k
+    /// times per pass over the shell (172k of them first visits) and only
+    /// on first visits over the blocks (32768); the former bx ^ by << 4 ^
+    /// bz << 8 missed 214k times on the shell and 125k on the block, whose
+    /// rows of 32 bricks collided. Same cost: 2 shifts, 2 xors.
     static constexpr std::size_t brickSlot(std::uint64_t key)
     {
-        return std::size_t(key ^ (key >> 16) ^ (key >> 32)) & (Cursor::kCacheSize - 1);
+        return std::size_t(key ^ (key >> 14) ^ (key >> 37)) & (Cursor::kCacheSize - 1);
     }
     static_assert(kMaxLevels - kBrickLevel < 20, "brick keys hold 20 bits per axis");
+    /// brickKey offsets of the 8 bricks of a level-3 node from its child 0's
+    /// (bit 0 of each axis' field).
+    static constexpr std::array<std::uint64_t, 8> kSiblingKeys = [] {
+        std::array<std::uint64_t, 8> k{};
+        for (unsigned i = 0; i < 8; ++i)
+            k[i] = std::uint64_t(i & 1u) | (std::uint64_t((i >> 1) & 1u) << 20) | (std::uint64_t(i >> 2) << 40);
+        return k;
+    }();
     /// Key and entry of the level-3 node holding (x, y, z) in the cursor's
     /// record cache (Cursor::BrickCache::record).
     static constexpr std::uint64_t recordKey(std::uint32_t x, std::uint32_t y, std::uint32_t z)
@@ -542,7 +560,18 @@ private:
     const NodePool& pool(int level) const { return mPools[std::size_t(level)]; }
     void prepare(Cursor& cursor, std::uint32_t x, std::uint32_t y, std::uint32_t z) const;
     bool isSolidSlow(Cursor& cursor, std::int64_t x, std::int64_t y, std::int64_t z) const;
-    void setSolidSlow(Cursor& cursor, std::int64_t x, std::int64_t y, std::int64_t z, bool solid);
+    /// With tryLean, asks setSolidUnderRecord first.
+    void setSolidSlow(Cursor& cursor, std::int64_t x, std::int64_t y, std::int64_t z, bool solid, bool tryLean = true);
+    /// setSolidSlow's lean path, for a current cursor whose record cache
+    /// holds `record`, the level-3 node holding (x, y, z): the voxel's brick
+    /// is stored (the brick cache missed it) and stays partial, or it is
+    /// absent and `solid` creates it in the record's children block. Leaves
+    /// the cursor as setSolidSlow would (on the brick, path through the
+    /// record) and returns true; returns false, having changed nothing, in
+    /// every other case (the brick fills or empties, a full brick, nothing to
+    /// clear), which the general path handles.
+    bool setSolidUnderRecord(Cursor& cursor, std::uint32_t record, std::uint32_t x, std::uint32_t y, std::uint32_t z,
+                             bool solid);
     int startDescent(Cursor& cursor, std::uint32_t x, std::uint32_t y, std::uint32_t z) const;
     void extendPath(Cursor& cursor) const;
     std::uint32_t insertChild(const Cursor& cursor, int level, std::uint32_t parent, unsigned child,
