@@ -103,31 +103,42 @@ struct Axes {
         t = std::max(tEnter, 0.0);
         return t < tExit && t <= maxT;
     }
-
-    /// When the ray's whole segment [0, maxT] stays 2 voxels or more inside
-    /// the grid [0, size)^3 on every axis (its end computed as
-    /// origin + maxT * direction): the smallest even level >= 4 whose node
-    /// holds that segment with the margin; otherwise -1 (also for an
-    /// infinite maxT). Then clip() would give t = 0 and a tExit above maxT,
-    /// and a walk started at t = 0 never leaves that node before maxT: it
-    /// would have to step at a time <= maxT through one of the node's
-    /// planes, at least 2 voxels beyond the segment's end, while the
-    /// rounding of a crossing time or of the end point is a tiny fraction
-    /// of a voxel for origins within LocalRay::kMaxOrigin (< 2^-6 voxel).
-    int segmentLevel(std::int64_t size, double maxT) const
-    {
-        std::uint64_t spread = 0;
-        for (int a = 0; a < 3; ++a) {
-            const double e = o[a] + maxT * d[a]; // NaN for 0 * infinity: -1
-            const double lo = std::min(o[a], e) - 2.0, hi = std::max(o[a], e) + 2.0;
-            if (!(lo >= 0.0 && hi < double(size)))
-                return -1;
-            spread |= std::uint64_t(std::int64_t(lo) ^ std::int64_t(hi)); // both in [0, size): no unsigned conversion
-        }
-        const int bits = spread == 0 ? 0 : 64 - __builtin_clzll(spread);
-        return std::max(4, bits + (bits & 1));
-    }
 };
+
+/// When the ray's whole segment [0, maxT] stays 2 voxels or more inside
+/// the grid [0, size)^3 on every axis (its end computed as
+/// origin + maxT * direction): the smallest even level >= 4 whose node
+/// holds that segment with the margin, and in lo, hi that box (voxel
+/// indices, inclusive: floor(min(o, e) - 2) to floor(max(o, e) + 2) per
+/// axis, o and e the segment's ends); otherwise -1 (also for an infinite
+/// maxT) and lo, hi unset. Then clip() would give t = 0 and a tExit above
+/// maxT, and a walk started at t = 0 enters no voxel outside the box before
+/// maxT: on each axis it starts in floor(o) or floor(o) - 1 (a start on a
+/// plane moving down, Axes::start) and enters a voxel at a time <= maxT
+/// only through a plane between the ends (moving up, plane v <= e; moving
+/// down, plane v + 1 >= e), while the rounding of a crossing time or of the
+/// end point is a tiny fraction of a voxel for origins within
+/// LocalRay::kMaxOrigin (< 2^-6 voxel), and the box reaches 1 voxel beyond
+/// that. So the walk never leaves the node of that level holding the box
+/// (it would step through one of the node's planes, outside the box), and
+/// every voxel it can hit lies in the box.
+inline int segmentBox(const LocalRay& ray, std::int64_t size, double maxT, std::int64_t* lo, std::int64_t* hi)
+{
+    std::uint64_t spread = 0;
+    for (int a = 0; a < 3; ++a) {
+        const double o = ray.origin()[a];
+        const double e = o + maxT * ray.direction()[a]; // NaN for 0 * infinity: -1
+        const double l = std::min(o, e) - 2.0, h = std::max(o, e) + 2.0;
+        if (!(l >= 0.0 && h < double(size)))
+            return -1;
+        // Both in [0, size): truncation is floor, and no unsigned conversion.
+        lo[a] = std::int64_t(l);
+        hi[a] = std::int64_t(h);
+        spread |= std::uint64_t(lo[a] ^ hi[a]);
+    }
+    const int bits = spread == 0 ? 0 : 64 - __builtin_clzll(spread);
+    return std::max(4, bits + (bits & 1));
+}
 
 /// The traversal, on anything that answers probe(cursor, x, y, z) with
 /// {solid, level} (OctreeSnapshot, Octree). The hit depends only on which
@@ -449,10 +460,197 @@ inline void enterNext(const Axes& ax, WideFrame& f, int nodeLevel, const std::in
     f.ahead &= ~(3u << (2 * a));
 }
 
-/// The bit, in its wide node, of the cell of 2^cellBits voxels holding Axes::start.
-inline std::uint64_t startCellBit(const Axes& ax, int cellBits)
+/// Nodes of a level taking more bytes than this on a snapshot are likely
+/// cache misses (this machine's L2 cache is 1 MiB per core: 1M random
+/// voxels in 1024^3 have 6 MB of level-4 wide nodes and 8 MB of bricks, the
+/// 2M-voxel shell 0.2 MB and 1.6 MB): castMany pauses a walk after a
+/// descent into one (WideWalk), and the segment test reads none of them.
+constexpr std::size_t kColdBytes = std::size_t{1} << 19;
+
+/// Whether the nodes of `level` (2: the bricks; even levels >= 4: wide
+/// nodes) exceed kColdBytes on this snapshot.
+inline bool coldLevel(const OctreeSnapshot& snap, int level)
 {
-    return cellBit(ax.start, cellBits);
+    return (level == OctreeSnapshot::kBrickLevel ? snap.bricks().size_bytes() : snap.wideNodes(level).size_bytes()) >
+           kColdBytes;
+}
+
+/// A box of voxels seen from the nodes of the ray index, at cell size
+/// 2^c: on each axis a, the 2-bit coordinates in their node of the box's
+/// first and last cells, as bits 4a + 2, 4a + 3 (first) and 4a, 4a + 1
+/// (last) of a "range" (boxRange()).
+inline unsigned boxRange(const std::int64_t* lo, const std::int64_t* hi, int c)
+{
+    unsigned r = 0;
+    for (int a = 0; a < 3; ++a)
+        r |= unsigned((((lo[a] >> c) & 3) << 2) | ((hi[a] >> c) & 3)) << (4 * a);
+    return r;
+}
+
+/// kSlab.wide[a][l << 2 | h]: the cells of a wide node (OctreeSnapshot::
+/// wideCell() numbering) whose coordinate on axis a is in [l, h] (0..3;
+/// none when l > h); kSlab.brick the same for a brick's voxels (brickBit());
+/// kSlab.child[c]: k << 2 | k on each axis (as a range), k the coordinate
+/// of the wide node's cell c.
+struct SlabTables {
+    std::array<std::array<std::uint64_t, 16>, 3> wide{}, brick{};
+    std::array<std::uint16_t, 64> child{};
+};
+constexpr SlabTables kSlab = [] {
+    SlabTables t;
+    for (unsigned c = 0; c < 64; ++c) {
+        const unsigned xyz[3] = {c & 3u, (c >> 2) & 3u, (c >> 4) & 3u};
+        const unsigned morton = OctreeSnapshot::wideCell(xyz[0], xyz[1], xyz[2]);
+        for (int a = 0; a < 3; ++a) {
+            t.child[morton] = std::uint16_t(t.child[morton] | ((xyz[a] << 2 | xyz[a]) << (4 * a)));
+            for (unsigned l = 0; l < 4; ++l)
+                for (unsigned h = l; h < 4; ++h)
+                    if (xyz[a] >= l && xyz[a] <= h) {
+                        t.wide[std::size_t(a)][l << 2 | h] |= std::uint64_t{1} << morton;
+                        t.brick[std::size_t(a)][l << 2 | h] |= std::uint64_t{1} << c;
+                    }
+        }
+    }
+    return t;
+}();
+
+/// The cells of a wide node within range r (boxRange()).
+inline std::uint64_t wideCells(unsigned r)
+{
+    return kSlab.wide[0][r & 15u] & kSlab.wide[1][(r >> 4) & 15u] & kSlab.wide[2][(r >> 8) & 15u];
+}
+/// The voxels of a brick within range r.
+inline std::uint64_t brickCells(unsigned r)
+{
+    return kSlab.brick[0][r & 15u] & kSlab.brick[1][(r >> 4) & 15u] & kSlab.brick[2][(r >> 8) & 15u];
+}
+
+/// The range, in the child at cell c of a node in which the box has range
+/// r, of the part of the box inside that child, given the box's range q at
+/// the child's cell size. `own` has 3 in the 2-bit fields of r that are
+/// the box's own first or last cell (the others are the node's first or
+/// last, 0 or 3: the box goes on beyond the node on that side), and
+/// receives the child's. On each axis the child's first cell is q's where
+/// the child holds the box's own first cell, else 0 (the box goes on beyond
+/// the child), and its last q's or 3 likewise.
+inline unsigned childRange(unsigned r, unsigned& own, unsigned c, unsigned q)
+{
+    const unsigned differ = r ^ kSlab.child[c];
+    const unsigned other = (differ | (differ >> 1)) & 0x555u; // bit 0 of each 2-bit field: not that cell
+    own &= (other ^ 0x555u) * 3u;                             // the fields where it is, and the box's own
+    return (q & own) | (0x333u & ~own);
+}
+
+/// How many nodes below the segment's node the segment test may read:
+/// enough for a box that meets the occupied cells of a surface at a few
+/// places, few enough that a box among scattered voxels (where it fails)
+/// costs little.
+constexpr int kBoxBudget = 4;
+
+bool boxEmpty(const OctreeSnapshot& snap, const OctreeSnapshot::WideNode& n, int level, unsigned r, unsigned own,
+              const std::int64_t* lo, const std::int64_t* hi, int& budget);
+
+/// boxEmpty()'s reading of the cells below the occupied cells `occupied`
+/// (all partial) of the box in node n.
+bool childrenEmpty(const OctreeSnapshot& snap, const OctreeSnapshot::WideNode& n, int level, std::uint64_t occupied,
+                   unsigned r, unsigned own, const std::int64_t* lo, const std::int64_t* hi, int& budget)
+{
+    const int cellBits = level - 2;
+    const unsigned q = boxRange(lo, hi, cellBits - 2); // at the children's cell size (0: voxels of a brick)
+    const std::uint64_t partial = n.occupied & ~n.full;
+    for (std::uint64_t m = occupied; m != 0; m &= m - 1) {
+        if (--budget < 0)
+            return false;
+        const unsigned c = unsigned(__builtin_ctzll(m));
+        const std::uint32_t slot = n.first + popcount64(partial & ((std::uint64_t{1} << c) - 1));
+        unsigned ownc = own;
+        const unsigned rc = childRange(r, ownc, c, q);
+        if (cellBits == OctreeSnapshot::kBrickLevel) {
+            if ((snap.bricks()[slot] & brickCells(rc)) != 0)
+                return false;
+        } else if (!boxEmpty(snap, snap.wideNodes(cellBits)[slot], cellBits, rc, ownc, lo, hi, budget)) {
+            return false;
+        }
+    }
+    return true;
+}
+
+/// True when no solid voxel lies in the part of the box [lo, hi] (voxel
+/// indices, inclusive) inside the wide node n of `level`, whose range there
+/// is r (boxRange(), clipped to n: childRange(), with `own`), as the
+/// occupied masks of n and of the nodes below it show (reading at most
+/// `budget` of them and none of a cold level); false when some may: a full
+/// cell or an occupied voxel in the box, or a partial cell that it does not
+/// read. It does not read below a node whose cells all hold voxels (voxels
+/// spread everywhere: the box is unlikely to be empty below, and the test
+/// should fail cheaply).
+inline bool boxEmpty(const OctreeSnapshot& snap, const OctreeSnapshot::WideNode& n, int level, unsigned r, unsigned own,
+                     const std::int64_t* lo, const std::int64_t* hi, int& budget)
+{
+    const std::uint64_t occupied = n.occupied & wideCells(r);
+    if (occupied == 0)
+        return true;
+    if ((n.full & occupied) != 0 || ~n.occupied == 0 || coldLevel(snap, level - 2))
+        return false;
+    return childrenEmpty(snap, n, level, occupied, r, own, lo, hi, budget);
+}
+
+/// Where a walk starts, found before anything else of the ray is set up.
+/// For a ray whose segment lies inside the grid (segmentBox() >= 0): the
+/// path is followed down the cells holding the segment's box (which hold
+/// the start voxel: the box lies in one cell of each level above
+/// `inside`) to the node of level `inside`, and unless that level is
+/// cold, the box is tested there (boxEmpty(); then every level above is
+/// read, also a pause level of castMany, so that both paths decide alike).
+struct SegmentStart {
+    enum class Kind { Walk, Miss, Full };
+    Kind kind = Kind::Walk;
+    /// segmentBox()'s level, or -1: the walk clips the ray to the grid.
+    int inside = -1;
+    /// Kind::Walk: the node to start in, of `level` (the root when inside
+    /// is -1; above `inside` when the descent stopped before a pause level);
+    /// Kind::Full: the node whose cell holding the start voxel is full.
+    const OctreeSnapshot::WideNode* node = nullptr;
+    int level = 0;
+};
+
+/// Kind::Miss when the walk would find no hit: the start voxel lies in an
+/// empty cell of a level above `inside` (one cell visited, as the walk
+/// counts it), or no solid voxel lies in the box (counted as one cell
+/// visited too). The descent stops above a level of pauseLevels when the box
+/// is not tested (its level is cold).
+inline SegmentStart segmentStart(const OctreeSnapshot& snap, const LocalRay& ray, double maxT,
+                                 std::uint32_t pauseLevels)
+{
+    SegmentStart s;
+    s.level = snap.wideTopLevel();
+    s.node = &snap.wideNodes(s.level)[0];
+    std::int64_t lo[3], hi[3];
+    s.inside = segmentBox(ray, snap.size(), maxT, lo, hi);
+    if (s.inside < 0)
+        return s;
+    const bool test = !coldLevel(snap, s.inside);
+    const std::uint32_t stop = test ? 0u : pauseLevels;
+    for (; s.level > s.inside && !((stop >> (s.level - 2)) & 1u); s.level -= 2) {
+        const int cellBits = s.level - 2;
+        const std::uint64_t bit = cellBit(lo, cellBits);
+        const OctreeSnapshot::WideNode& n = *s.node;
+        if (!(n.occupied & bit)) {
+            s.kind = SegmentStart::Kind::Miss;
+            return s;
+        }
+        if (n.full & bit) {
+            s.kind = SegmentStart::Kind::Full;
+            return s;
+        }
+        s.node = &snap.wideNodes(cellBits)[n.first + popcount64((n.occupied & ~n.full) & (bit - 1))];
+    }
+    if (test) {
+        int budget = kBoxBudget;
+        if (boxEmpty(snap, *s.node, s.inside, boxRange(lo, hi, s.inside - 2), 0xFFFu, lo, hi, budget))
+            s.kind = SegmentStart::Kind::Miss;
+    }
+    return s;
 }
 
 /// One walk is one ray's whole state, so that castMany() can advance several
@@ -515,15 +713,11 @@ inline bool WideWalk::hitIn(const std::int64_t* cell, std::int64_t s)
 
 std::uint32_t WideWalk::pauseLevels(const OctreeSnapshot& snap)
 {
-    // Above it the nodes of a level stop fitting this machine's L2 cache
-    // (1 MiB per core): 1M random voxels in 1024^3 have 6 MB of level-4
-    // wide nodes and 8 MB of bricks, the 2M-voxel shell 0.2 MB and 1.6 MB.
-    constexpr std::size_t kPauseBytes = std::size_t{1} << 19;
     std::uint32_t levels = 0;
-    if (snap.bricks().size_bytes() > kPauseBytes)
+    if (coldLevel(snap, OctreeSnapshot::kBrickLevel))
         levels |= 1u << OctreeSnapshot::kBrickLevel;
     for (int level = 4; level < snap.wideTopLevel(); level += 2)
-        if (snap.wideNodes(level).size_bytes() > kPauseBytes)
+        if (coldLevel(snap, level))
             levels |= 1u << level;
     return levels;
 }
@@ -535,37 +729,30 @@ inline bool WideWalk::begin(const OctreeSnapshot& snap, const LocalRay& ray, dou
     mSnap = &snap;
     mPauseLevels = pauseLevels;
     mRay = &ray;
-    mAx = Axes(ray);
     mVisited = 0;
     mResult.reset();
     mT = 0.0;
     mThrough = -1;
     mReusable = 0;
-    const int top = snap.wideTopLevel();
-    const OctreeSnapshot::WideNode* node = &snap.wideNodes(top)[0];
-    int level = top;
-    const int inside = mAx.segmentLevel(snap.size(), maxT);
-    if (inside >= 0) {
-        // As traverseWideSingle(), but not into a pause level (its node
-        // may miss the cache: run() reads it after the prefetch).
+    // As traverseWideSingle(), but the descent to the segment's node stops
+    // above a pause level when the segment is not tested (its node may miss
+    // the cache: run() reads it after the prefetch).
+    const SegmentStart start = segmentStart(snap, ray, maxT, pauseLevels);
+    if (start.kind == SegmentStart::Kind::Miss) {
+        ++mVisited;
+        return false; // no hit
+    }
+    mAx = Axes(ray);
+    const OctreeSnapshot::WideNode* node = start.node;
+    const int level = start.level;
+    if (start.kind == SegmentStart::Kind::Full) {
+        const std::int64_t s = nodeSize(level - 2);
+        const std::int64_t cell[3] = {mAx.start[0] & ~(s - 1), mAx.start[1] & ~(s - 1), mAx.start[2] & ~(s - 1)};
+        hitIn(cell, s);
+        return false;
+    }
+    if (start.inside >= 0) {
         mLimit = stepLimit(kInf, maxT);
-        for (; level > inside && !((pauseLevels >> (level - 2)) & 1u); level -= 2) {
-            const int cellBits = level - 2;
-            const std::uint64_t bit = startCellBit(mAx, cellBits);
-            const OctreeSnapshot::WideNode& n = *node;
-            if (!(n.occupied & bit)) {
-                ++mVisited;
-                return false; // no hit
-            }
-            if (n.full & bit) {
-                const std::int64_t s = nodeSize(cellBits);
-                const std::int64_t cell[3] = {mAx.start[0] & ~(s - 1), mAx.start[1] & ~(s - 1),
-                                              mAx.start[2] & ~(s - 1)};
-                hitIn(cell, s);
-                return false;
-            }
-            node = &snap.wideNodes(cellBits)[n.first + popcount64((n.occupied & ~n.full) & (bit - 1))];
-        }
         mPath[0].node = node;
         enterAtStart(mAx, mPath[0], level);
     } else {
@@ -575,13 +762,13 @@ inline bool WideWalk::begin(const OctreeSnapshot& snap, const LocalRay& ray, dou
         mLimit = stepLimit(tExit, maxT);
         mPath[0].node = node;
         if (mT == 0.0) {
-            enterAtStart(mAx, mPath[0], top);
+            enterAtStart(mAx, mPath[0], level);
         } else {
             const std::int64_t zero[3] = {0, 0, 0};
             double rootExit[3];
             for (int a = 0; a < 3; ++a)
-                rootExit[a] = mAx.step[a] == 0 ? kInf : mAx.cross(a, mAx.step[a] > 0 ? nodeSize(top) : 0);
-            enterNode(mAx, mT, mPath[0], top, zero, rootExit, -1);
+                rootExit[a] = mAx.step[a] == 0 ? kInf : mAx.cross(a, mAx.step[a] > 0 ? nodeSize(level) : 0);
+            enterNode(mAx, mT, mPath[0], level, zero, rootExit, -1);
         }
     }
     mNext = node;
@@ -676,70 +863,61 @@ std::optional<LocalRayHit> traverseWideSingle(const OctreeSnapshot& snap, const 
 {
     VOXTREE_ASSERT(maxT >= 0.0);
     constexpr double kInf = std::numeric_limits<double>::infinity();
-    const std::int64_t size = snap.size();
-    const Axes ax(ray);
-    const int* step = ax.step;
-    const std::int64_t* start = ax.start;
-    const auto cross = [&](int a, std::int64_t b) { return ax.cross(a, b); };
     std::uint64_t visited = 0;
     const auto done = [&](std::optional<LocalRayHit> r) {
         if (steps)
             *steps = visited;
         return r;
     };
+    // A segment inside the grid goes down the cells holding it, and with
+    // nothing solid near it ends there (segmentStart()), before the rest of
+    // the ray is set up.
+    const SegmentStart start = segmentStart(snap, ray, maxT, 0u);
+    if (start.kind == SegmentStart::Kind::Miss) {
+        ++visited;
+        return done(std::nullopt);
+    }
+    const std::int64_t size = snap.size();
+    const Axes ax(ray);
+    const int* step = ax.step;
+    const auto cross = [&](int a, std::int64_t b) { return ax.cross(a, b); };
     double t = 0.0;
     // The hit in the solid cell [cell, cell + s) per axis, entered at t.
     const auto hitIn = [&](const std::int64_t* cell, std::int64_t s) {
         std::int64_t w[3];
         for (int a = 0; a < 3; ++a)
-            w[a] = s == 1 ? cell[a] : step[a] == 0 ? start[a] : ray.voxelAfter(a, t, cell[a], cell[a] + s - 1);
+            w[a] = s == 1 ? cell[a] : step[a] == 0 ? ax.start[a] : ray.voxelAfter(a, t, cell[a], cell[a] + s - 1);
         return done(enteredHit(w, step, t, cross));
     };
 
-    const int top = snap.wideTopLevel();
     WideFrame path[kMaxWideFrames];
-    const OctreeSnapshot::WideNode* node = &snap.wideNodes(top)[0];
-    int level = top; // of frame k's node
+    int level = start.level; // of frame k's node
+    if (start.kind == SegmentStart::Kind::Full) {
+        const std::int64_t s = nodeSize(level - 2);
+        const std::int64_t cell[3] = {ax.start[0] & ~(s - 1), ax.start[1] & ~(s - 1), ax.start[2] & ~(s - 1)};
+        return hitIn(cell, s);
+    }
     double limit = 0.0;
-    const int inside = ax.segmentLevel(size, maxT);
-    if (inside >= 0) {
-        // The nodes of the levels above `inside` hold the whole segment:
-        // the walk would never leave their start cells (see segmentLevel),
-        // so they get no frame and no exit times, only the start cell's bit;
-        // what happens there is what the walk would do (an empty cell: one
-        // cell visited, then the segment ends; a full one: the hit at 0).
+    path[0].node = start.node;
+    if (start.inside >= 0) {
+        // The nodes of the levels above hold the whole segment: the walk
+        // would never leave their start cells (see segmentBox()), so they
+        // get no frame and no exit times.
         limit = stepLimit(kInf, maxT); // tExit > maxT
-        for (; level > inside; level -= 2) {
-            const int cellBits = level - 2;
-            const std::uint64_t bit = startCellBit(ax, cellBits);
-            const OctreeSnapshot::WideNode& n = *node;
-            if (!(n.occupied & bit)) {
-                ++visited;
-                return done(std::nullopt);
-            }
-            if (n.full & bit) {
-                const std::int64_t s = nodeSize(cellBits);
-                const std::int64_t cell[3] = {start[0] & ~(s - 1), start[1] & ~(s - 1), start[2] & ~(s - 1)};
-                return hitIn(cell, s);
-            }
-            node = &snap.wideNodes(cellBits)[n.first + popcount64((n.occupied & ~n.full) & (bit - 1))];
-        }
-        path[0].node = node;
         enterAtStart(ax, path[0], level);
     } else {
         double tExit = kInf;
         if (!ax.clip(size, maxT, t, tExit))
             return done(std::nullopt);
         limit = stepLimit(tExit, maxT);
-        path[0].node = node;
         if (t == 0.0) {
-            enterAtStart(ax, path[0], top);
+            enterAtStart(ax, path[0], level);
         } else {
             const std::int64_t zero[3] = {0, 0, 0};
             double rootExit[3];
             for (int a = 0; a < 3; ++a)
-                rootExit[a] = step[a] == 0 ? kInf : cross(a, step[a] > 0 ? nodeSize(top) : 0);
-            enterNode(ax, t, path[0], top, zero, rootExit, -1);
+                rootExit[a] = step[a] == 0 ? kInf : cross(a, step[a] > 0 ? nodeSize(level) : 0);
+            enterNode(ax, t, path[0], level, zero, rootExit, -1);
         }
     }
     const std::span<const std::uint64_t> bricks = snap.bricks();
