@@ -475,15 +475,23 @@ inline bool coldLevel(const OctreeSnapshot& snap, int level)
            kColdBytes;
 }
 
-/// A box of voxels seen from the nodes of the ray index, at cell size
-/// 2^c: on each axis a, the 2-bit coordinates in their node of the box's
-/// first and last cells, as bits 4a + 2, 4a + 3 (first) and 4a, 4a + 1
-/// (last) of a "range" (boxRange()).
-inline unsigned boxRange(const std::int64_t* lo, const std::int64_t* hi, int c)
+/// A box of voxels [lo, hi] (inclusive, in [0, 2^32) per axis) as three
+/// words lo << 32 | hi, so that one shift and mask gives both ends' cells.
+struct PackedBox {
+    std::uint64_t axis[3];
+};
+
+/// The box seen from the nodes of the ray index, at cell size 2^c: on each
+/// axis a, the 2-bit coordinates in their node of the box's first and last
+/// cells, as bits 4a + 2, 4a + 3 (first) and 4a, 4a + 1 (last) of a
+/// "range".
+inline unsigned boxRange(const PackedBox& box, int c)
 {
     unsigned r = 0;
-    for (int a = 0; a < 3; ++a)
-        r |= unsigned((((lo[a] >> c) & 3) << 2) | ((hi[a] >> c) & 3)) << (4 * a);
+    for (int a = 0; a < 3; ++a) {
+        const std::uint64_t x = (box.axis[a] >> c) & 0x300000003ull;
+        r |= unsigned(x | (x >> 30)) << (4 * a);
+    }
     return r;
 }
 
@@ -545,18 +553,18 @@ inline unsigned childRange(unsigned r, unsigned& own, unsigned c, unsigned q)
 /// enough for a box that meets the occupied cells of a surface at a few
 /// places, few enough that a box among scattered voxels (where it fails)
 /// costs little.
-constexpr int kBoxBudget = 4;
+constexpr int kBoxBudget = 8;
 
 bool boxEmpty(const OctreeSnapshot& snap, const OctreeSnapshot::WideNode& n, int level, unsigned r, unsigned own,
-              const std::int64_t* lo, const std::int64_t* hi, int& budget);
+              const PackedBox& box, int& budget);
 
 /// boxEmpty()'s reading of the cells below the occupied cells `occupied`
 /// (all partial) of the box in node n.
 bool childrenEmpty(const OctreeSnapshot& snap, const OctreeSnapshot::WideNode& n, int level, std::uint64_t occupied,
-                   unsigned r, unsigned own, const std::int64_t* lo, const std::int64_t* hi, int& budget)
+                   unsigned r, unsigned own, const PackedBox& box, int& budget)
 {
     const int cellBits = level - 2;
-    const unsigned q = boxRange(lo, hi, cellBits - 2); // at the children's cell size (0: voxels of a brick)
+    const unsigned q = boxRange(box, cellBits - 2); // at the children's cell size (0: voxels of a brick)
     const std::uint64_t partial = n.occupied & ~n.full;
     for (std::uint64_t m = occupied; m != 0; m &= m - 1) {
         if (--budget < 0)
@@ -568,15 +576,15 @@ bool childrenEmpty(const OctreeSnapshot& snap, const OctreeSnapshot::WideNode& n
         if (cellBits == OctreeSnapshot::kBrickLevel) {
             if ((snap.bricks()[slot] & brickCells(rc)) != 0)
                 return false;
-        } else if (!boxEmpty(snap, snap.wideNodes(cellBits)[slot], cellBits, rc, ownc, lo, hi, budget)) {
+        } else if (!boxEmpty(snap, snap.wideNodes(cellBits)[slot], cellBits, rc, ownc, box, budget)) {
             return false;
         }
     }
     return true;
 }
 
-/// True when no solid voxel lies in the part of the box [lo, hi] (voxel
-/// indices, inclusive) inside the wide node n of `level`, whose range there
+/// True when no solid voxel lies in the part of the box (voxel indices)
+/// inside the wide node n of `level`, whose range there
 /// is r (boxRange(), clipped to n: childRange(), with `own`), as the
 /// occupied masks of n and of the nodes below it show (reading at most
 /// `budget` of them and none of a cold level); false when some may: a full
@@ -585,14 +593,14 @@ bool childrenEmpty(const OctreeSnapshot& snap, const OctreeSnapshot::WideNode& n
 /// spread everywhere: the box is unlikely to be empty below, and the test
 /// should fail cheaply).
 inline bool boxEmpty(const OctreeSnapshot& snap, const OctreeSnapshot::WideNode& n, int level, unsigned r, unsigned own,
-                     const std::int64_t* lo, const std::int64_t* hi, int& budget)
+                     const PackedBox& box, int& budget)
 {
     const std::uint64_t occupied = n.occupied & wideCells(r);
     if (occupied == 0)
         return true;
     if ((n.full & occupied) != 0 || ~n.occupied == 0 || coldLevel(snap, level - 2))
         return false;
-    return childrenEmpty(snap, n, level, occupied, r, own, lo, hi, budget);
+    return childrenEmpty(snap, n, level, occupied, r, own, box, budget);
 }
 
 /// Where a walk starts, found before anything else of the ray is set up.
@@ -645,9 +653,14 @@ inline SegmentStart segmentStart(const OctreeSnapshot& snap, const LocalRay& ray
         }
         s.node = &snap.wideNodes(cellBits)[n.first + popcount64((n.occupied & ~n.full) & (bit - 1))];
     }
-    if (test) {
+    // (A node whose cells all hold voxels holds some in the box, and the
+    // test does not read below it: it fails; nothing more to compute.)
+    if (test && ~s.node->occupied != 0) {
+        const PackedBox box{{std::uint64_t(lo[0]) << 32 | std::uint64_t(hi[0]),
+                             std::uint64_t(lo[1]) << 32 | std::uint64_t(hi[1]),
+                             std::uint64_t(lo[2]) << 32 | std::uint64_t(hi[2])}};
         int budget = kBoxBudget;
-        if (boxEmpty(snap, *s.node, s.inside, boxRange(lo, hi, s.inside - 2), 0xFFFu, lo, hi, budget))
+        if (boxEmpty(snap, *s.node, s.inside, boxRange(box, s.inside - 2), 0xFFFu, box, budget))
             s.kind = SegmentStart::Kind::Miss;
     }
     return s;
