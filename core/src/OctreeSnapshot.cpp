@@ -128,6 +128,66 @@ OctreeSnapshot::OctreeSnapshot(const Octree& tree)
         else
             fillTable(mTop, 0, {0, 0, 0});
     }
+    buildCoarse(lists);
+}
+
+namespace {
+
+/// The min corner of a node from its Morton key (inverse of mortonKey).
+Index3 keyCorner(std::uint64_t key)
+{
+    std::int64_t c[3] = {0, 0, 0};
+    for (int bit = 0; bit < 63; ++bit)
+        c[bit % 3] |= std::int64_t((key >> bit) & 1u) << (bit / 3);
+    return {c[0], c[1], c[2]};
+}
+
+} // namespace
+
+void OctreeSnapshot::buildCoarse(const std::vector<std::vector<std::uint64_t>>& lists)
+{
+    // Sized by the rest: 32 cubes per axis (8 KiB) from 128 KiB on,
+    // otherwise 16 (2 KiB); never more than the grid's side, so small grids
+    // get cubes of single voxels. (64 per axis, cubes of 16 voxels in a
+    // 1024^3 grid, measured more row reads than it saved on 32-voxel rays.)
+    const std::size_t rest = bytes();
+    int sideBits = rest >= (std::size_t{128} << 10) ? 5 : 4;
+    sideBits = std::min(sideBits, mLevels);
+    mCoarseSideBits = sideBits;
+    mCoarseLevel = mLevels - sideBits;
+    mCoarse.assign(std::size_t{1} << (2 * sideBits), 0);
+    const int cube = mCoarseLevel;
+    const std::int64_t grid = size();
+    // Marks the cubes the node [min, min + 2^level) overlaps in the grid.
+    const auto mark = [&](Index3 min, int level) {
+        const std::int64_t s = nodeSize(level);
+        if (min.x >= grid || min.y >= grid || min.z >= grid)
+            return; // storage padding of a small tree
+        const std::int64_t x0 = min.x >> cube, x1 = (std::min(min.x + s, grid) - 1) >> cube;
+        const std::uint64_t row = (~std::uint64_t{0} << x0) & (~std::uint64_t{0} >> (63 - x1));
+        for (std::int64_t z = min.z >> cube; z <= (std::min(min.z + s, grid) - 1) >> cube; ++z)
+            for (std::int64_t y = min.y >> cube; y <= (std::min(min.y + s, grid) - 1) >> cube; ++y)
+                mCoarse[std::size_t((z << sideBits) | y)] |= row;
+    };
+    // Every solid voxel lies in a full node of level >= 2 (listed full at
+    // its level), or in a brick; and each partial node of the cubes' level
+    // (>= 2) is listed there.
+    for (int level = std::max(cube, kBrickLevel); level <= mTop; ++level)
+        for (std::uint64_t e : lists[std::size_t(level)])
+            if ((e & kFullBit) || level == cube)
+                mark(keyCorner(e & ~kFullBit), level);
+    if (cube < kBrickLevel) {
+        std::size_t b = 0;
+        for (std::uint64_t e : lists[kBrickLevel]) {
+            if (e & kFullBit)
+                continue;
+            const Index3 o = keyCorner(e);
+            const std::uint64_t brick = mWords[kBrickLevel][b++];
+            for (unsigned bit = 0; bit < 64; ++bit)
+                if ((brick >> bit) & 1u)
+                    mark(o + brickBitOffset(bit), 0);
+        }
+    }
 }
 
 void OctreeSnapshot::fillTable(int level, std::uint32_t idx, Index3 origin)
@@ -219,7 +279,7 @@ std::size_t OctreeSnapshot::wideBytes() const
 
 std::size_t OctreeSnapshot::bytes() const
 {
-    std::size_t n = wideBytes();
+    std::size_t n = wideBytes() + mCoarse.size() * sizeof(std::uint64_t);
     for (int level = 0; level <= kMaxLevels; ++level)
         n += mWords[std::size_t(level)].size() * sizeof(std::uint64_t) +
              mDensity[std::size_t(level)].size() * sizeof(float);

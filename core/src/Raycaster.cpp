@@ -603,13 +603,30 @@ inline bool boxEmpty(const OctreeSnapshot& snap, const OctreeSnapshot::WideNode&
     return childrenEmpty(snap, n, level, occupied, r, own, box, budget);
 }
 
+/// True when no cube of the snapshot's coarse map (OctreeSnapshot::
+/// coarseRows()) that the box [lo, hi] (voxel indices in the grid,
+/// inclusive) overlaps holds a solid voxel: then none lies in the box.
+inline bool coarseEmpty(const OctreeSnapshot& snap, const std::int64_t* lo, const std::int64_t* hi)
+{
+    const int cube = snap.coarseLevel(), sideBits = snap.coarseSideBits();
+    const std::uint64_t* rows = snap.coarseRows().data();
+    const std::uint64_t row = (~std::uint64_t{0} << (lo[0] >> cube)) & (~std::uint64_t{0} >> (63 - (hi[0] >> cube)));
+    const std::int64_t y0 = lo[1] >> cube, y1 = hi[1] >> cube, z1 = hi[2] >> cube;
+    for (std::int64_t z = lo[2] >> cube; z <= z1; ++z)
+        for (std::int64_t y = y0; y <= y1; ++y)
+            if ((rows[(z << sideBits) | y] & row) != 0)
+                return false;
+    return true;
+}
+
 /// Where a walk starts, found before anything else of the ray is set up.
-/// For a ray whose segment lies inside the grid (segmentBox() >= 0): the
-/// path is followed down the cells holding the segment's box (which hold
-/// the start voxel: the box lies in one cell of each level above
-/// `inside`) to the node of level `inside`, and unless that level is
-/// cold, the box is tested there (boxEmpty(); then every level above is
-/// read, also a pause level of castMany, so that both paths decide alike).
+/// For a ray whose segment lies inside the grid (segmentBox() >= 0): its
+/// box is looked up in the snapshot's coarse map (coarseEmpty()); then the
+/// path is followed down the cells holding the box (which hold the start
+/// voxel: the box lies in one cell of each level above `inside`) to the
+/// node of level `inside`, and unless that level is cold, the box is tested
+/// there (boxEmpty(); then every level above is read, also a pause level of
+/// castMany, so that both paths decide alike).
 struct SegmentStart {
     enum class Kind { Walk, Miss, Full };
     Kind kind = Kind::Walk;
@@ -622,13 +639,13 @@ struct SegmentStart {
     int level = 0;
 };
 
-/// Kind::Miss when the walk would find no hit: the start voxel lies in an
-/// empty cell of a level above `inside` (one cell visited, as the walk
-/// counts it), or no solid voxel lies in the box (counted as one cell
-/// visited too). The descent stops above a level of pauseLevels when the box
+/// Kind::Miss when the walk would find no hit: no solid voxel lies in the
+/// box (coarse map or boxEmpty(); counted as one cell visited), or the start
+/// voxel lies in an empty cell of a level above `inside` (one cell visited,
+/// as the walk counts it). The descent stops above a level of pauseLevels when the box
 /// is not tested (its level is cold).
-inline SegmentStart segmentStart(const OctreeSnapshot& snap, const LocalRay& ray, double maxT,
-                                 std::uint32_t pauseLevels)
+[[gnu::always_inline]] inline SegmentStart segmentStart(const OctreeSnapshot& snap, const LocalRay& ray, double maxT,
+                                                        std::uint32_t pauseLevels)
 {
     SegmentStart s;
     s.level = snap.wideTopLevel();
@@ -637,6 +654,10 @@ inline SegmentStart segmentStart(const OctreeSnapshot& snap, const LocalRay& ray
     s.inside = segmentBox(ray, snap.size(), maxT, lo, hi);
     if (s.inside < 0)
         return s;
+    if (coarseEmpty(snap, lo, hi)) {
+        s.kind = SegmentStart::Kind::Miss;
+        return s;
+    }
     const bool test = !coldLevel(snap, s.inside);
     const std::uint32_t stop = test ? 0u : pauseLevels;
     for (; s.level > s.inside && !((stop >> (s.level - 2)) & 1u); s.level -= 2) {

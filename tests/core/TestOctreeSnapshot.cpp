@@ -268,6 +268,63 @@ private slots:
         }
     }
 
+    void coarseMapMatchesTheVoxels_data()
+    {
+        QTest::addColumn<int>("levels");
+        QTest::addColumn<double>("fill");
+        for (int levels = 1; levels <= 7; ++levels)
+            for (double fill : {0.0, 0.002, 0.05})
+                QTest::addRow("levels %d fill %g", levels, fill) << levels << fill;
+        for (int levels : {8, 10, 13, kMaxLevels})
+            QTest::addRow("levels %d sparse", levels) << levels << -1.0;
+    }
+    void coarseMapMatchesTheVoxels()
+    {
+        // Each cube's bit against the tree's leaves (a full node sets every
+        // cube it overlaps), the bits beyond the grid's side clear, the size
+        // rule against bytes(), and the map counted in bytes().
+        QFETCH(int, levels);
+        QFETCH(double, fill);
+        std::mt19937_64 rng(std::uint64_t(levels) * 57 + std::uint64_t(fill * 1000 + 7));
+        Octree t(levels);
+        if (fill >= 0.0) {
+            t = randomTree(levels, rng, fill);
+        } else { // deep: sparse voxels, a few boxes of 1 to 200 voxels a side
+            std::uniform_int_distribution<std::int64_t> coord(0, t.size() - 1);
+            for (int i = 0; i < 3000; ++i)
+                t.setSolid(coord(rng), coord(rng), coord(rng), true);
+            for (int b = 0; b < 4; ++b) {
+                const Index3 lo{coord(rng), coord(rng), coord(rng)};
+                const std::int64_t side = 1 + std::int64_t(rng() % 200);
+                const std::int64_t m = t.size() - 1;
+                t.fillBox({lo, {std::min(m, lo.x + side), std::min(m, lo.y + side), std::min(m, lo.z + side)}});
+            }
+        }
+        for (int rep = 0; rep < 2; ++rep) {
+            if (rep == 1)
+                t.fillBox(t.bounds()); // the full tree
+            const OctreeSnapshot s(t);
+            const std::span<const std::uint64_t> rows = s.coarseRows();
+            const int side = s.coarseSideBits(), cube = s.coarseLevel();
+            const std::size_t rest = s.bytes() - rows.size_bytes();
+            QCOMPARE(side, std::min(levels, rest >= (std::size_t{128} << 10) ? 5 : 4));
+            QCOMPARE(cube, levels - side);
+            QCOMPARE(rows.size(), std::size_t{1} << (2 * side));
+            std::vector<std::uint64_t> expected(rows.size(), 0);
+            t.forEachLeaf([&](const Octree::Node& n) {
+                for (std::int64_t z = n.bounds.min.z >> cube; z <= n.bounds.max.z >> cube; ++z)
+                    for (std::int64_t y = n.bounds.min.y >> cube; y <= n.bounds.max.y >> cube; ++y)
+                        for (std::int64_t x = n.bounds.min.x >> cube; x <= n.bounds.max.x >> cube; ++x)
+                            expected[std::size_t((z << side) | y)] |= std::uint64_t{1} << x;
+            });
+            for (std::size_t i = 0; i < rows.size(); ++i)
+                QVERIFY2(
+                    rows[i] == expected[i],
+                    qPrintable(
+                        QStringLiteral("row %1: %2, expected %3").arg(i).arg(rows[i], 0, 16).arg(expected[i], 0, 16)));
+        }
+    }
+
     void emptyAndFullTrees()
     {
         for (int levels = 1; levels <= 6; ++levels) {

@@ -21,7 +21,8 @@
 //   1024^3 grid, 0.5 s for 1M random voxels, 0.04 s for the bunny at 512;
 //   memory: the tree's node bytes plus 4 bytes per record for the
 //   densities, plus 128 KiB for the dense top table of trees of 8 levels or
-//   more, plus the ray index's wide nodes, see WideNode).
+//   more, plus the ray index's wide nodes, see WideNode, plus a coarse
+//   occupancy map of 2 or 8 KiB, see coarseRows()).
 // Thread safety: all functions are const and may run concurrently; a
 // Cursor belongs to one thread.
 
@@ -144,6 +145,21 @@ public:
     /// Bytes of the wide nodes (included in bytes()).
     std::size_t wideBytes() const;
 
+    /// A coarse occupancy map of the grid, for a quick "is anything solid
+    /// in this box?" (Raycaster's test of a short segment's surroundings):
+    /// the grid cut into cubes of 2^coarseLevel() voxels, 2^coarseSideBits()
+    /// per axis; cube (x, y, z) is bit x of word
+    /// coarseRows()[z << coarseSideBits() | y], set exactly when a solid
+    /// voxel lies in it.
+    /// Invariant: coarseSideBits() is min(levels(), 5 or 4): 5 (a map of
+    /// 8 KiB) when the rest of the snapshot takes 128 KiB or more, 4 (2 KiB)
+    /// below, so the map stays under 1/16 of the rest (or 2 KiB); small grids
+    /// get cubes of one voxel. Included in bytes(); a pure function of the
+    /// solid voxels, like the rest.
+    int coarseLevel() const { return mCoarseLevel; }
+    int coarseSideBits() const { return mCoarseSideBits; }
+    std::span<const std::uint64_t> coarseRows() const { return mCoarse; }
+
     friend bool operator==(const OctreeSnapshot&, const OctreeSnapshot&) = default;
 
 private:
@@ -198,6 +214,11 @@ private:
     int mWideTop = 0;
     std::array<std::vector<WideNode>, kMaxLevels + 2> mWide;
     void buildWide(const std::vector<std::vector<std::uint64_t>>& lists);
+    /// The coarse map (see coarseRows()), built last: its size follows bytes().
+    int mCoarseLevel = 0;
+    int mCoarseSideBits = 0;
+    std::vector<std::uint64_t> mCoarse;
+    void buildCoarse(const std::vector<std::vector<std::uint64_t>>& lists);
 };
 
 inline void OctreeSnapshot::prepare(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z) const
