@@ -188,6 +188,8 @@ void OctreeSnapshot::buildCoarse(const std::vector<std::vector<std::uint64_t>>& 
                     mark(o + brickBitOffset(bit), 0);
         }
     }
+    for (std::uint64_t row : mCoarse)
+        mCoarseSolid += popcount64(row);
 }
 
 void OctreeSnapshot::fillTable(int level, std::uint32_t idx, Index3 origin)

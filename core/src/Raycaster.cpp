@@ -654,7 +654,10 @@ struct SegmentStart {
     s.inside = segmentBox(ray, snap.size(), maxT, lo, hi);
     if (s.inside < 0)
         return s;
-    if (coarseEmpty(snap, lo, hi)) {
+    // (Not worth a look when 3/4 of the map's cubes or more hold voxels:
+    // boxes are then rarely empty, and the test would fail at a cost.)
+    const std::uint64_t cubes = std::uint64_t{1} << (3 * snap.coarseSideBits());
+    if (snap.coarseSolidCubes() * 4 < cubes * 3 && coarseEmpty(snap, lo, hi)) {
         s.kind = SegmentStart::Kind::Miss;
         return s;
     }

@@ -317,6 +317,11 @@ private slots:
                         for (std::int64_t x = n.bounds.min.x >> cube; x <= n.bounds.max.x >> cube; ++x)
                             expected[std::size_t((z << side) | y)] |= std::uint64_t{1} << x;
             });
+            std::uint64_t solidCubes = 0;
+            for (std::uint64_t row : expected)
+                for (int x = 0; x < 64; ++x)
+                    solidCubes += (row >> x) & 1u;
+            QCOMPARE(s.coarseSolidCubes(), solidCubes);
             for (std::size_t i = 0; i < rows.size(); ++i)
                 QVERIFY2(
                     rows[i] == expected[i],

@@ -1170,6 +1170,178 @@ private slots:
         }
     }
 
+    void segmentsEndingOrPassingNearSolidVoxels_data()
+    {
+        QTest::addColumn<int>("levels");
+        for (int levels : {1, 2, 3, 4, 5, 6, 7, 8, 10, 13, kMaxLevels})
+            QTest::addRow("levels %d", levels) << levels;
+    }
+    void segmentsEndingOrPassingNearSolidVoxels()
+    {
+        // Short segments inside the grid decided by the test of their box
+        // (the voxels within 2 of them) before any walk: isolated voxels, a
+        // thin plate (partial nodes of every level along it) and a full
+        // node; segments that end 0 to 4 voxels short of a solid voxel (also
+        // exactly at its entry and an ulp either side), pass 0 to 4 voxels
+        // beside it, start on its faces or a few planes away on the lattice
+        // (axis and diagonal directions: edges and corners), or lie in a
+        // node plane, in trees of 1 to 21 levels. castLocal and castMany give
+        // the brute force's hit bit for bit and visit the same number of
+        // cells; a segment with nothing solid in its box takes one step.
+        QFETCH(int, levels);
+        std::mt19937_64 rng(9400 + std::uint64_t(levels));
+        Octree t(levels);
+        const std::int64_t n = t.size();
+        std::uniform_int_distribution<std::int64_t> coord(0, n - 1);
+        for (int i = 0; i < 8; ++i)
+            t.setSolid(coord(rng), coord(rng), coord(rng), true);
+        if (levels >= 5) {
+            const std::int64_t side = std::min<std::int64_t>(48, n / 2), x0 = coord(rng) % (n - side),
+                               y0 = coord(rng) % (n - side), z = coord(rng);
+            for (std::int64_t x = x0; x < x0 + side; ++x)
+                for (std::int64_t y = y0; y < y0 + side; ++y)
+                    if ((x * 7 + y * 3) % 5 != 0) // holes: partial nodes down to the bricks
+                        t.setSolid(x, y, z, true);
+        }
+        if (levels >= 4) {
+            const std::int64_t s = 8, lo = coord(rng) & ~(s - 1);
+            t.fillBox({{lo, lo, lo}, {lo + s - 1, lo + s - 1, lo + s - 1}});
+        }
+        const OctreeSnapshot snap(t);
+        const std::vector<Box> leaves = leafBoxes(t);
+        const std::vector<Index3> solid = solidVoxels(t);
+        std::normal_distribution<double> g;
+        std::uniform_real_distribution<double> unit(0.0, 1.0);
+        const double top = std::nextafter(double(n), 0.0);
+        std::vector<LocalRay> rays;
+        std::vector<double> maxT;
+        for (int i = 0; i < 1200; ++i) {
+            const Index3 v = solid[std::size_t(rng() % solid.size())];
+            const glm::dvec3 c = glm::dvec3(double(v.x), double(v.y), double(v.z)) + 0.5;
+            glm::dvec3 o, d;
+            double end = 0.0;
+            const int kind = int(rng() % 4);
+            if (kind == 0 || kind == 1) {
+                // Near the voxel, aimed at it (ending short of it) or beside it.
+                for (int a = 0; a < 3; ++a)
+                    o[a] = c[a] + (unit(rng) * 2.0 - 1.0) * 14.0;
+                d = c - o;
+                if (kind == 1) {
+                    const glm::dvec3 side{g(rng), g(rng), g(rng)};
+                    d += side * (unit(rng) * 4.0 / std::max(1e-9, glm::length(side)));
+                }
+                end = unit(rng) * 24.0;
+            } else if (kind == 2) {
+                // On the lattice around the voxel: on its faces or up to 3
+                // planes away, axis or diagonal directions.
+                for (int a = 0; a < 3; ++a)
+                    o[a] = double((a == 0   ? v.x
+                                   : a == 1 ? v.y
+                                            : v.z) +
+                                  std::int64_t(rng() % 8) - 3) +
+                           (rng() % 3 == 0 ? 0.5 : 0.0);
+                do {
+                    for (int a = 0; a < 3; ++a)
+                        d[a] = double(int(rng() % 3) - 1);
+                } while (d == glm::dvec3(0.0));
+                end = double(rng() % 12) * 0.5;
+            } else {
+                // In a node plane near the voxel (a zero component), ending on
+                // another node plane.
+                const int a = int(rng() % 3);
+                const std::int64_t s = nodeSize(int(rng() % std::uint64_t(std::min(levels, 8) + 1)));
+                const std::int64_t va = a == 0 ? v.x : a == 1 ? v.y : v.z;
+                o = c + glm::dvec3(g(rng), g(rng), g(rng)) * 3.0;
+                o[a] = double((va & ~(s - 1)) + (rng() % 2 ? s : 0));
+                d = glm::dvec3(g(rng), g(rng), g(rng));
+                d[a] = 0.0;
+                end = unit(rng) * 20.0;
+            }
+            for (int a = 0; a < 3; ++a)
+                o[a] = std::clamp(o[a], 0.0, top);
+            if (d == glm::dvec3(0.0))
+                d = {0.0, 0.0, 1.0};
+            const LocalRay ray(o, d);
+            if (kind == 0 || rng() % 4 == 0) {
+                // End 0 to 4 voxels before the first solid voxel (exactly at
+                // its entry, or an ulp either side).
+                const auto first = bruteForceLeaves(leaves, ray, kInf);
+                if (first) {
+                    const double back = double(rng() % 9) * 0.5;
+                    end = std::max(0.0, first->t - back);
+                    if (rng() % 2)
+                        end = rng() % 2 ? std::nextafter(end, kInf) : std::max(0.0, std::nextafter(end, 0.0));
+                }
+            } else if (kind != 1 && rng() % 2) {
+                // End on a node plane of a random level along a moving axis.
+                int a = int(rng() % 3);
+                while (ray.parallel(a))
+                    a = (a + 1) % 3;
+                const std::int64_t s = nodeSize(int(rng() % std::uint64_t(std::min(levels, 8) + 1)));
+                const double p = o[a] + end * ray.direction()[a];
+                const double plane =
+                    ray.crossing(a, std::int64_t(std::floor(p / double(s))) * s + (ray.step(a) > 0 ? s : 0));
+                end = plane >= 0.0 ? plane : end;
+            }
+            rays.push_back(ray);
+            maxT.push_back(end);
+        }
+        std::vector<std::optional<LocalRayHit>> many(rays.size());
+        std::uint64_t steps = 0, singleSteps = 0;
+        Raycaster::castMany(snap, rays, maxT, many, &steps);
+        OctreeSnapshot::Cursor cursor;
+        int hits = 0, emptyBoxes = 0, oneStep = 0, nearMisses = 0;
+        for (std::size_t i = 0; i < rays.size(); ++i) {
+            std::uint64_t st = 0;
+            const auto single = Raycaster::castLocal(snap, rays[i], maxT[i], cursor, &st);
+            singleSteps += st;
+            const auto expected = bruteForceLeaves(leaves, rays[i], maxT[i]);
+            QVERIFY2(same(single, expected), qPrintable(QStringLiteral("ray %1 (maxT %2): castLocal %3, expected %4")
+                                                            .arg(i)
+                                                            .arg(maxT[i], 0, 'g', 17)
+                                                            .arg(describe(single), describe(expected))));
+            QVERIFY2(same(many[i], expected), qPrintable(QStringLiteral("ray %1 (maxT %2): castMany %3, expected %4")
+                                                             .arg(i)
+                                                             .arg(maxT[i], 0, 'g', 17)
+                                                             .arg(describe(many[i]), describe(expected))));
+            hits += expected.has_value();
+            // The segment's box as Raycaster.h defines it, when it lies 2
+            // voxels inside the grid: does a solid voxel lie in it?
+            Box box;
+            bool inside = true;
+            for (int a = 0; a < 3; ++a) {
+                const double o = rays[i].origin()[a], e = o + maxT[i] * rays[i].direction()[a];
+                const double l = std::min(o, e) - 2.0, h = std::max(o, e) + 2.0;
+                inside = inside && l >= 0.0 && h < double(n);
+                (a == 0 ? box.min.x : a == 1 ? box.min.y : box.min.z) = std::int64_t(std::floor(l));
+                (a == 0 ? box.max.x : a == 1 ? box.max.y : box.max.z) = std::int64_t(std::floor(h));
+            }
+            if (!inside)
+                continue;
+            const bool occupied = std::any_of(leaves.begin(), leaves.end(), [&](const Box& b) {
+                return b.min.x <= box.max.x && b.max.x >= box.min.x && b.min.y <= box.max.y && b.max.y >= box.min.y &&
+                       b.min.z <= box.max.z && b.max.z >= box.min.z;
+            });
+            if (!occupied) {
+                ++emptyBoxes;
+                oneStep += st == 1;
+            } else if (!expected) {
+                ++nearMisses; // a solid voxel near the segment, not hit: the walk decides
+            }
+        }
+        QCOMPARE(steps, singleSteps);
+        QVERIFY2(hits > (levels <= 3 ? 50 : 150), qPrintable(QString::number(hits)));
+        if (levels >= 6) {
+            // (Not all: the test reads a few nodes, and none below a node
+            // whose cells all hold voxels.)
+            QVERIFY2(emptyBoxes > 100 && nearMisses > 100 && oneStep >= emptyBoxes / 2,
+                     qPrintable(QStringLiteral("%1 empty boxes (%2 in one step), %3 near misses")
+                                    .arg(emptyBoxes)
+                                    .arg(oneStep)
+                                    .arg(nearMisses)));
+        }
+    }
+
     void castManyChecksItsSpans()
     {
         Octree t(4);

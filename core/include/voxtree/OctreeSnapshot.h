@@ -159,6 +159,8 @@ public:
     int coarseLevel() const { return mCoarseLevel; }
     int coarseSideBits() const { return mCoarseSideBits; }
     std::span<const std::uint64_t> coarseRows() const { return mCoarse; }
+    /// How many cubes of the coarse map hold solid voxels (its bits set).
+    std::uint64_t coarseSolidCubes() const { return mCoarseSolid; }
 
     friend bool operator==(const OctreeSnapshot&, const OctreeSnapshot&) = default;
 
@@ -217,6 +219,7 @@ private:
     /// The coarse map (see coarseRows()), built last: its size follows bytes().
     int mCoarseLevel = 0;
     int mCoarseSideBits = 0;
+    std::uint64_t mCoarseSolid = 0;
     std::vector<std::uint64_t> mCoarse;
     void buildCoarse(const std::vector<std::vector<std::uint64_t>>& lists);
 };
