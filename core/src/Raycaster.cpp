@@ -464,7 +464,7 @@ inline void enterNext(const Axes& ax, WideFrame& f, int nodeLevel, const std::in
 /// cache misses (this machine's L2 cache is 1 MiB per core: 1M random
 /// voxels in 1024^3 have 6 MB of level-4 wide nodes and 8 MB of bricks, the
 /// 2M-voxel shell 0.2 MB and 1.6 MB): castMany pauses a walk after a
-/// descent into one (WideWalk), and the segment test reads none of them.
+/// descent into one (WideWalk).
 constexpr std::size_t kColdBytes = std::size_t{1} << 19;
 
 /// Whether the nodes of `level` (2: the bricks; even levels >= 4: wide
@@ -475,142 +475,20 @@ inline bool coldLevel(const OctreeSnapshot& snap, int level)
            kColdBytes;
 }
 
-/// A box of voxels [lo, hi] (inclusive, in [0, 2^32) per axis) as three
-/// words lo << 32 | hi, so that one shift and mask gives both ends' cells.
-struct PackedBox {
-    std::uint64_t axis[3];
-};
-
-/// The box seen from the nodes of the ray index, at cell size 2^c: on each
-/// axis a, the 2-bit coordinates in their node of the box's first and last
-/// cells, as bits 4a + 2, 4a + 3 (first) and 4a, 4a + 1 (last) of a
-/// "range".
-inline unsigned boxRange(const PackedBox& box, int c)
-{
-    unsigned r = 0;
-    for (int a = 0; a < 3; ++a) {
-        const std::uint64_t x = (box.axis[a] >> c) & 0x300000003ull;
-        r |= unsigned(x | (x >> 30)) << (4 * a);
-    }
-    return r;
-}
-
-/// kSlab.wide[a][l << 2 | h]: the cells of a wide node (OctreeSnapshot::
-/// wideCell() numbering) whose coordinate on axis a is in [l, h] (0..3;
-/// none when l > h); kSlab.brick the same for a brick's voxels (brickBit());
-/// kSlab.child[c]: k << 2 | k on each axis (as a range), k the coordinate
-/// of the wide node's cell c.
-struct SlabTables {
-    std::array<std::array<std::uint64_t, 16>, 3> wide{}, brick{};
-    std::array<std::uint16_t, 64> child{};
-};
-constexpr SlabTables kSlab = [] {
-    SlabTables t;
-    for (unsigned c = 0; c < 64; ++c) {
-        const unsigned xyz[3] = {c & 3u, (c >> 2) & 3u, (c >> 4) & 3u};
-        const unsigned morton = OctreeSnapshot::wideCell(xyz[0], xyz[1], xyz[2]);
-        for (int a = 0; a < 3; ++a) {
-            t.child[morton] = std::uint16_t(t.child[morton] | ((xyz[a] << 2 | xyz[a]) << (4 * a)));
-            for (unsigned l = 0; l < 4; ++l)
-                for (unsigned h = l; h < 4; ++h)
-                    if (xyz[a] >= l && xyz[a] <= h) {
-                        t.wide[std::size_t(a)][l << 2 | h] |= std::uint64_t{1} << morton;
-                        t.brick[std::size_t(a)][l << 2 | h] |= std::uint64_t{1} << c;
-                    }
-        }
-    }
-    return t;
-}();
-
-/// The cells of a wide node within range r (boxRange()).
-inline std::uint64_t wideCells(unsigned r)
-{
-    return kSlab.wide[0][r & 15u] & kSlab.wide[1][(r >> 4) & 15u] & kSlab.wide[2][(r >> 8) & 15u];
-}
-/// The voxels of a brick within range r.
-inline std::uint64_t brickCells(unsigned r)
-{
-    return kSlab.brick[0][r & 15u] & kSlab.brick[1][(r >> 4) & 15u] & kSlab.brick[2][(r >> 8) & 15u];
-}
-
-/// The range, in the child at cell c of a node in which the box has range
-/// r, of the part of the box inside that child, given the box's range q at
-/// the child's cell size. `own` has 3 in the 2-bit fields of r that are
-/// the box's own first or last cell (the others are the node's first or
-/// last, 0 or 3: the box goes on beyond the node on that side), and
-/// receives the child's. On each axis the child's first cell is q's where
-/// the child holds the box's own first cell, else 0 (the box goes on beyond
-/// the child), and its last q's or 3 likewise.
-inline unsigned childRange(unsigned r, unsigned& own, unsigned c, unsigned q)
-{
-    const unsigned differ = r ^ kSlab.child[c];
-    const unsigned other = (differ | (differ >> 1)) & 0x555u; // bit 0 of each 2-bit field: not that cell
-    own &= (other ^ 0x555u) * 3u;                             // the fields where it is, and the box's own
-    return (q & own) | (0x333u & ~own);
-}
-
-/// How many nodes below the segment's node the segment test may read:
-/// enough for a box that meets the occupied cells of a surface at a few
-/// places, few enough that a box among scattered voxels (where it fails)
-/// costs little.
-constexpr int kBoxBudget = 8;
-
-bool boxEmpty(const OctreeSnapshot& snap, const OctreeSnapshot::WideNode& n, int level, unsigned r, unsigned own,
-              const PackedBox& box, int& budget);
-
-/// boxEmpty()'s reading of the cells below the occupied cells `occupied`
-/// (all partial) of the box in node n.
-bool childrenEmpty(const OctreeSnapshot& snap, const OctreeSnapshot::WideNode& n, int level, std::uint64_t occupied,
-                   unsigned r, unsigned own, const PackedBox& box, int& budget)
-{
-    const int cellBits = level - 2;
-    const unsigned q = boxRange(box, cellBits - 2); // at the children's cell size (0: voxels of a brick)
-    const std::uint64_t partial = n.occupied & ~n.full;
-    for (std::uint64_t m = occupied; m != 0; m &= m - 1) {
-        if (--budget < 0)
-            return false;
-        const unsigned c = unsigned(__builtin_ctzll(m));
-        const std::uint32_t slot = n.first + popcount64(partial & ((std::uint64_t{1} << c) - 1));
-        unsigned ownc = own;
-        const unsigned rc = childRange(r, ownc, c, q);
-        if (cellBits == OctreeSnapshot::kBrickLevel) {
-            if ((snap.bricks()[slot] & brickCells(rc)) != 0)
-                return false;
-        } else if (!boxEmpty(snap, snap.wideNodes(cellBits)[slot], cellBits, rc, ownc, box, budget)) {
-            return false;
-        }
-    }
-    return true;
-}
-
-/// True when no solid voxel lies in the part of the box (voxel indices)
-/// inside the wide node n of `level`, whose range there
-/// is r (boxRange(), clipped to n: childRange(), with `own`), as the
-/// occupied masks of n and of the nodes below it show (reading at most
-/// `budget` of them and none of a cold level); false when some may: a full
-/// cell or an occupied voxel in the box, or a partial cell that it does not
-/// read. It does not read below a node whose cells all hold voxels (voxels
-/// spread everywhere: the box is unlikely to be empty below, and the test
-/// should fail cheaply).
-inline bool boxEmpty(const OctreeSnapshot& snap, const OctreeSnapshot::WideNode& n, int level, unsigned r, unsigned own,
-                     const PackedBox& box, int& budget)
-{
-    const std::uint64_t occupied = n.occupied & wideCells(r);
-    if (occupied == 0)
-        return true;
-    if ((n.full & occupied) != 0 || ~n.occupied == 0 || coldLevel(snap, level - 2))
-        return false;
-    return childrenEmpty(snap, n, level, occupied, r, own, box, budget);
-}
-
 /// True when no cube of the snapshot's coarse map (OctreeSnapshot::
 /// coarseRows()) that the box [lo, hi] (voxel indices in the grid,
 /// inclusive) overlaps holds a solid voxel: then none lies in the box.
-inline bool coarseEmpty(const OctreeSnapshot& snap, const std::int64_t* lo, const std::int64_t* hi)
+inline bool coarseEmpty(const OctreeSnapshot& snap, const LocalRay& ray, const std::int64_t* lo, const std::int64_t* hi)
 {
     const int cube = snap.coarseLevel(), sideBits = snap.coarseSideBits();
     const std::uint64_t* rows = snap.coarseRows().data();
     const std::uint64_t row = (~std::uint64_t{0} << (lo[0] >> cube)) & (~std::uint64_t{0} >> (63 - (hi[0] >> cube)));
+    // The origin's row first: a ray starting next to a solid voxel (ambient
+    // occlusion's, from a face) fails there at once. (The origin is in the
+    // box, 2 voxels inside the grid: truncation is floor.)
+    if ((rows[((std::int64_t(ray.origin()[2]) >> cube) << sideBits) | (std::int64_t(ray.origin()[1]) >> cube)] & row) !=
+        0)
+        return false;
     const std::int64_t y0 = lo[1] >> cube, y1 = hi[1] >> cube, z1 = hi[2] >> cube;
     for (std::int64_t z = lo[2] >> cube; z <= z1; ++z)
         for (std::int64_t y = y0; y <= y1; ++y)
@@ -621,12 +499,10 @@ inline bool coarseEmpty(const OctreeSnapshot& snap, const std::int64_t* lo, cons
 
 /// Where a walk starts, found before anything else of the ray is set up.
 /// For a ray whose segment lies inside the grid (segmentBox() >= 0): its
-/// box is looked up in the snapshot's coarse map (coarseEmpty()); then the
+/// box is looked up in the snapshot's coarse map (coarseEmpty()), then the
 /// path is followed down the cells holding the box (which hold the start
 /// voxel: the box lies in one cell of each level above `inside`) to the
-/// node of level `inside`, and unless that level is cold, the box is tested
-/// there (boxEmpty(); then every level above is read, also a pause level of
-/// castMany, so that both paths decide alike).
+/// node of level `inside`.
 struct SegmentStart {
     enum class Kind { Walk, Miss, Full };
     Kind kind = Kind::Walk;
@@ -640,10 +516,10 @@ struct SegmentStart {
 };
 
 /// Kind::Miss when the walk would find no hit: no solid voxel lies in the
-/// box (coarse map or boxEmpty(); counted as one cell visited), or the start
-/// voxel lies in an empty cell of a level above `inside` (one cell visited,
-/// as the walk counts it). The descent stops above a level of pauseLevels when the box
-/// is not tested (its level is cold).
+/// box (the coarse map; counted as one cell visited), or the start voxel
+/// lies in an empty cell of a level above `inside` (one cell visited, as
+/// the walk counts it). The descent stops above a level of pauseLevels
+/// (castMany's: run() reads that node after prefetching it).
 [[gnu::always_inline]] inline SegmentStart segmentStart(const OctreeSnapshot& snap, const LocalRay& ray, double maxT,
                                                         std::uint32_t pauseLevels)
 {
@@ -657,13 +533,11 @@ struct SegmentStart {
     // (Not worth a look when 3/4 of the map's cubes or more hold voxels:
     // boxes are then rarely empty, and the test would fail at a cost.)
     const std::uint64_t cubes = std::uint64_t{1} << (3 * snap.coarseSideBits());
-    if (snap.coarseSolidCubes() * 4 < cubes * 3 && coarseEmpty(snap, lo, hi)) {
+    if (snap.coarseSolidCubes() * 4 < cubes * 3 && coarseEmpty(snap, ray, lo, hi)) {
         s.kind = SegmentStart::Kind::Miss;
         return s;
     }
-    const bool test = !coldLevel(snap, s.inside);
-    const std::uint32_t stop = test ? 0u : pauseLevels;
-    for (; s.level > s.inside && !((stop >> (s.level - 2)) & 1u); s.level -= 2) {
+    for (; s.level > s.inside && !((pauseLevels >> (s.level - 2)) & 1u); s.level -= 2) {
         const int cellBits = s.level - 2;
         const std::uint64_t bit = cellBit(lo, cellBits);
         const OctreeSnapshot::WideNode& n = *s.node;
@@ -676,16 +550,6 @@ struct SegmentStart {
             return s;
         }
         s.node = &snap.wideNodes(cellBits)[n.first + popcount64((n.occupied & ~n.full) & (bit - 1))];
-    }
-    // (A node whose cells all hold voxels holds some in the box, and the
-    // test does not read below it: it fails; nothing more to compute.)
-    if (test && ~s.node->occupied != 0) {
-        const PackedBox box{{std::uint64_t(lo[0]) << 32 | std::uint64_t(hi[0]),
-                             std::uint64_t(lo[1]) << 32 | std::uint64_t(hi[1]),
-                             std::uint64_t(lo[2]) << 32 | std::uint64_t(hi[2])}};
-        int budget = kBoxBudget;
-        if (boxEmpty(snap, *s.node, s.inside, boxRange(box, s.inside - 2), 0xFFFu, box, budget))
-            s.kind = SegmentStart::Kind::Miss;
     }
     return s;
 }

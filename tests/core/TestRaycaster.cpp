@@ -1187,7 +1187,8 @@ private slots:
         // (axis and diagonal directions: edges and corners), or lie in a
         // node plane, in trees of 1 to 21 levels. castLocal and castMany give
         // the brute force's hit bit for bit and visit the same number of
-        // cells; a segment with nothing solid in its box takes one step.
+        // cells; a segment whose box meets only empty cubes of the coarse map
+        // takes one step.
         QFETCH(int, levels);
         std::mt19937_64 rng(9400 + std::uint64_t(levels));
         Octree t(levels);
@@ -1322,20 +1323,32 @@ private slots:
                 return b.min.x <= box.max.x && b.max.x >= box.min.x && b.min.y <= box.max.y && b.max.y >= box.min.y &&
                        b.min.z <= box.max.z && b.max.z >= box.min.z;
             });
-            if (!occupied) {
+            // Its cubes in the snapshot's coarse map: all empty, the segment
+            // is decided in one step (unless 3/4 of the map holds voxels).
+            const int cube = snap.coarseLevel();
+            bool coarseEmpty = !occupied;
+            for (std::int64_t z = box.min.z >> cube; z <= box.max.z >> cube && coarseEmpty; ++z)
+                for (std::int64_t y = box.min.y >> cube; y <= box.max.y >> cube && coarseEmpty; ++y)
+                    for (std::int64_t x = box.min.x >> cube; x <= box.max.x >> cube; ++x)
+                        coarseEmpty = coarseEmpty &&
+                                      !((snap.coarseRows()[std::size_t((z << snap.coarseSideBits()) | y)] >> x) & 1u);
+            const bool mapUsed = snap.coarseSolidCubes() * 4 < (std::uint64_t{1} << (3 * snap.coarseSideBits())) * 3;
+            if (!occupied)
                 ++emptyBoxes;
-                oneStep += st == 1;
-            } else if (!expected) {
+            else if (!expected)
                 ++nearMisses; // a solid voxel near the segment, not hit: the walk decides
+            if (coarseEmpty && mapUsed) {
+                ++oneStep;
+                QVERIFY2(st == 1, qPrintable(QStringLiteral("ray %1: %2 steps").arg(i).arg(st)));
             }
         }
         QCOMPARE(steps, singleSteps);
         QVERIFY2(hits > (levels <= 3 ? 50 : 150), qPrintable(QString::number(hits)));
         if (levels >= 6) {
-            // (Not all: the test reads a few nodes, and none below a node
-            // whose cells all hold voxels.)
-            QVERIFY2(emptyBoxes > 100 && nearMisses > 100 && oneStep >= emptyBoxes / 2,
-                     qPrintable(QStringLiteral("%1 empty boxes (%2 in one step), %3 near misses")
+            // (Deeper trees have cubes of 2^8 voxels and more: the rays,
+            // all within 14 voxels of a solid one, never meet only empty ones.)
+            QVERIFY2(emptyBoxes > 100 && nearMisses > 100 && (levels > 10 || oneStep > 20),
+                     qPrintable(QStringLiteral("%1 empty boxes (%2 decided by the coarse map), %3 near misses")
                                     .arg(emptyBoxes)
                                     .arg(oneStep)
                                     .arg(nearMisses)));

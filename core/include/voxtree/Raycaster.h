@@ -40,7 +40,11 @@
 // after the one the ray left: the other axes' cells and times carry over);
 // a ray that starts in the grid sets up its path from the start voxel's
 // index, and one whose whole segment [0, maxT] lies in a node (2 voxels
-// inside the grid) keeps no exit times above it. On the live tree each
+// inside the grid) keeps no exit times above it. Before any of that, such a
+// segment's surroundings (the voxels within 2 of it on each axis: a box
+// that holds every voxel the walk could hit before maxT) are looked up in
+// the snapshot's coarse occupancy map (OctreeSnapshot::coarseRows()):
+// nothing solid there is a miss with no walk at all. On the live tree each
 // step is a probe resumed from the cursor's path.
 
 #include <voxtree/GridFrame.h>
@@ -89,7 +93,8 @@ public:
     /// The traversal itself, in local units, on any snapshot: the first solid
     /// voxel with entry time t <= maxT (maxT >= 0, may be infinite). When
     /// `steps` is given it receives the number of nodes visited (empty cells
-    /// of the ray index skipped plus the voxel hit), for tests and benchmarks.
+    /// of the ray index skipped plus the voxel hit; a segment whose
+    /// surroundings hold nothing solid counts one), for tests and benchmarks.
     /// @note The traversal keeps its path on the stack: `cursor` is not used
     /// (kept so that callers holding one per thread need not change).
     static std::optional<LocalRayHit> castLocal(const OctreeSnapshot& snapshot, const LocalRay& ray, double maxT,
