@@ -103,31 +103,42 @@ struct Axes {
         t = std::max(tEnter, 0.0);
         return t < tExit && t <= maxT;
     }
-
-    /// When the ray's whole segment [0, maxT] stays 2 voxels or more inside
-    /// the grid [0, size)^3 on every axis (its end computed as
-    /// origin + maxT * direction): the smallest even level >= 4 whose node
-    /// holds that segment with the margin; otherwise -1 (also for an
-    /// infinite maxT). Then clip() would give t = 0 and a tExit above maxT,
-    /// and a walk started at t = 0 never leaves that node before maxT: it
-    /// would have to step at a time <= maxT through one of the node's
-    /// planes, at least 2 voxels beyond the segment's end, while the
-    /// rounding of a crossing time or of the end point is a tiny fraction
-    /// of a voxel for origins within LocalRay::kMaxOrigin (< 2^-6 voxel).
-    int segmentLevel(std::int64_t size, double maxT) const
-    {
-        std::uint64_t spread = 0;
-        for (int a = 0; a < 3; ++a) {
-            const double e = o[a] + maxT * d[a]; // NaN for 0 * infinity: -1
-            const double lo = std::min(o[a], e) - 2.0, hi = std::max(o[a], e) + 2.0;
-            if (!(lo >= 0.0 && hi < double(size)))
-                return -1;
-            spread |= std::uint64_t(std::int64_t(lo) ^ std::int64_t(hi)); // both in [0, size): no unsigned conversion
-        }
-        const int bits = spread == 0 ? 0 : 64 - __builtin_clzll(spread);
-        return std::max(4, bits + (bits & 1));
-    }
 };
+
+/// When the ray's whole segment [0, maxT] stays 2 voxels or more inside
+/// the grid [0, size)^3 on every axis (its end computed as
+/// origin + maxT * direction): the smallest even level >= 4 whose node
+/// holds that segment with the margin, and in lo, hi that box (voxel
+/// indices, inclusive: floor(min(o, e) - 2) to floor(max(o, e) + 2) per
+/// axis, o and e the segment's ends); otherwise -1 (also for an infinite
+/// maxT) and lo, hi unset. Then clip() would give t = 0 and a tExit above
+/// maxT, and a walk started at t = 0 enters no voxel outside the box before
+/// maxT: on each axis it starts in floor(o) or floor(o) - 1 (a start on a
+/// plane moving down, Axes::start) and enters a voxel at a time <= maxT
+/// only through a plane between the ends (moving up, plane v <= e; moving
+/// down, plane v + 1 >= e), while the rounding of a crossing time or of the
+/// end point is a tiny fraction of a voxel for origins within
+/// LocalRay::kMaxOrigin (< 2^-6 voxel), and the box reaches 1 voxel beyond
+/// that. So the walk never leaves the node of that level holding the box
+/// (it would step through one of the node's planes, outside the box), and
+/// every voxel it can hit lies in the box.
+inline int segmentBox(const LocalRay& ray, std::int64_t size, double maxT, std::int64_t* lo, std::int64_t* hi)
+{
+    std::uint64_t spread = 0;
+    for (int a = 0; a < 3; ++a) {
+        const double o = ray.origin()[a];
+        const double e = o + maxT * ray.direction()[a]; // NaN for 0 * infinity: -1
+        const double l = std::min(o, e) - 2.0, h = std::max(o, e) + 2.0;
+        if (!(l >= 0.0 && h < double(size)))
+            return -1;
+        // Both in [0, size): truncation is floor, and no unsigned conversion.
+        lo[a] = std::int64_t(l);
+        hi[a] = std::int64_t(h);
+        spread |= std::uint64_t(lo[a] ^ hi[a]);
+    }
+    const int bits = spread == 0 ? 0 : 64 - __builtin_clzll(spread);
+    return std::max(4, bits + (bits & 1));
+}
 
 /// The traversal, on anything that answers probe(cursor, x, y, z) with
 /// {solid, level} (OctreeSnapshot, Octree). The hit depends only on which
@@ -449,10 +460,98 @@ inline void enterNext(const Axes& ax, WideFrame& f, int nodeLevel, const std::in
     f.ahead &= ~(3u << (2 * a));
 }
 
-/// The bit, in its wide node, of the cell of 2^cellBits voxels holding Axes::start.
-inline std::uint64_t startCellBit(const Axes& ax, int cellBits)
+/// Nodes of a level taking more bytes than this on a snapshot are likely
+/// cache misses (this machine's L2 cache is 1 MiB per core: 1M random
+/// voxels in 1024^3 have 6 MB of level-4 wide nodes and 8 MB of bricks, the
+/// 2M-voxel shell 0.2 MB and 1.6 MB): castMany pauses a walk after a
+/// descent into one (WideWalk).
+constexpr std::size_t kColdBytes = std::size_t{1} << 19;
+
+/// Whether the nodes of `level` (2: the bricks; even levels >= 4: wide
+/// nodes) exceed kColdBytes on this snapshot.
+inline bool coldLevel(const OctreeSnapshot& snap, int level)
 {
-    return cellBit(ax.start, cellBits);
+    return (level == OctreeSnapshot::kBrickLevel ? snap.bricks().size_bytes() : snap.wideNodes(level).size_bytes()) >
+           kColdBytes;
+}
+
+/// True when no cube of the snapshot's coarse map (OctreeSnapshot::
+/// coarseRows()) that the box [lo, hi] (voxel indices in the grid,
+/// inclusive) overlaps holds a solid voxel: then none lies in the box.
+inline bool coarseEmpty(const OctreeSnapshot& snap, const LocalRay& ray, const std::int64_t* lo, const std::int64_t* hi)
+{
+    const int cube = snap.coarseLevel(), sideBits = snap.coarseSideBits();
+    const std::uint64_t* rows = snap.coarseRows().data();
+    const std::uint64_t row = (~std::uint64_t{0} << (lo[0] >> cube)) & (~std::uint64_t{0} >> (63 - (hi[0] >> cube)));
+    // The origin's row first: a ray starting next to a solid voxel (ambient
+    // occlusion's, from a face) fails there at once. (The origin is in the
+    // box, 2 voxels inside the grid: truncation is floor.)
+    if ((rows[((std::int64_t(ray.origin()[2]) >> cube) << sideBits) | (std::int64_t(ray.origin()[1]) >> cube)] & row) !=
+        0)
+        return false;
+    const std::int64_t y0 = lo[1] >> cube, y1 = hi[1] >> cube, z1 = hi[2] >> cube;
+    for (std::int64_t z = lo[2] >> cube; z <= z1; ++z)
+        for (std::int64_t y = y0; y <= y1; ++y)
+            if ((rows[(z << sideBits) | y] & row) != 0)
+                return false;
+    return true;
+}
+
+/// Where a walk starts, found before anything else of the ray is set up.
+/// For a ray whose segment lies inside the grid (segmentBox() >= 0): its
+/// box is looked up in the snapshot's coarse map (coarseEmpty()), then the
+/// path is followed down the cells holding the box (which hold the start
+/// voxel: the box lies in one cell of each level above `inside`) to the
+/// node of level `inside`.
+struct SegmentStart {
+    enum class Kind { Walk, Miss, Full };
+    Kind kind = Kind::Walk;
+    /// segmentBox()'s level, or -1: the walk clips the ray to the grid.
+    int inside = -1;
+    /// Kind::Walk: the node to start in, of `level` (the root when inside
+    /// is -1; above `inside` when the descent stopped before a pause level);
+    /// Kind::Full: the node whose cell holding the start voxel is full.
+    const OctreeSnapshot::WideNode* node = nullptr;
+    int level = 0;
+};
+
+/// Kind::Miss when the walk would find no hit: no solid voxel lies in the
+/// box (the coarse map; counted as one cell visited), or the start voxel
+/// lies in an empty cell of a level above `inside` (one cell visited, as
+/// the walk counts it). The descent stops above a level of pauseLevels
+/// (castMany's: run() reads that node after prefetching it).
+[[gnu::always_inline]] inline SegmentStart segmentStart(const OctreeSnapshot& snap, const LocalRay& ray, double maxT,
+                                                        std::uint32_t pauseLevels)
+{
+    SegmentStart s;
+    s.level = snap.wideTopLevel();
+    s.node = &snap.wideNodes(s.level)[0];
+    std::int64_t lo[3], hi[3];
+    s.inside = segmentBox(ray, snap.size(), maxT, lo, hi);
+    if (s.inside < 0)
+        return s;
+    // (Not worth a look when 3/4 of the map's cubes or more hold voxels:
+    // boxes are then rarely empty, and the test would fail at a cost.)
+    const std::uint64_t cubes = std::uint64_t{1} << (3 * snap.coarseSideBits());
+    if (snap.coarseSolidCubes() * 4 < cubes * 3 && coarseEmpty(snap, ray, lo, hi)) {
+        s.kind = SegmentStart::Kind::Miss;
+        return s;
+    }
+    for (; s.level > s.inside && !((pauseLevels >> (s.level - 2)) & 1u); s.level -= 2) {
+        const int cellBits = s.level - 2;
+        const std::uint64_t bit = cellBit(lo, cellBits);
+        const OctreeSnapshot::WideNode& n = *s.node;
+        if (!(n.occupied & bit)) {
+            s.kind = SegmentStart::Kind::Miss;
+            return s;
+        }
+        if (n.full & bit) {
+            s.kind = SegmentStart::Kind::Full;
+            return s;
+        }
+        s.node = &snap.wideNodes(cellBits)[n.first + popcount64((n.occupied & ~n.full) & (bit - 1))];
+    }
+    return s;
 }
 
 /// One walk is one ray's whole state, so that castMany() can advance several
@@ -515,15 +614,11 @@ inline bool WideWalk::hitIn(const std::int64_t* cell, std::int64_t s)
 
 std::uint32_t WideWalk::pauseLevels(const OctreeSnapshot& snap)
 {
-    // Above it the nodes of a level stop fitting this machine's L2 cache
-    // (1 MiB per core): 1M random voxels in 1024^3 have 6 MB of level-4
-    // wide nodes and 8 MB of bricks, the 2M-voxel shell 0.2 MB and 1.6 MB.
-    constexpr std::size_t kPauseBytes = std::size_t{1} << 19;
     std::uint32_t levels = 0;
-    if (snap.bricks().size_bytes() > kPauseBytes)
+    if (coldLevel(snap, OctreeSnapshot::kBrickLevel))
         levels |= 1u << OctreeSnapshot::kBrickLevel;
     for (int level = 4; level < snap.wideTopLevel(); level += 2)
-        if (snap.wideNodes(level).size_bytes() > kPauseBytes)
+        if (coldLevel(snap, level))
             levels |= 1u << level;
     return levels;
 }
@@ -535,37 +630,30 @@ inline bool WideWalk::begin(const OctreeSnapshot& snap, const LocalRay& ray, dou
     mSnap = &snap;
     mPauseLevels = pauseLevels;
     mRay = &ray;
-    mAx = Axes(ray);
     mVisited = 0;
     mResult.reset();
     mT = 0.0;
     mThrough = -1;
     mReusable = 0;
-    const int top = snap.wideTopLevel();
-    const OctreeSnapshot::WideNode* node = &snap.wideNodes(top)[0];
-    int level = top;
-    const int inside = mAx.segmentLevel(snap.size(), maxT);
-    if (inside >= 0) {
-        // As traverseWideSingle(), but not into a pause level (its node
-        // may miss the cache: run() reads it after the prefetch).
+    // As traverseWideSingle(), but the descent to the segment's node stops
+    // above a pause level when the segment is not tested (its node may miss
+    // the cache: run() reads it after the prefetch).
+    const SegmentStart start = segmentStart(snap, ray, maxT, pauseLevels);
+    if (start.kind == SegmentStart::Kind::Miss) {
+        ++mVisited;
+        return false; // no hit
+    }
+    mAx = Axes(ray);
+    const OctreeSnapshot::WideNode* node = start.node;
+    const int level = start.level;
+    if (start.kind == SegmentStart::Kind::Full) {
+        const std::int64_t s = nodeSize(level - 2);
+        const std::int64_t cell[3] = {mAx.start[0] & ~(s - 1), mAx.start[1] & ~(s - 1), mAx.start[2] & ~(s - 1)};
+        hitIn(cell, s);
+        return false;
+    }
+    if (start.inside >= 0) {
         mLimit = stepLimit(kInf, maxT);
-        for (; level > inside && !((pauseLevels >> (level - 2)) & 1u); level -= 2) {
-            const int cellBits = level - 2;
-            const std::uint64_t bit = startCellBit(mAx, cellBits);
-            const OctreeSnapshot::WideNode& n = *node;
-            if (!(n.occupied & bit)) {
-                ++mVisited;
-                return false; // no hit
-            }
-            if (n.full & bit) {
-                const std::int64_t s = nodeSize(cellBits);
-                const std::int64_t cell[3] = {mAx.start[0] & ~(s - 1), mAx.start[1] & ~(s - 1),
-                                              mAx.start[2] & ~(s - 1)};
-                hitIn(cell, s);
-                return false;
-            }
-            node = &snap.wideNodes(cellBits)[n.first + popcount64((n.occupied & ~n.full) & (bit - 1))];
-        }
         mPath[0].node = node;
         enterAtStart(mAx, mPath[0], level);
     } else {
@@ -575,13 +663,13 @@ inline bool WideWalk::begin(const OctreeSnapshot& snap, const LocalRay& ray, dou
         mLimit = stepLimit(tExit, maxT);
         mPath[0].node = node;
         if (mT == 0.0) {
-            enterAtStart(mAx, mPath[0], top);
+            enterAtStart(mAx, mPath[0], level);
         } else {
             const std::int64_t zero[3] = {0, 0, 0};
             double rootExit[3];
             for (int a = 0; a < 3; ++a)
-                rootExit[a] = mAx.step[a] == 0 ? kInf : mAx.cross(a, mAx.step[a] > 0 ? nodeSize(top) : 0);
-            enterNode(mAx, mT, mPath[0], top, zero, rootExit, -1);
+                rootExit[a] = mAx.step[a] == 0 ? kInf : mAx.cross(a, mAx.step[a] > 0 ? nodeSize(level) : 0);
+            enterNode(mAx, mT, mPath[0], level, zero, rootExit, -1);
         }
     }
     mNext = node;
@@ -676,70 +764,61 @@ std::optional<LocalRayHit> traverseWideSingle(const OctreeSnapshot& snap, const 
 {
     VOXTREE_ASSERT(maxT >= 0.0);
     constexpr double kInf = std::numeric_limits<double>::infinity();
-    const std::int64_t size = snap.size();
-    const Axes ax(ray);
-    const int* step = ax.step;
-    const std::int64_t* start = ax.start;
-    const auto cross = [&](int a, std::int64_t b) { return ax.cross(a, b); };
     std::uint64_t visited = 0;
     const auto done = [&](std::optional<LocalRayHit> r) {
         if (steps)
             *steps = visited;
         return r;
     };
+    // A segment inside the grid goes down the cells holding it, and with
+    // nothing solid near it ends there (segmentStart()), before the rest of
+    // the ray is set up.
+    const SegmentStart start = segmentStart(snap, ray, maxT, 0u);
+    if (start.kind == SegmentStart::Kind::Miss) {
+        ++visited;
+        return done(std::nullopt);
+    }
+    const std::int64_t size = snap.size();
+    const Axes ax(ray);
+    const int* step = ax.step;
+    const auto cross = [&](int a, std::int64_t b) { return ax.cross(a, b); };
     double t = 0.0;
     // The hit in the solid cell [cell, cell + s) per axis, entered at t.
     const auto hitIn = [&](const std::int64_t* cell, std::int64_t s) {
         std::int64_t w[3];
         for (int a = 0; a < 3; ++a)
-            w[a] = s == 1 ? cell[a] : step[a] == 0 ? start[a] : ray.voxelAfter(a, t, cell[a], cell[a] + s - 1);
+            w[a] = s == 1 ? cell[a] : step[a] == 0 ? ax.start[a] : ray.voxelAfter(a, t, cell[a], cell[a] + s - 1);
         return done(enteredHit(w, step, t, cross));
     };
 
-    const int top = snap.wideTopLevel();
     WideFrame path[kMaxWideFrames];
-    const OctreeSnapshot::WideNode* node = &snap.wideNodes(top)[0];
-    int level = top; // of frame k's node
+    int level = start.level; // of frame k's node
+    if (start.kind == SegmentStart::Kind::Full) {
+        const std::int64_t s = nodeSize(level - 2);
+        const std::int64_t cell[3] = {ax.start[0] & ~(s - 1), ax.start[1] & ~(s - 1), ax.start[2] & ~(s - 1)};
+        return hitIn(cell, s);
+    }
     double limit = 0.0;
-    const int inside = ax.segmentLevel(size, maxT);
-    if (inside >= 0) {
-        // The nodes of the levels above `inside` hold the whole segment:
-        // the walk would never leave their start cells (see segmentLevel),
-        // so they get no frame and no exit times, only the start cell's bit;
-        // what happens there is what the walk would do (an empty cell: one
-        // cell visited, then the segment ends; a full one: the hit at 0).
+    path[0].node = start.node;
+    if (start.inside >= 0) {
+        // The nodes of the levels above hold the whole segment: the walk
+        // would never leave their start cells (see segmentBox()), so they
+        // get no frame and no exit times.
         limit = stepLimit(kInf, maxT); // tExit > maxT
-        for (; level > inside; level -= 2) {
-            const int cellBits = level - 2;
-            const std::uint64_t bit = startCellBit(ax, cellBits);
-            const OctreeSnapshot::WideNode& n = *node;
-            if (!(n.occupied & bit)) {
-                ++visited;
-                return done(std::nullopt);
-            }
-            if (n.full & bit) {
-                const std::int64_t s = nodeSize(cellBits);
-                const std::int64_t cell[3] = {start[0] & ~(s - 1), start[1] & ~(s - 1), start[2] & ~(s - 1)};
-                return hitIn(cell, s);
-            }
-            node = &snap.wideNodes(cellBits)[n.first + popcount64((n.occupied & ~n.full) & (bit - 1))];
-        }
-        path[0].node = node;
         enterAtStart(ax, path[0], level);
     } else {
         double tExit = kInf;
         if (!ax.clip(size, maxT, t, tExit))
             return done(std::nullopt);
         limit = stepLimit(tExit, maxT);
-        path[0].node = node;
         if (t == 0.0) {
-            enterAtStart(ax, path[0], top);
+            enterAtStart(ax, path[0], level);
         } else {
             const std::int64_t zero[3] = {0, 0, 0};
             double rootExit[3];
             for (int a = 0; a < 3; ++a)
-                rootExit[a] = step[a] == 0 ? kInf : cross(a, step[a] > 0 ? nodeSize(top) : 0);
-            enterNode(ax, t, path[0], top, zero, rootExit, -1);
+                rootExit[a] = step[a] == 0 ? kInf : cross(a, step[a] > 0 ? nodeSize(level) : 0);
+            enterNode(ax, t, path[0], level, zero, rootExit, -1);
         }
     }
     const std::span<const std::uint64_t> bricks = snap.bricks();
