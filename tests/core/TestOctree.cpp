@@ -1,5 +1,7 @@
 // Tests for voxtree/Octree.h: edits against a std::set model, pruning and
 // collapse with exact node counts, bulk operations, inspection, limits.
+#include "LevelRows.h"
+
 #include <voxtree/Error.h>
 #include <voxtree/Octree.h>
 
@@ -720,12 +722,7 @@ private slots:
         }
     }
 
-    void cursorCachesAcrossCursors_data()
-    {
-        QTest::addColumn<int>("levels");
-        for (int levels : {1, 2, 3, 10, kMaxLevels})
-            QTest::newRow(qPrintable(QString("levels %1").arg(levels))) << levels;
-    }
+    void cursorCachesAcrossCursors_data() { addLevelRows({1, 2, 3, 10, kMaxLevels}); }
     void cursorCachesAcrossCursors()
     {
         // Two cursors take turns editing and reading near both ends of the
@@ -788,12 +785,7 @@ private slots:
         QVERIFY(t == fromModel(levels, m));
     }
 
-    void recordCacheFollowsEdits_data()
-    {
-        QTest::addColumn<int>("levels");
-        for (int levels : {4, 5, 8, 10, kMaxLevels})
-            QTest::newRow(qPrintable(QString("levels %1").arg(levels))) << levels;
-    }
+    void recordCacheFollowsEdits_data() { addLevelRows({4, 5, 8, 10, kMaxLevels}); }
     void recordCacheFollowsEdits()
     {
         // A cursor's record cache (the level-3 nodes it passed) must follow
@@ -886,12 +878,7 @@ private slots:
             QCOMPARE(t.nodesPerLevel(), referenceCounts(levels, m));
     }
 
-    void bricksUnderKnownRecords_data()
-    {
-        QTest::addColumn<int>("levels");
-        for (int levels : {4, 5, 8, 10, kMaxLevels})
-            QTest::newRow(qPrintable(QString("levels %1").arg(levels))) << levels;
-    }
+    void bricksUnderKnownRecords_data() { addLevelRows({4, 5, 8, 10, kMaxLevels}); }
     void bricksUnderKnownRecords()
     {
         // The cursor's lean edit path: bricks created (in any child order,

@@ -2,6 +2,8 @@
 // reference (every solid voxel's box against the ray, slab method, with the
 // tie rule of voxtree/LocalRay.h) on random scenes at several depths, and
 // every edge case the header defines, one test each.
+#include "LevelRows.h"
+
 #include <voxtree/Error.h>
 #include <voxtree/Octree.h>
 #include <voxtree/Raycaster.h>
@@ -775,12 +777,7 @@ private slots:
         }
     }
 
-    void raysStartingOnNodeBoundaries_data()
-    {
-        QTest::addColumn<int>("levels");
-        for (int levels : {1, 2, 3, 4, 5, 8, 9, 12, kMaxLevels})
-            QTest::addRow("levels %d", levels) << levels;
-    }
+    void raysStartingOnNodeBoundaries_data() { addLevelRows({1, 2, 3, 4, 5, 8, 9, 12, kMaxLevels}); }
     void raysStartingOnNodeBoundaries()
     {
         // Rays that start in the grid (t = 0, where the traversals set up
@@ -908,12 +905,7 @@ private slots:
         QVERIFY2(hits > 100 && hits < 270, qPrintable(QString::number(hits)));
     }
 
-    void shortSegmentsInsideTheGrid_data()
-    {
-        QTest::addColumn<int>("levels");
-        for (int levels : {3, 4, 5, 6, 8, 10, kMaxLevels})
-            QTest::addRow("levels %d", levels) << levels;
-    }
+    void shortSegmentsInsideTheGrid_data() { addLevelRows({3, 4, 5, 6, 8, 10, kMaxLevels}); }
     void shortSegmentsInsideTheGrid()
     {
         // Segments [0, maxT] that stay 2 voxels or more inside the grid: the
@@ -1056,12 +1048,7 @@ private slots:
                                 .arg(atEnd)));
     }
 
-    void nextNodesAlongEdgesAndCorners_data()
-    {
-        QTest::addColumn<int>("levels");
-        for (int levels : {1, 2, 4, 7, 10, kMaxLevels})
-            QTest::addRow("levels %d", levels) << levels;
-    }
+    void nextNodesAlongEdgesAndCorners_data() { addLevelRows({1, 2, 4, 7, 10, kMaxLevels}); }
     void nextNodesAlongEdgesAndCorners()
     {
         // Long rays through sparse voxels that step from node to node of
@@ -1170,12 +1157,7 @@ private slots:
         }
     }
 
-    void segmentsEndingOrPassingNearSolidVoxels_data()
-    {
-        QTest::addColumn<int>("levels");
-        for (int levels : {1, 2, 3, 4, 5, 6, 7, 8, 10, 13, kMaxLevels})
-            QTest::addRow("levels %d", levels) << levels;
-    }
+    void segmentsEndingOrPassingNearSolidVoxels_data() { addLevelRows({1, 2, 3, 4, 5, 6, 7, 8, 10, 13, kMaxLevels}); }
     void segmentsEndingOrPassingNearSolidVoxels()
     {
         // Short segments inside the grid decided by the test of their box
