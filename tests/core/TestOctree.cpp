@@ -63,6 +63,19 @@ std::vector<std::uint64_t> referenceCounts(int levels, const Model& m)
     return counts;
 }
 
+/// Canonical: after any edits, t equals a tree built directly from its
+/// voxel set m, with the same bytes and node counts (and, up to 10 levels,
+/// the counts referenceCounts() derives from m alone).
+void compareWithDirectBuild(const Octree& t, int levels, const Model& m)
+{
+    const Octree direct = fromModel(levels, m);
+    QVERIFY(t == direct);
+    QCOMPARE(t.bytes(), direct.bytes());
+    QCOMPARE(t.nodesPerLevel(), direct.nodesPerLevel());
+    if (levels <= 10)
+        QCOMPARE(t.nodesPerLevel(), referenceCounts(levels, m));
+}
+
 } // namespace
 
 class TestOctree : public QObject {
@@ -236,13 +249,7 @@ private slots:
             QVERIFY(t.isSolid(cursor, x, y, z));
         QVERIFY(toModel(t) == m);
         QVERIFY(t.validate());
-        // Canonical: the same counts and bytes as a tree built directly.
-        const Octree direct = fromModel(levels, m);
-        QVERIFY(t == direct);
-        QCOMPARE(t.bytes(), direct.bytes());
-        QCOMPARE(t.nodesPerLevel(), direct.nodesPerLevel());
-        if (levels <= 10)
-            QCOMPARE(t.nodesPerLevel(), referenceCounts(levels, m));
+        compareWithDirectBuild(t, levels, m);
     }
 
     void denseBlockCollapses()
@@ -870,12 +877,7 @@ private slots:
                 QVERIFY(t.isSolid(*c, x, y, z));
         QVERIFY(t.validate());
         QCOMPARE(t.solidVoxelCount(), std::uint64_t(m.size()));
-        const Octree direct = fromModel(levels, m);
-        QVERIFY(t == direct);
-        QCOMPARE(t.bytes(), direct.bytes());
-        QCOMPARE(t.nodesPerLevel(), direct.nodesPerLevel());
-        if (levels <= 10)
-            QCOMPARE(t.nodesPerLevel(), referenceCounts(levels, m));
+        compareWithDirectBuild(t, levels, m);
     }
 
     void bricksUnderKnownRecords_data() { addLevelRows({4, 5, 8, 10, kMaxLevels}); }
@@ -968,12 +970,7 @@ private slots:
                 QVERIFY(t.isSolid(*c, x, y, z));
         QVERIFY(t.validate());
         QCOMPARE(t.solidVoxelCount(), std::uint64_t(m.size()));
-        const Octree direct = fromModel(levels, m);
-        QVERIFY(t == direct);
-        QCOMPARE(t.bytes(), direct.bytes());
-        QCOMPARE(t.nodesPerLevel(), direct.nodesPerLevel());
-        if (levels <= 10)
-            QCOMPARE(t.nodesPerLevel(), referenceCounts(levels, m));
+        compareWithDirectBuild(t, levels, m);
     }
 
     void bricksOverBudgetLoseNothing()
