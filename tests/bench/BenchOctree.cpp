@@ -68,6 +68,14 @@
 //   and both trees' bytes, capacity bytes and reserved bytes. pooled queries in insert order;
 //   pooled-shuffled in another fixed random order, which takes away the
 //   advantage a tree gets when its nodes were allocated in query order.
+// - latency (machine only, random and shell): not a system but the cost
+//   of one cache miss at this workload's size on this machine, so that the
+//   per-voxel figures can be read against it in the same run: a chase of
+//   dependent loads, one per 64-byte line, in one random cycle (Sattolo)
+//   through a buffer of voxtree's capacityBytes() for the workload, with the
+//   node pools' allocator (huge pages). Reports time_per_load (CPU seconds per
+//   load) and buffer_bytes. A per-voxel insert that misses the caches once on its
+//   critical path cannot beat that figure, however few instructions it runs.
 //
 // Counter time_per_voxel is CPU seconds per voxel (the console prints it
 // with an SI prefix, e.g. 2.5ns). Each benchmark runs a fixed small number of
@@ -681,6 +689,40 @@ void benchPooled(benchmark::State& state, WorkloadId id, bool shuffleQueries)
     state.counters["voxels"] = n;
 }
 
+void benchLatency(benchmark::State& state, WorkloadId id)
+{
+    // The buffer has the size of voxtree's tree of this workload: the
+    // working set a point edit's descent reaches into.
+    VoxtreeSystem sys;
+    sys.insertAll(workload(id).voxels);
+    constexpr std::size_t kLineWords = 64 / sizeof(std::uint64_t);
+    const std::size_t lines = std::max<std::size_t>(sys.tree.capacityBytes() / 64, 2);
+    std::vector<std::uint64_t, voxtree::PoolAllocator<std::uint64_t>> words(lines * kLineWords);
+    // One cycle through every line (Sattolo's algorithm, written out): the
+    // chase never settles into a short loop the caches could hold.
+    std::vector<std::uint32_t> order(lines);
+    for (std::size_t i = 0; i < lines; ++i)
+        order[i] = std::uint32_t(i);
+    std::mt19937_64 rng(kRandomSeed + 2);
+    for (std::size_t i = lines - 1; i > 0; --i)
+        std::swap(order[i], order[std::size_t(rng() % i)]);
+    for (std::size_t i = 0; i < lines; ++i)
+        words[std::size_t(order[i]) * kLineWords] = std::uint64_t(order[(i + 1) % lines]) * kLineWords;
+    constexpr std::size_t kSteps = std::size_t{1} << 21;
+    std::uint64_t at = 0;
+    for (std::size_t i = 0; i < lines; ++i) // touch every line once, untimed: page faults are not latency
+        at = words[at];
+    for (auto _ : state) {
+        for (std::size_t i = 0; i < kSteps; ++i)
+            at = words[at];
+        benchmark::DoNotOptimize(at);
+    }
+    // Rate per iteration, inverted: CPU seconds per load (as time_per_voxel).
+    state.counters["time_per_load"] =
+        benchmark::Counter(double(kSteps), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+    state.counters["buffer_bytes"] = double(lines * 64);
+}
+
 /// Iterations per benchmark: enough to average a little, few enough to
 /// keep the binary to a couple of minutes. OctoMap needs ~1-2 us per random
 /// voxel, so it gets fewer.
@@ -715,6 +757,10 @@ template <class... Systems> void registerAll()
     for (const WorkloadId id : kWorkloads) {
         const std::string name = std::string(workloadName(id)) + "/insert-batch/" + VoxtreeSystem::kName;
         benchmark::RegisterBenchmark(name.c_str(), benchInsertBatch, id)->Iterations(3)->Unit(benchmark::kMillisecond);
+    }
+    for (const WorkloadId id : {WorkloadId::Random, WorkloadId::Shell}) {
+        const std::string name = std::string(workloadName(id)) + "/latency/machine";
+        benchmark::RegisterBenchmark(name.c_str(), benchLatency, id)->Iterations(3)->Unit(benchmark::kMillisecond);
     }
     for (const WorkloadId id : {WorkloadId::Random, WorkloadId::Shell}) {
         for (const bool shuffle : {false, true}) {

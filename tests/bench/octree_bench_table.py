@@ -166,6 +166,18 @@ def main(argv):
             extra.append(f"  {w}: voxtree capacityBytes {fmt_num(cap[0]) if cap else '-'} B/voxel, "
                          f"reservedBytes {fmt_num(v[0]) if v else '-'} B/voxel; "
                          f"openvdb after tools::prune {fmt_num(p[0]) if p else '-'} B/voxel")
+    latency = []
+    for w in WORKLOADS:
+        lat = stat(runs, (w, "latency", "machine"), "time_per_load")
+        size = stat(runs, (w, "latency", "machine"), "buffer_bytes")
+        ins = stat(runs, (w, "insert", "voxtree"), "time_per_voxel")
+        if lat and size:
+            per = f"; voxtree's insert takes {ins[0] / lat[0]:.1f} of them" if ins else ""
+            latency.append(f"  {w}: {fmt_num(lat[0] * 1e9)} ns per dependent load through {fmt_bytes(size[0])}{per}")
+    if latency:
+        print("\nthe machine's cache-miss latency at each workload's size (a chase of dependent loads through a buffer "
+              "of voxtree's capacityBytes(); latency/machine):")
+        print("\n".join(latency))
     if extra:
         print("\nmemory detail (bytes per solid voxel):")
         print("\n".join(extra))
@@ -217,8 +229,10 @@ def main(argv):
              (f"{fmt_num(s[0])} B/voxel (bytes())" + (f", {fmt_num(c[0])} B/voxel (capacityBytes())" if c else ""))
              if s else "not measured")
     v = t("random", "insert", "voxtree")
+    lat = stat(runs, ("random", "latency", "machine"), "time_per_load")
     goal("random 1M insert under 100 ns per voxel", None if v is None else v < 100,
-         f"{fmt_num(v)} ns" if v is not None else "not measured")
+         (f"{fmt_num(v)} ns" + (f" (one dependent cache miss at the tree's size: {fmt_num(lat[0] * 1e9)} ns)"
+                                if lat else "")) if v is not None else "not measured")
     v = t("random", "insert-batch", "voxtree")
     if v is not None:
         goal("random 1M batch insert, setSolid(span) (not the per-voxel goal), under 100 ns per voxel", v < 100,
