@@ -261,6 +261,7 @@ void Octree::prepare(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t 
             c.mCacheStore = std::make_unique<Cursor::BrickCache>();
         c.mCacheStore->entry.fill({kNoBrick, 0, 0});
         c.mCacheStore->record.fill({kNoBrick, 0, 0});
+        c.mCacheStore->node4.fill({kNoBrick, 0, 0});
         c.mCache = c.mCacheStore.get();
         c.mUniformStamp = 0;
     }
@@ -316,25 +317,36 @@ void Octree::refreshBricksNear(Cursor& c, std::uint32_t x, std::uint32_t y, std:
     }
 }
 
-void Octree::refreshRecordsNear(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z) const
+template <int kLevel>
+void Octree::refreshNodesNear(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z, unsigned moved) const
 {
-    // As refreshBricksNear, one level up: level-3 records move or vanish
-    // only with the children block of their level-4 parent, and the
-    // cursor's edit changed at most the one around (x, y, z).
+    // As refreshBricksNear, higher up: records of kLevel move or vanish
+    // only with the children block of their parent, and the cursor's edit
+    // changed at most the one around (x, y, z).
+    static_assert(kLevel == kRecordLevel || kLevel == kNode4Level);
     if (!c.mCache)
         return;
-    constexpr int kParent = kRecordLevel + 1;
-    const bool stored = c.mValid <= kParent; // the level-4 node is still on the cursor's path
+    constexpr int kParent = kLevel + 1;
+    const bool stored = c.mValid <= kParent; // the parent is still on the cursor's path
     VOXTREE_ASSERT(!stored || c.mKnown >= kParent);
     const std::uint64_t r = stored ? pool(kParent)[c.mIdx[std::size_t(kParent)]] : 0;
     const unsigned cm = childMaskOf(r);
     const std::uint32_t nx = (x >> kParent) << kParent, ny = (y >> kParent) << kParent, nz = (z >> kParent) << kParent;
-    for (unsigned moved = mMovedRecords; moved != 0; moved &= moved - 1) {
+    auto& cache = [&]() -> auto&
+    {
+        if constexpr (kLevel == kRecordLevel)
+            return c.mCache->record;
+        else
+            return c.mCache->node4;
+    }
+    ();
+    constexpr std::size_t kSize = std::tuple_size_v<std::remove_reference_t<decltype(cache)>>;
+    for (; moved != 0; moved &= moved - 1) {
         const auto i = unsigned(std::countr_zero(moved));
-        const std::uint32_t cx = nx | ((i & 1u) << kRecordLevel), cy = ny | (((i >> 1) & 1u) << kRecordLevel),
-                            cz = nz | ((i >> 2) << kRecordLevel);
-        Cursor::CacheEntry& e = c.mCache->record[recordSlot(cx, cy, cz)];
-        if (e.key == recordKey(cx, cy, cz)) {
+        const std::uint32_t cx = nx | ((i & 1u) << kLevel), cy = ny | (((i >> 1) & 1u) << kLevel),
+                            cz = nz | ((i >> 2) << kLevel);
+        Cursor::CacheEntry& e = cache[nodeSlot<kLevel, kSize>(cx, cy, cz)];
+        if (e.key == nodeKey<kLevel>(cx, cy, cz)) {
             if ((cm >> i) & 1u)
                 e.idx = childSlot(r, i);
             else
@@ -343,17 +355,25 @@ void Octree::refreshRecordsNear(Cursor& c, std::uint32_t x, std::uint32_t y, std
     }
 }
 
-int Octree::startDescent(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z) const
+int Octree::startDescent(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z, bool edit) const
 {
     // Resume below the deepest shared node; when that is above level 3,
-    // the record cache may hold the level-3 node, else the table gives the
-    // node at its level in one step.
+    // the record cache may hold the level-3 node (or, for an edit, the
+    // node4 cache the level-4 node), else the table gives the node at its
+    // level in one step.
     prepare(c, x, y, z);
     if (c.mValid > kRecordLevel && c.mCache && mTop > kRecordLevel) {
         if (const Cursor::CacheEntry& e = c.mCache->record[recordSlot(x, y, z)]; e.key == recordKey(x, y, z)) {
             c.mIdx[std::size_t(kRecordLevel)] = e.idx;
             c.mValid = c.mKnown = kRecordLevel;
             return kRecordLevel;
+        }
+        if (edit && c.mValid > kNode4Level && mTop > kNode4Level) {
+            if (const Cursor::CacheEntry& e = c.mCache->node4[node4Slot(x, y, z)]; e.key == node4Key(x, y, z)) {
+                c.mIdx[std::size_t(kNode4Level)] = e.idx;
+                c.mValid = c.mKnown = kNode4Level;
+                return kNode4Level;
+            }
         }
     }
     if (c.mValid > mTableLevel && tableFresh()) {
@@ -402,7 +422,7 @@ bool Octree::isSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_t
         return false;
     // (The inline isSolidAt asked the cursor's caches already.)
     const auto ux = std::uint32_t(x), uy = std::uint32_t(y), uz = std::uint32_t(z);
-    const int start = startDescent(c, ux, uy, uz);
+    const int start = startDescent(c, ux, uy, uz, false);
     int level = start;
     std::uint32_t idx = c.mIdx[std::size_t(level)];
     while (level > kBrickLevel) {
@@ -515,6 +535,26 @@ void Octree::removeChild(const Cursor& c, int level, std::uint32_t parent, unsig
             updateTable(c, updated, child);
         mTableGeneration = mGeneration;
     }
+}
+
+std::uint32_t Octree::createChain(Cursor& c, int level, std::uint32_t parent, unsigned child)
+{
+    // Bottom up: the brick, then one record per level with it as its only
+    // child, each in a new block of one word; the node at level - 1 goes
+    // into the parent's block (insertChild: the siblings that move, the
+    // table if that is its level).
+    std::uint64_t word = 0;
+    for (int l = kBrickLevel; l < level - 1; ++l) {
+        const std::uint32_t at = pool(l).allocate(1);
+        pool(l)[at] = word;
+        ++mStoredWords;
+        c.mIdx[std::size_t(l)] = at;
+        if (l == mTableLevel && tableFresh())
+            mTable[tableIndex(c.mX, c.mY, c.mZ)] = at;
+        word = makeRecord(1u << childIndex(c.mX, c.mY, c.mZ, l), 0, at, 1);
+    }
+    c.mIdx[std::size_t(level - 1)] = insertChild(c, level, parent, child, word);
+    return c.mIdx[std::size_t(kBrickLevel)];
 }
 
 void Octree::updateTable(const Cursor& c, std::uint64_t parentRecord, unsigned removedChild)
@@ -697,11 +737,12 @@ void Octree::setSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_
     }
     if (!mTable.empty() && !tableFresh())
         refreshTable(); // a whole-tree edit or a copy left it stale
-    int level = startDescent(c, ux, uy, uz);
+    int level = startDescent(c, ux, uy, uz, true);
     std::uint32_t idx = c.mIdx[std::size_t(level)];
     const std::uint64_t generationBefore = mGeneration;
     mMovedBricks = 0;
     mMovedRecords = 0;
+    mMovedNodes4 = 0;
     bool headroom = false;
     const auto ensureHeadroomOnce = [this, &c](bool& done) {
         if (!done) {
@@ -731,7 +772,9 @@ void Octree::setSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_
                 return;
             }
             ensureHeadroomOnce(headroom);
-            idx = insertChild(c, level, idx, child, 0); // an empty record or brick, filled below
+            idx = createChain(c, level, idx, child); // an empty brick, filled below
+            level = kBrickLevel;
+            break;
         } else {
             idx = childSlot(r, child);
         }
@@ -754,10 +797,13 @@ void Octree::setSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_
         if (mMovedBricks)
             refreshBricksNear(c, ux, uy, uz);
         if (mMovedRecords)
-            refreshRecordsNear(c, ux, uy, uz);
+            refreshNodesNear<kRecordLevel>(c, ux, uy, uz, mMovedRecords);
+        if (mMovedNodes4)
+            refreshNodesNear<kNode4Level>(c, ux, uy, uz, mMovedNodes4);
         forgetUniforms(c);
     }
     rememberRecord(c);
+    rememberNode4(c);
     if (c.mValid == kBrickLevel)
         standOnSlowBrick(c, ux, uy, uz, c.mIdx[std::size_t(kBrickLevel)]);
     c.mGeneration = mGeneration;

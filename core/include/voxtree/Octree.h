@@ -120,6 +120,8 @@ public:
         static constexpr std::uint32_t kArmAfter = 64;
         static constexpr int kRecordCacheBits = 11;
         static constexpr std::size_t kRecordCacheSize = std::size_t{1} << kRecordCacheBits;
+        static constexpr int kNode4CacheBits = 10;
+        static constexpr std::size_t kNode4CacheSize = std::size_t{1} << kNode4CacheBits;
 
     private:
         friend class Octree;
@@ -172,10 +174,18 @@ public:
         /// the path; the cursor's own edits that move or drop level-3
         /// records (in the children block of one level-4 node) re-point the
         /// entries of the records that moved and drop those of the records
-        /// that vanished (refreshRecordsNear).
+        /// that vanished (refreshNodesNear).
+        /// node4[node4Slot(..)] likewise holds a level-4 node under the
+        /// root that this cursor's edits passed (point edits only: queries
+        /// neither fill nor ask it), so that an edit whose level-3 node the
+        /// record cache misses (a level-3 node to create) starts one step
+        /// above it. The cursor's own edits that move or drop level-4
+        /// records (in the children block of one level-5 node) re-point or
+        /// drop their entries (refreshNode4Near).
         struct BrickCache {
             std::array<CacheEntry, kCacheSize> entry;
             std::array<CacheEntry, kRecordCacheSize> record;
+            std::array<CacheEntry, kNode4CacheSize> node4;
         };
         std::uint32_t mUniformStamp = 0;
         std::unique_ptr<BrickCache> mCacheStore;
@@ -437,18 +447,40 @@ private:
             k[i] = std::uint64_t(i & 1u) | (std::uint64_t((i >> 1) & 1u) << 20) | (std::uint64_t(i >> 2) << 40);
         return k;
     }();
-    /// Key and entry of the level-3 node holding (x, y, z) in the cursor's
-    /// record cache (Cursor::BrickCache::record).
-    static constexpr std::uint64_t recordKey(std::uint32_t x, std::uint32_t y, std::uint32_t z)
+    /// Key and entry of the node of `kLevel` holding (x, y, z) in a cache
+    /// of kSize entries of the cursor (Cursor::BrickCache::record, node4).
+    template <int kLevel> static constexpr std::uint64_t nodeKey(std::uint32_t x, std::uint32_t y, std::uint32_t z)
     {
-        return std::uint64_t(x >> 3) | (std::uint64_t(y >> 3) << 20) | (std::uint64_t(z >> 3) << 40);
+        return std::uint64_t(x >> kLevel) | (std::uint64_t(y >> kLevel) << 20) | (std::uint64_t(z >> kLevel) << 40);
     }
-    static constexpr std::size_t recordSlot(std::uint32_t x, std::uint32_t y, std::uint32_t z)
+    template <int kLevel, std::size_t kSize>
+    static constexpr std::size_t nodeSlot(std::uint32_t x, std::uint32_t y, std::uint32_t z)
     {
-        return ((x >> 3) ^ ((y >> 3) * 0x9E37u) ^ ((z >> 3) * 0x85EBu)) & (Cursor::kRecordCacheSize - 1);
+        return ((x >> kLevel) ^ ((y >> kLevel) * 0x9E37u) ^ ((z >> kLevel) * 0x85EBu)) & (kSize - 1);
     }
     /// Level of the records the record cache holds (below the root only).
     static constexpr int kRecordLevel = 3;
+    static constexpr std::uint64_t recordKey(std::uint32_t x, std::uint32_t y, std::uint32_t z)
+    {
+        return nodeKey<kRecordLevel>(x, y, z);
+    }
+    static constexpr std::size_t recordSlot(std::uint32_t x, std::uint32_t y, std::uint32_t z)
+    {
+        return nodeSlot<kRecordLevel, Cursor::kRecordCacheSize>(x, y, z);
+    }
+    /// Level of the records the node4 cache holds (below the root only).
+    /// Simulated on the shell's insert order, 1024 entries find the
+    /// level-4 node of 39.3k of the 53.1k edits per pass that miss the
+    /// record cache (41.6k at most: 11.5k create their level-4 node).
+    static constexpr int kNode4Level = 4;
+    static constexpr std::uint64_t node4Key(std::uint32_t x, std::uint32_t y, std::uint32_t z)
+    {
+        return nodeKey<kNode4Level>(x, y, z);
+    }
+    static constexpr std::size_t node4Slot(std::uint32_t x, std::uint32_t y, std::uint32_t z)
+    {
+        return nodeSlot<kNode4Level, Cursor::kNode4CacheSize>(x, y, z);
+    }
     static constexpr std::uint64_t kNoBrick = ~std::uint64_t{0};
     /// Set in the keys of uniform entries (never in a brickKey, never alone).
     static constexpr std::uint64_t kUniformKey = std::uint64_t{1} << 62;
@@ -545,7 +577,11 @@ private:
         }
     }
     void refreshBricksNear(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z) const;
-    void refreshRecordsNear(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z) const;
+    /// As refreshBricksNear, one level up (level-3 records in the level-4
+    /// node around (x, y, z), the children mMovedRecords names) and two
+    /// (level-4 records, mMovedNodes4).
+    template <int kLevel>
+    void refreshNodesNear(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z, unsigned moved) const;
     /// Enters the cursor's level-3 node (c.mIdx[3], on its path) in its record cache.
     void rememberRecord(Cursor& c) const
     {
@@ -553,6 +589,15 @@ private:
             Cursor::CacheEntry& e = c.mCache->record[recordSlot(c.mX, c.mY, c.mZ)];
             e.key = recordKey(c.mX, c.mY, c.mZ);
             e.idx = c.mIdx[std::size_t(kRecordLevel)];
+        }
+    }
+    /// Enters the cursor's level-4 node (c.mIdx[4], when on its known path) in its node4 cache.
+    void rememberNode4(Cursor& c) const
+    {
+        if (c.mCache && mTop > kNode4Level && c.mValid <= kNode4Level && c.mKnown >= kNode4Level) {
+            Cursor::CacheEntry& e = c.mCache->node4[node4Slot(c.mX, c.mY, c.mZ)];
+            e.key = node4Key(c.mX, c.mY, c.mZ);
+            e.idx = c.mIdx[std::size_t(kNode4Level)];
         }
     }
 
@@ -572,11 +617,20 @@ private:
     /// clear), which the general path handles.
     bool setSolidUnderRecord(Cursor& cursor, std::uint32_t record, std::uint32_t x, std::uint32_t y, std::uint32_t z,
                              bool solid);
-    int startDescent(Cursor& cursor, std::uint32_t x, std::uint32_t y, std::uint32_t z) const;
+    /// With edit, a descent the record cache cannot shorten may start at a
+    /// level-4 node of the node4 cache.
+    int startDescent(Cursor& cursor, std::uint32_t x, std::uint32_t y, std::uint32_t z, bool edit) const;
     void extendPath(Cursor& cursor) const;
     std::uint32_t insertChild(const Cursor& cursor, int level, std::uint32_t parent, unsigned child,
                               std::uint64_t word);
     void removeChild(const Cursor& cursor, int level, std::uint32_t parent, unsigned child, bool becomesFull);
+    /// Creates the voxel's missing nodes below the stored node `parent` of
+    /// `level` (> 2), whose child toward the voxel is absent: the child
+    /// goes into the parent's block (insertChild), each node below it into
+    /// a new block of one word, the brick last, still empty (the caller
+    /// sets the voxel's bit). Sets cursor.mIdx[level - 1 .. 2] and the node
+    /// table's entry of a new node at its level; returns the brick's index.
+    std::uint32_t createChain(Cursor& cursor, int level, std::uint32_t parent, unsigned child);
     bool tableFresh() const { return !mTable.empty() && mTableGeneration == mGeneration; }
     std::size_t tableIndex(std::uint32_t x, std::uint32_t y, std::uint32_t z) const
     {
@@ -616,15 +670,19 @@ private:
     /// level-3 node around the edit whose bricks moved (a block moved or
     /// shifted) or vanished, so the cursor's cache entries of those bricks
     /// need re-pointing (refreshBricksNear); likewise the level-3 children
-    /// of the level-4 node (refreshRecordsNear).
+    /// of the level-4 node (refreshNodesNear), and the level-4 children of
+    /// the level-5 node (mMovedNodes4).
     unsigned mMovedBricks = 0;
     unsigned mMovedRecords = 0;
+    unsigned mMovedNodes4 = 0;
     void noteMoved(int level, unsigned children)
     {
         if (level - 1 == kBrickLevel)
             mMovedBricks |= children;
         else if (level - 1 == kRecordLevel)
             mMovedRecords |= children;
+        else if (level - 1 == kNode4Level)
+            mMovedNodes4 |= children;
     }
     std::size_t mBudget = defaultMemoryBudget();
     int mEditsBeforeHeadroomCheck = 0; ///< structural point edits the pools can still take without growing
