@@ -1,6 +1,7 @@
 #include <voxtree/Error.h>
 #include <voxtree/Octree.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdio>
 #include <string>
@@ -1199,6 +1200,36 @@ bool Octree::validate() const
         return false;
     if (!blockOk(pool(mTop)[0]) || !ok(root, mTop, {0, 0, 0}))
         return false;
+    // The node table, while trusted, names every stored record of its
+    // level by its pool index, and nothing else.
+    if (tableFresh()) {
+        std::size_t named = 0;
+        const std::function<bool(std::uint64_t, int, std::uint32_t, std::uint32_t, std::uint32_t)> table =
+            [&](std::uint64_t r, int level, std::uint32_t x, std::uint32_t y, std::uint32_t z) {
+                const unsigned cm = childMaskOf(r);
+                std::uint32_t next = firstChildOf(r);
+                const int cl = level - 1;
+                for (unsigned i = 0; i < 8; ++i) {
+                    if (!(cm & (1u << i)))
+                        continue;
+                    const std::uint32_t cx = x | ((i & 1u) << cl), cy = y | (((i >> 1) & 1u) << cl),
+                                        cz = z | ((i >> 2) << cl);
+                    const std::uint32_t idx = next++;
+                    if (cl == mTableLevel) {
+                        if (mTable[tableIndex(cx, cy, cz)] != idx)
+                            return false;
+                        ++named;
+                    } else if (!table(pool(cl)[idx], cl, cx, cy, cz)) {
+                        return false;
+                    }
+                }
+                return true;
+            };
+        if (!table(pool(mTop)[0], mTop, 0, 0, 0) ||
+            std::size_t(std::count_if(mTable.begin(), mTable.end(),
+                                      [](std::uint32_t e) { return e != NodePool::kNull; })) != named)
+            return false;
+    }
     return words * sizeof(std::uint64_t) == bytes() && capacityWords * sizeof(std::uint64_t) == capacityBytes() &&
            countSolid(root, mTop) == mSolid;
 }

@@ -973,6 +973,133 @@ private slots:
         compareWithDirectBuild(t, levels, m);
     }
 
+    void chainsUnderKnownNodes_data() { addLevelRows({4, 5, 8, 9, 10, kMaxLevels}); }
+    void chainsUnderKnownNodes()
+    {
+        // Point edits that create a voxel's missing level-3 node (and more:
+        // level-4 and level-5 nodes too) in one chain, under level-4 nodes
+        // the cursor's node4 cache knows, and removals that prune them again
+        // up through levels 3, 4 and 5: the chains' new nodes, the node table
+        // (at level 3 for 5 to 8 levels, at 4 for 9, at 5 for 10), and the
+        // record and node4 caches re-pointed when level-3 and level-4 records
+        // move. Two voxels per 8^3 node at most, so nodes keep appearing and
+        // vanishing next to cached siblings; interleaved with edits through a
+        // second cursor and through the tree, whole 8^3 and 16^3 nodes filled
+        // (collapse) and emptied (prune). A region of 10^3 level-4 nodes (more
+        // than the node4 cache holds) off the 16-grid at the far corner, and
+        // a few hot level-4 nodes the cache keeps.
+        QFETCH(int, levels);
+        Octree t(levels);
+        const std::int64_t n = t.size(), span = std::min<std::int64_t>(n, 160);
+        const std::int64_t base = std::max<std::int64_t>(0, n - span - 8 * (levels % 2));
+        const std::int64_t nodes4 = std::max<std::int64_t>(1, span / 16), hot = std::max<std::int64_t>(1, nodes4 / 4);
+        std::mt19937_64 rng(std::uint64_t(levels) * 6007 + 5);
+        const auto pick = [&](std::int64_t range) { return std::int64_t(rng() % std::uint64_t(range)); };
+        constexpr std::array<std::array<int, 3>, 2> kPlaces{{{1, 2, 3}, {6, 5, 4}}};
+        // A voxel of a random 8^3 node (one of two places in it) of a hot
+        // or any level-4 node, clipped to the grid of the smallest trees.
+        const auto place = [&](bool hotNode) {
+            const std::int64_t r = hotNode ? hot : nodes4;
+            const auto& o = kPlaces[std::size_t(pick(2))];
+            const auto axis = [&](int a) {
+                return std::min(n - 1, base + 16 * pick(r) + 8 * pick(2) + o[std::size_t(a)]);
+            };
+            return Key{axis(0), axis(1), axis(2)};
+        };
+        Model m;
+        // Enough other voxels (one per brick, on a lattice outside the
+        // region) for the pools to pay for a node table (a tree of 5 levels
+        // gets one anyway), which the edits then keep current (validate).
+        std::vector<Index3> lattice;
+        for (std::int64_t z = 0; z < std::min<std::int64_t>(n, 200); z += 4)
+            for (std::int64_t y = 0; y < std::min<std::int64_t>(n, 200); y += 4)
+                for (std::int64_t x = 0; x < std::min<std::int64_t>(n, 200); x += 4)
+                    if (x < base || y < base || z < base) {
+                        lattice.push_back({x, y, z});
+                        m.insert({x, y, z});
+                    }
+        t.setSolid(lattice);
+        Octree::Cursor a, b;
+        const auto edit = [&](Octree::Cursor* c, const Key& k, bool solid) {
+            const auto [x, y, z] = k;
+            if (c)
+                t.setSolid(*c, x, y, z, solid);
+            else
+                t.setSolid(x, y, z, solid);
+            if (solid)
+                m.insert(k);
+            else
+                m.erase(k);
+        };
+        const auto check = [&](Octree::Cursor& c, const Key& k) {
+            const auto [x, y, z] = k;
+            QCOMPARE(t.isSolid(c, x, y, z), m.count(k) == 1);
+        };
+        const auto cube = [&](const Key& k, int level, bool solid) {
+            const std::int64_t s = std::min(n, nodeSize(level));
+            const std::int64_t x0 = std::get<0>(k) & ~(s - 1), y0 = std::get<1>(k) & ~(s - 1),
+                               z0 = std::get<2>(k) & ~(s - 1);
+            for (std::int64_t z = z0; z < z0 + s; ++z)
+                for (std::int64_t y = y0; y < y0 + s; ++y)
+                    for (std::int64_t x = x0; x < x0 + s; ++x)
+                        edit(&a, {x, y, z}, solid);
+        };
+        for (int op = 0; op < 40000; ++op) {
+            const int r = int(rng() % 1000);
+            const Key k = place(r % 3 != 0);
+            if (r < 450) {
+                edit(&a, k, true);
+                check(a, k);
+                // The same place in a sibling 8^3 node and in a sibling
+                // 16^3 node (their records may have moved).
+                check(a, {std::min(n - 1, std::get<0>(k) ^ 8), std::get<1>(k), std::get<2>(k)});
+                check(a, {std::get<0>(k), std::get<1>(k), std::min(n - 1, std::get<2>(k) ^ 16)});
+            } else if (r < 700) {
+                edit(&a, k, false);
+                check(a, {std::get<0>(k), std::min(n - 1, std::get<1>(k) ^ 8), std::get<2>(k)});
+            } else if (r < 705) {
+                cube(k, 3, r % 2 == 0);
+            } else if (r < 706) {
+                cube(k, 4, r % 2 == 0);
+                edit(&a, k, r % 2 != 0); // expands the full node, or starts a chain in the empty one
+                check(a, k);
+            } else if (r < 760) {
+                edit(&b, k, rng() % 2 == 0);
+            } else if (r < 770) {
+                edit(nullptr, k, rng() % 2 == 0);
+            } else {
+                Octree::Cursor& c = r < 950 ? a : b;
+                check(c, k);
+                if (r % 8 == 0) {
+                    Octree::Cursor fresh;
+                    const auto [x, y, z] = k;
+                    const auto ux = std::uint32_t(x), uy = std::uint32_t(y), uz = std::uint32_t(z);
+                    const Octree::Probe p = t.probe(c, ux, uy, uz), q = t.probe(fresh, ux, uy, uz);
+                    QCOMPARE(p.solid, q.solid);
+                    QCOMPARE(p.level, q.level);
+                }
+            }
+            if (op % 10000 == 9999) {
+                QVERIFY(t.validate());
+                QVERIFY(toModel(t) == m);
+            }
+        }
+        for (Octree::Cursor* c : {&a, &b})
+            for (const auto& [x, y, z] : m)
+                QVERIFY(t.isSolid(*c, x, y, z));
+        QVERIFY(t.validate());
+        QCOMPARE(t.solidVoxelCount(), std::uint64_t(m.size()));
+        compareWithDirectBuild(t, levels, m);
+        // Everything removed through the cursor: the chains prune to the root.
+        const Model all = m;
+        for (const Key& k : all)
+            edit(&a, k, false);
+        QVERIFY(t.empty());
+        QCOMPARE(t.bytes(), Octree(levels).bytes());
+        QCOMPARE(t.nodesPerLevel(), Octree(levels).nodesPerLevel());
+        QVERIFY(t.validate());
+    }
+
     void bricksOverBudgetLoseNothing()
     {
         // Bricks created by a cursor under level-3 nodes it knows, until
