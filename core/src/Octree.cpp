@@ -277,7 +277,7 @@ void Octree::standOnSlowBrick(Cursor& c, std::uint32_t x, std::uint32_t y, std::
         c.mCacheFirst = nullptr;
     }
     if (c.mCache) {
-        Cursor::CacheEntry& e = c.mCache->entry[brickSlot(brickKey(x, y, z))];
+        Cursor::CacheEntry& e = brickEntry(*c.mCache, brickKey(x, y, z));
         e.key = brickKey(x, y, z);
         e.idx = idx;
     }
@@ -299,6 +299,9 @@ void Octree::refreshBricksNear(Cursor& c, std::uint32_t x, std::uint32_t y, std:
     // new places, and drop those no longer stored.
     if (!c.mCache)
         return;
+    static_assert(brickKey(4, 8, 12) == (std::uint64_t{1} << 2 | std::uint64_t{2} << 23 | std::uint64_t{3} << 44));
+    static_assert(brickKey(3, 3, 3) == 0 && (brickKey(~0u >> 11, ~0u >> 11, ~0u >> 11) >> 63) == 0);
+    static_assert(kSiblingKeys[7] == brickKey(4, 4, 4));
     // Only the children mMovedBricks names moved or vanished.
     const bool stored = c.mValid <= 3; // the level-3 node is still on the cursor's path
     const std::uint64_t r = stored ? pool(3)[c.mIdx[3]] : 0;
@@ -308,7 +311,7 @@ void Octree::refreshBricksNear(Cursor& c, std::uint32_t x, std::uint32_t y, std:
         const auto i = unsigned(std::countr_zero(moved));
         const std::uint32_t cx = bx | (i & 1u), cy = by | ((i >> 1) & 1u), cz = bz | (i >> 2);
         const std::uint64_t key = brickKey(cx << 2, cy << 2, cz << 2);
-        Cursor::CacheEntry& e = c.mCache->entry[brickSlot(key)];
+        Cursor::CacheEntry& e = brickEntry(*c.mCache, key);
         if (e.key == key) {
             if ((cm >> i) & 1u)
                 e.idx = childSlot(r, i);
@@ -704,7 +707,7 @@ bool Octree::setSolidUnderRecord(Cursor& c, std::uint32_t record, std::uint32_t 
         for (std::uint32_t at = first + movedRank; moved != 0; moved &= moved - 1, ++at) {
             const auto i = unsigned(std::countr_zero(moved));
             const std::uint64_t k = key0 | kSiblingKeys[i];
-            Cursor::CacheEntry& e = c.mCache->entry[brickSlot(k)];
+            Cursor::CacheEntry& e = brickEntry(*c.mCache, k);
             if (e.key == k)
                 e.idx = at + unsigned(i > child);
         }
@@ -717,7 +720,7 @@ bool Octree::setSolidUnderRecord(Cursor& c, std::uint32_t record, std::uint32_t 
     c.mValid = kBrickLevel;
     c.mKnown = kRecordLevel;
     standOnBrick(c, x, y, z, pool(kBrickLevel).data() + idx);
-    Cursor::CacheEntry& e = c.mCache->entry[brickSlot(key)];
+    Cursor::CacheEntry& e = brickEntry(*c.mCache, key);
     e.key = key;
     e.idx = idx;
     c.mGeneration = mGeneration;

@@ -148,7 +148,7 @@ public:
         int mValid = 0;
         int mKnown = 0;
         std::array<std::uint32_t, kMaxLevels + 3> mIdx{};
-        /// The brick cache: entry brickSlot(brickKey(..)) holds what this
+        /// The brick cache: entry brickEntry(brickKey(..)) holds what this
         /// cursor found at a brick it reached: key brickKey() and in idx the
         /// brick's pool(2) index, or key brickKey() | kUniformKey and in idx
         /// solid << 5 | level for the uniform node of that level holding
@@ -208,8 +208,8 @@ public:
             const auto ox = std::uint64_t(x), oy = std::uint64_t(y), oz = std::uint64_t(z);
             std::uint64_t* w;
             if (cursor.mCache && ((ox | oy | oz) & mOutside) == 0 &&
-                cursor.mCache->entry[brickSlot(brickKey(ox, oy, oz))].key == brickKey(ox, oy, oz)) {
-                w = pool(kBrickLevel).data() + cursor.mCache->entry[brickSlot(brickKey(ox, oy, oz))].idx;
+                brickEntry(*cursor.mCache, brickKey(ox, oy, oz)).key == brickKey(ox, oy, oz)) {
+                w = pool(kBrickLevel).data() + brickEntry(*cursor.mCache, brickKey(ox, oy, oz)).idx;
             } else if ((((ox ^ cursor.mNodeX) | (oy ^ cursor.mNodeY) | (oz ^ cursor.mNodeZ)) >> kBrickLevel) == 0 &&
                        cursor.mNodeBrick) {
                 w = cursor.mNodeBrick;
@@ -419,32 +419,49 @@ private:
     static constexpr std::uint64_t kNoneSolid = 0;
     static bool onUniformNode(const Cursor& c) { return c.mNodeWord == &kAllSolid || c.mNodeWord == &kNoneSolid; }
 
-    /// Key of the brick holding (x, y, z) in the cursor's brick cache: the
-    /// brick coordinates, 19 bits each for the deepest tree.
+    /// Key of the brick holding (x, y, z) (inside the grid) in the cursor's
+    /// brick cache: the coordinates x | y << 21 | z << 42 with the two low
+    /// bits of each cleared (brick coordinates bx << 2 | by << 23 | bz << 44;
+    /// 21 bits per axis for the deepest tree; bit 63 clear). Two shifts,
+    /// two ors and an and (the former bx | by << 20 | bz << 40 took three
+    /// more shifts).
+    static constexpr std::uint64_t kBrickKeyMask =
+        ((std::uint64_t{1} << 21) - 4) * (1 | std::uint64_t{1} << 21 | std::uint64_t{1} << 42);
     static constexpr std::uint64_t brickKey(std::uint64_t x, std::uint64_t y, std::uint64_t z)
     {
-        return (x >> 2) | ((y >> 2) << 20) | ((z >> 2) << 40);
+        return (x | (y << 21) | (z << 42)) & kBrickKeyMask;
     }
-    /// Entry of the brick of key brickKey(..) in the cache: bx ^ by << 6 ^
-    /// bz << 3 in the low 12 bits (and the brick coordinates' high bits
+    static_assert(kMaxLevels <= 21, "brick keys hold 21 bits per axis");
+    /// Entry of the brick of key brickKey(..) in the cache: slot bx ^ by << 6
+    /// ^ bz << 3 in the low 12 bits (and the brick coordinates' high bits
     /// folded in), so bricks next to each other along x share cache lines of
     /// entries, and no two bricks of a plane of 64 x 64 share an entry.
     /// Simulated on the scan orders, a cache of 4096 entries misses 210k
     /// times per pass over the shell (172k of them first visits) and only
     /// on first visits over the blocks (32768); the former bx ^ by << 4 ^
     /// bz << 8 missed 214k times on the shell and 125k on the block, whose
-    /// rows of 32 bricks collided. Same cost: 2 shifts, 2 xors.
-    static constexpr std::size_t brickSlot(std::uint64_t key)
+    /// rows of 32 bricks collided. Computed as the entry's byte offset
+    /// (slot * 16) from the key: 3 shifts, 2 xors, 1 and.
+    static constexpr std::size_t brickOffset(std::uint64_t key)
     {
-        return std::size_t(key ^ (key >> 14) ^ (key >> 37)) & (Cursor::kCacheSize - 1);
+        static_assert(sizeof(Cursor::CacheEntry) == 16);
+        return std::size_t((key << 2) ^ (key >> 13) ^ (key >> 37)) & ((Cursor::kCacheSize - 1) << 4);
     }
-    static_assert(kMaxLevels - kBrickLevel < 20, "brick keys hold 20 bits per axis");
+    static Cursor::CacheEntry& brickEntry(Cursor::BrickCache& cache, std::uint64_t key)
+    {
+        return *reinterpret_cast<Cursor::CacheEntry*>(reinterpret_cast<char*>(cache.entry.data()) + brickOffset(key));
+    }
+    static const Cursor::CacheEntry& brickEntry(const Cursor::BrickCache& cache, std::uint64_t key)
+    {
+        return *reinterpret_cast<const Cursor::CacheEntry*>(reinterpret_cast<const char*>(cache.entry.data()) +
+                                                            brickOffset(key));
+    }
     /// brickKey offsets of the 8 bricks of a level-3 node from its child 0's
-    /// (bit 0 of each axis' field).
+    /// (bit 2 of each axis' field).
     static constexpr std::array<std::uint64_t, 8> kSiblingKeys = [] {
         std::array<std::uint64_t, 8> k{};
         for (unsigned i = 0; i < 8; ++i)
-            k[i] = std::uint64_t(i & 1u) | (std::uint64_t((i >> 1) & 1u) << 20) | (std::uint64_t(i >> 2) << 40);
+            k[i] = std::uint64_t(i & 1u) << 2 | std::uint64_t((i >> 1) & 1u) << 23 | std::uint64_t(i >> 2) << 44;
         return k;
     }();
     /// Key and entry of the node of `kLevel` holding (x, y, z) in a cache
@@ -483,7 +500,7 @@ private:
     }
     static constexpr std::uint64_t kNoBrick = ~std::uint64_t{0};
     /// Set in the keys of uniform entries (never in a brickKey, never alone).
-    static constexpr std::uint64_t kUniformKey = std::uint64_t{1} << 62;
+    static constexpr std::uint64_t kUniformKey = std::uint64_t{1} << 63;
     /// isSolid's inline fast paths; with kStand, the cursor is left on the
     /// node that answered (probe reads it), else the cursor's node may stay
     /// where it was when a partial brick of the cache answers.
@@ -502,7 +519,7 @@ private:
             // that fails every other voxel.
             if (cursor.mCacheFirst && ((ox | oy | oz) & mOutside) == 0) {
                 const std::uint64_t key = brickKey(ox, oy, oz);
-                const Cursor::CacheEntry& e = cursor.mCacheFirst->entry[brickSlot(key)];
+                const Cursor::CacheEntry& e = brickEntry(*cursor.mCacheFirst, key);
                 if (e.key == key) {
                     const std::uint64_t* w = pool(kBrickLevel).data() + e.idx;
                     if constexpr (kStand)
@@ -525,7 +542,7 @@ private:
     /// (x, y, z) (inside the grid); then idx is its pool(2) index.
     static bool cachedBrick(const Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z, std::uint32_t& idx)
     {
-        const Cursor::CacheEntry& e = c.mCache->entry[brickSlot(brickKey(x, y, z))];
+        const Cursor::CacheEntry& e = brickEntry(*c.mCache, brickKey(x, y, z));
         idx = e.idx;
         return e.key == brickKey(x, y, z);
     }
@@ -534,7 +551,7 @@ private:
     /// cursor's node and returns its word; else null.
     const std::uint64_t* cachedNode(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z) const
     {
-        const Cursor::CacheEntry& e = c.mCache->entry[brickSlot(brickKey(x, y, z))];
+        const Cursor::CacheEntry& e = brickEntry(*c.mCache, brickKey(x, y, z));
         const std::uint64_t key = brickKey(x, y, z);
         if (e.key == key)
             return standOnBrick(c, x, y, z, const_cast<std::uint64_t*>(pool(kBrickLevel).data()) + e.idx);
@@ -570,7 +587,7 @@ private:
         c.mNodeBrick = nullptr;
         c.mCacheFirst = nullptr;
         if (remember && c.mCache) {
-            Cursor::CacheEntry& e = c.mCache->entry[brickSlot(brickKey(x, y, z))];
+            Cursor::CacheEntry& e = brickEntry(*c.mCache, brickKey(x, y, z));
             e.key = brickKey(x, y, z) | kUniformKey;
             e.idx = (solid ? 32u : 0u) | std::uint32_t(level);
             e.stamp = c.mUniformStamp;
