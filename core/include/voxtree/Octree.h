@@ -101,8 +101,11 @@ public:
     /// the brick (and a point edit there that creates the brick, or edits
     /// it in place, takes a lean path: setSolidUnderRecord). Simulated on
     /// the shell's insert order, 2048 entries miss 53k times per pass
-    /// (44.7k first visits of a level-3 node), 1024 missed 62k. Any
-    /// structural edit made without
+    /// (44.7k first visits of a level-3 node), 1024 missed 62k. A third
+    /// cache holds kNode4CacheSize level-4 nodes its edits passed (16 KiB),
+    /// so that an edit that must create a level-3 node starts at its
+    /// parent; an edit creates all the voxel's missing nodes as one chain
+    /// (createChain). Any structural edit made without
     /// this cursor invalidates all of it, which the cursor notices and
     /// recovers from by itself; its own edits keep it current. Use one
     /// cursor per thread. Copies start without the brick cache.
