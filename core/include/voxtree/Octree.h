@@ -101,8 +101,11 @@ public:
     /// the brick (and a point edit there that creates the brick, or edits
     /// it in place, takes a lean path: setSolidUnderRecord). Simulated on
     /// the shell's insert order, 2048 entries miss 53k times per pass
-    /// (44.7k first visits of a level-3 node), 1024 missed 62k. Any
-    /// structural edit made without
+    /// (44.7k first visits of a level-3 node), 1024 missed 62k. A third
+    /// cache holds kNode4CacheSize level-4 nodes its edits passed (16 KiB),
+    /// so that an edit that must create a level-3 node starts at its
+    /// parent; an edit creates all the voxel's missing nodes as one chain
+    /// (createChain). Any structural edit made without
     /// this cursor invalidates all of it, which the cursor notices and
     /// recovers from by itself; its own edits keep it current. Use one
     /// cursor per thread. Copies start without the brick cache.
@@ -120,6 +123,8 @@ public:
         static constexpr std::uint32_t kArmAfter = 64;
         static constexpr int kRecordCacheBits = 11;
         static constexpr std::size_t kRecordCacheSize = std::size_t{1} << kRecordCacheBits;
+        static constexpr int kNode4CacheBits = 10;
+        static constexpr std::size_t kNode4CacheSize = std::size_t{1} << kNode4CacheBits;
 
     private:
         friend class Octree;
@@ -146,7 +151,7 @@ public:
         int mValid = 0;
         int mKnown = 0;
         std::array<std::uint32_t, kMaxLevels + 3> mIdx{};
-        /// The brick cache: entry brickSlot(brickKey(..)) holds what this
+        /// The brick cache: entry brickEntry(brickKey(..)) holds what this
         /// cursor found at a brick it reached: key brickKey() and in idx the
         /// brick's pool(2) index, or key brickKey() | kUniformKey and in idx
         /// solid << 5 | level for the uniform node of that level holding
@@ -172,10 +177,18 @@ public:
         /// the path; the cursor's own edits that move or drop level-3
         /// records (in the children block of one level-4 node) re-point the
         /// entries of the records that moved and drop those of the records
-        /// that vanished (refreshRecordsNear).
+        /// that vanished (refreshNodesNear).
+        /// node4[node4Slot(..)] likewise holds a level-4 node under the
+        /// root that this cursor's edits passed (point edits only: queries
+        /// neither fill nor ask it), so that an edit whose level-3 node the
+        /// record cache misses (a level-3 node to create) starts one step
+        /// above it. The cursor's own edits that move or drop level-4
+        /// records (in the children block of one level-5 node) re-point or
+        /// drop their entries (refreshNode4Near).
         struct BrickCache {
             std::array<CacheEntry, kCacheSize> entry;
             std::array<CacheEntry, kRecordCacheSize> record;
+            std::array<CacheEntry, kNode4CacheSize> node4;
         };
         std::uint32_t mUniformStamp = 0;
         std::unique_ptr<BrickCache> mCacheStore;
@@ -198,8 +211,8 @@ public:
             const auto ox = std::uint64_t(x), oy = std::uint64_t(y), oz = std::uint64_t(z);
             std::uint64_t* w;
             if (cursor.mCache && ((ox | oy | oz) & mOutside) == 0 &&
-                cursor.mCache->entry[brickSlot(brickKey(ox, oy, oz))].key == brickKey(ox, oy, oz)) {
-                w = pool(kBrickLevel).data() + cursor.mCache->entry[brickSlot(brickKey(ox, oy, oz))].idx;
+                brickEntry(*cursor.mCache, brickKey(ox, oy, oz)).key == brickKey(ox, oy, oz)) {
+                w = pool(kBrickLevel).data() + brickEntry(*cursor.mCache, brickKey(ox, oy, oz)).idx;
             } else if ((((ox ^ cursor.mNodeX) | (oy ^ cursor.mNodeY) | (oz ^ cursor.mNodeZ)) >> kBrickLevel) == 0 &&
                        cursor.mNodeBrick) {
                 w = cursor.mNodeBrick;
@@ -409,49 +422,88 @@ private:
     static constexpr std::uint64_t kNoneSolid = 0;
     static bool onUniformNode(const Cursor& c) { return c.mNodeWord == &kAllSolid || c.mNodeWord == &kNoneSolid; }
 
-    /// Key of the brick holding (x, y, z) in the cursor's brick cache: the
-    /// brick coordinates, 19 bits each for the deepest tree.
+    /// Key of the brick holding (x, y, z) (inside the grid) in the cursor's
+    /// brick cache: the coordinates x | y << 21 | z << 42 with the two low
+    /// bits of each cleared (brick coordinates bx << 2 | by << 23 | bz << 44;
+    /// 21 bits per axis for the deepest tree; bit 63 clear). Two shifts,
+    /// two ors and an and (the former bx | by << 20 | bz << 40 took three
+    /// more shifts).
+    static constexpr std::uint64_t kBrickKeyMask =
+        ((std::uint64_t{1} << 21) - 4) * (1 | std::uint64_t{1} << 21 | std::uint64_t{1} << 42);
     static constexpr std::uint64_t brickKey(std::uint64_t x, std::uint64_t y, std::uint64_t z)
     {
-        return (x >> 2) | ((y >> 2) << 20) | ((z >> 2) << 40);
+        return (x | (y << 21) | (z << 42)) & kBrickKeyMask;
     }
-    /// Entry of the brick of key brickKey(..) in the cache: bx ^ by << 6 ^
-    /// bz << 3 in the low 12 bits (and the brick coordinates' high bits
+    static_assert(kMaxLevels <= 21, "brick keys hold 21 bits per axis");
+    /// Entry of the brick of key brickKey(..) in the cache: slot bx ^ by << 6
+    /// ^ bz << 3 in the low 12 bits (and the brick coordinates' high bits
     /// folded in), so bricks next to each other along x share cache lines of
     /// entries, and no two bricks of a plane of 64 x 64 share an entry.
     /// Simulated on the scan orders, a cache of 4096 entries misses 210k
     /// times per pass over the shell (172k of them first visits) and only
     /// on first visits over the blocks (32768); the former bx ^ by << 4 ^
     /// bz << 8 missed 214k times on the shell and 125k on the block, whose
-    /// rows of 32 bricks collided. Same cost: 2 shifts, 2 xors.
-    static constexpr std::size_t brickSlot(std::uint64_t key)
+    /// rows of 32 bricks collided. Computed as the entry's byte offset
+    /// (slot * 16) from the key: 3 shifts, 2 xors, 1 and.
+    static constexpr std::size_t brickOffset(std::uint64_t key)
     {
-        return std::size_t(key ^ (key >> 14) ^ (key >> 37)) & (Cursor::kCacheSize - 1);
+        static_assert(sizeof(Cursor::CacheEntry) == 16);
+        return std::size_t((key << 2) ^ (key >> 13) ^ (key >> 37)) & ((Cursor::kCacheSize - 1) << 4);
     }
-    static_assert(kMaxLevels - kBrickLevel < 20, "brick keys hold 20 bits per axis");
+    static Cursor::CacheEntry& brickEntry(Cursor::BrickCache& cache, std::uint64_t key)
+    {
+        return *reinterpret_cast<Cursor::CacheEntry*>(reinterpret_cast<char*>(cache.entry.data()) + brickOffset(key));
+    }
+    static const Cursor::CacheEntry& brickEntry(const Cursor::BrickCache& cache, std::uint64_t key)
+    {
+        return *reinterpret_cast<const Cursor::CacheEntry*>(reinterpret_cast<const char*>(cache.entry.data()) +
+                                                            brickOffset(key));
+    }
     /// brickKey offsets of the 8 bricks of a level-3 node from its child 0's
-    /// (bit 0 of each axis' field).
+    /// (bit 2 of each axis' field).
     static constexpr std::array<std::uint64_t, 8> kSiblingKeys = [] {
         std::array<std::uint64_t, 8> k{};
         for (unsigned i = 0; i < 8; ++i)
-            k[i] = std::uint64_t(i & 1u) | (std::uint64_t((i >> 1) & 1u) << 20) | (std::uint64_t(i >> 2) << 40);
+            k[i] = std::uint64_t(i & 1u) << 2 | std::uint64_t((i >> 1) & 1u) << 23 | std::uint64_t(i >> 2) << 44;
         return k;
     }();
-    /// Key and entry of the level-3 node holding (x, y, z) in the cursor's
-    /// record cache (Cursor::BrickCache::record).
-    static constexpr std::uint64_t recordKey(std::uint32_t x, std::uint32_t y, std::uint32_t z)
+    /// Key and entry of the node of `kLevel` holding (x, y, z) in a cache
+    /// of kSize entries of the cursor (Cursor::BrickCache::record, node4).
+    template <int kLevel> static constexpr std::uint64_t nodeKey(std::uint32_t x, std::uint32_t y, std::uint32_t z)
     {
-        return std::uint64_t(x >> 3) | (std::uint64_t(y >> 3) << 20) | (std::uint64_t(z >> 3) << 40);
+        return std::uint64_t(x >> kLevel) | (std::uint64_t(y >> kLevel) << 20) | (std::uint64_t(z >> kLevel) << 40);
     }
-    static constexpr std::size_t recordSlot(std::uint32_t x, std::uint32_t y, std::uint32_t z)
+    template <int kLevel, std::size_t kSize>
+    static constexpr std::size_t nodeSlot(std::uint32_t x, std::uint32_t y, std::uint32_t z)
     {
-        return ((x >> 3) ^ ((y >> 3) * 0x9E37u) ^ ((z >> 3) * 0x85EBu)) & (Cursor::kRecordCacheSize - 1);
+        return ((x >> kLevel) ^ ((y >> kLevel) * 0x9E37u) ^ ((z >> kLevel) * 0x85EBu)) & (kSize - 1);
     }
     /// Level of the records the record cache holds (below the root only).
     static constexpr int kRecordLevel = 3;
+    static constexpr std::uint64_t recordKey(std::uint32_t x, std::uint32_t y, std::uint32_t z)
+    {
+        return nodeKey<kRecordLevel>(x, y, z);
+    }
+    static constexpr std::size_t recordSlot(std::uint32_t x, std::uint32_t y, std::uint32_t z)
+    {
+        return nodeSlot<kRecordLevel, Cursor::kRecordCacheSize>(x, y, z);
+    }
+    /// Level of the records the node4 cache holds (below the root only).
+    /// Simulated on the shell's insert order, 1024 entries find the
+    /// level-4 node of 39.3k of the 53.1k edits per pass that miss the
+    /// record cache (41.6k at most: 11.5k create their level-4 node).
+    static constexpr int kNode4Level = 4;
+    static constexpr std::uint64_t node4Key(std::uint32_t x, std::uint32_t y, std::uint32_t z)
+    {
+        return nodeKey<kNode4Level>(x, y, z);
+    }
+    static constexpr std::size_t node4Slot(std::uint32_t x, std::uint32_t y, std::uint32_t z)
+    {
+        return nodeSlot<kNode4Level, Cursor::kNode4CacheSize>(x, y, z);
+    }
     static constexpr std::uint64_t kNoBrick = ~std::uint64_t{0};
     /// Set in the keys of uniform entries (never in a brickKey, never alone).
-    static constexpr std::uint64_t kUniformKey = std::uint64_t{1} << 62;
+    static constexpr std::uint64_t kUniformKey = std::uint64_t{1} << 63;
     /// isSolid's inline fast paths; with kStand, the cursor is left on the
     /// node that answered (probe reads it), else the cursor's node may stay
     /// where it was when a partial brick of the cache answers.
@@ -470,7 +522,7 @@ private:
             // that fails every other voxel.
             if (cursor.mCacheFirst && ((ox | oy | oz) & mOutside) == 0) {
                 const std::uint64_t key = brickKey(ox, oy, oz);
-                const Cursor::CacheEntry& e = cursor.mCacheFirst->entry[brickSlot(key)];
+                const Cursor::CacheEntry& e = brickEntry(*cursor.mCacheFirst, key);
                 if (e.key == key) {
                     const std::uint64_t* w = pool(kBrickLevel).data() + e.idx;
                     if constexpr (kStand)
@@ -493,7 +545,7 @@ private:
     /// (x, y, z) (inside the grid); then idx is its pool(2) index.
     static bool cachedBrick(const Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z, std::uint32_t& idx)
     {
-        const Cursor::CacheEntry& e = c.mCache->entry[brickSlot(brickKey(x, y, z))];
+        const Cursor::CacheEntry& e = brickEntry(*c.mCache, brickKey(x, y, z));
         idx = e.idx;
         return e.key == brickKey(x, y, z);
     }
@@ -502,7 +554,7 @@ private:
     /// cursor's node and returns its word; else null.
     const std::uint64_t* cachedNode(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z) const
     {
-        const Cursor::CacheEntry& e = c.mCache->entry[brickSlot(brickKey(x, y, z))];
+        const Cursor::CacheEntry& e = brickEntry(*c.mCache, brickKey(x, y, z));
         const std::uint64_t key = brickKey(x, y, z);
         if (e.key == key)
             return standOnBrick(c, x, y, z, const_cast<std::uint64_t*>(pool(kBrickLevel).data()) + e.idx);
@@ -538,14 +590,18 @@ private:
         c.mNodeBrick = nullptr;
         c.mCacheFirst = nullptr;
         if (remember && c.mCache) {
-            Cursor::CacheEntry& e = c.mCache->entry[brickSlot(brickKey(x, y, z))];
+            Cursor::CacheEntry& e = brickEntry(*c.mCache, brickKey(x, y, z));
             e.key = brickKey(x, y, z) | kUniformKey;
             e.idx = (solid ? 32u : 0u) | std::uint32_t(level);
             e.stamp = c.mUniformStamp;
         }
     }
     void refreshBricksNear(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z) const;
-    void refreshRecordsNear(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z) const;
+    /// As refreshBricksNear, one level up (level-3 records in the level-4
+    /// node around (x, y, z), the children mMovedRecords names) and two
+    /// (level-4 records, mMovedNodes4).
+    template <int kLevel>
+    void refreshNodesNear(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z, unsigned moved) const;
     /// Enters the cursor's level-3 node (c.mIdx[3], on its path) in its record cache.
     void rememberRecord(Cursor& c) const
     {
@@ -553,6 +609,15 @@ private:
             Cursor::CacheEntry& e = c.mCache->record[recordSlot(c.mX, c.mY, c.mZ)];
             e.key = recordKey(c.mX, c.mY, c.mZ);
             e.idx = c.mIdx[std::size_t(kRecordLevel)];
+        }
+    }
+    /// Enters the cursor's level-4 node (c.mIdx[4], when on its known path) in its node4 cache.
+    void rememberNode4(Cursor& c) const
+    {
+        if (c.mCache && mTop > kNode4Level && c.mValid <= kNode4Level && c.mKnown >= kNode4Level) {
+            Cursor::CacheEntry& e = c.mCache->node4[node4Slot(c.mX, c.mY, c.mZ)];
+            e.key = node4Key(c.mX, c.mY, c.mZ);
+            e.idx = c.mIdx[std::size_t(kNode4Level)];
         }
     }
 
@@ -572,11 +637,20 @@ private:
     /// clear), which the general path handles.
     bool setSolidUnderRecord(Cursor& cursor, std::uint32_t record, std::uint32_t x, std::uint32_t y, std::uint32_t z,
                              bool solid);
-    int startDescent(Cursor& cursor, std::uint32_t x, std::uint32_t y, std::uint32_t z) const;
+    /// With edit, a descent the record cache cannot shorten may start at a
+    /// level-4 node of the node4 cache.
+    int startDescent(Cursor& cursor, std::uint32_t x, std::uint32_t y, std::uint32_t z, bool edit) const;
     void extendPath(Cursor& cursor) const;
     std::uint32_t insertChild(const Cursor& cursor, int level, std::uint32_t parent, unsigned child,
                               std::uint64_t word);
     void removeChild(const Cursor& cursor, int level, std::uint32_t parent, unsigned child, bool becomesFull);
+    /// Creates the voxel's missing nodes below the stored node `parent` of
+    /// `level` (> 2), whose child toward the voxel is absent: the child
+    /// goes into the parent's block (insertChild), each node below it into
+    /// a new block of one word, the brick last, still empty (the caller
+    /// sets the voxel's bit). Sets cursor.mIdx[level - 1 .. 2] and the node
+    /// table's entry of a new node at its level; returns the brick's index.
+    std::uint32_t createChain(Cursor& cursor, int level, std::uint32_t parent, unsigned child);
     bool tableFresh() const { return !mTable.empty() && mTableGeneration == mGeneration; }
     std::size_t tableIndex(std::uint32_t x, std::uint32_t y, std::uint32_t z) const
     {
@@ -616,15 +690,19 @@ private:
     /// level-3 node around the edit whose bricks moved (a block moved or
     /// shifted) or vanished, so the cursor's cache entries of those bricks
     /// need re-pointing (refreshBricksNear); likewise the level-3 children
-    /// of the level-4 node (refreshRecordsNear).
+    /// of the level-4 node (refreshNodesNear), and the level-4 children of
+    /// the level-5 node (mMovedNodes4).
     unsigned mMovedBricks = 0;
     unsigned mMovedRecords = 0;
+    unsigned mMovedNodes4 = 0;
     void noteMoved(int level, unsigned children)
     {
         if (level - 1 == kBrickLevel)
             mMovedBricks |= children;
         else if (level - 1 == kRecordLevel)
             mMovedRecords |= children;
+        else if (level - 1 == kNode4Level)
+            mMovedNodes4 |= children;
     }
     std::size_t mBudget = defaultMemoryBudget();
     int mEditsBeforeHeadroomCheck = 0; ///< structural point edits the pools can still take without growing
