@@ -144,19 +144,11 @@ Index3 keyCorner(std::uint64_t key)
 
 } // namespace
 
-void OctreeSnapshot::buildCoarse(const std::vector<std::vector<std::uint64_t>>& lists)
+std::uint64_t OctreeSnapshot::buildMap(const std::vector<std::vector<std::uint64_t>>& lists, int sideBits,
+                                       std::vector<std::uint64_t>& rows) const
 {
-    // Sized by the rest: 32 cubes per axis (8 KiB) from 128 KiB on,
-    // otherwise 16 (2 KiB); never more than the grid's side, so small grids
-    // get cubes of single voxels. (64 per axis, cubes of 16 voxels in a
-    // 1024^3 grid, measured more row reads than it saved on 32-voxel rays.)
-    const std::size_t rest = bytes();
-    int sideBits = rest >= (std::size_t{128} << 10) ? 5 : 4;
-    sideBits = std::min(sideBits, mLevels);
-    mCoarseSideBits = sideBits;
-    mCoarseLevel = mLevels - sideBits;
-    mCoarse.assign(std::size_t{1} << (2 * sideBits), 0);
-    const int cube = mCoarseLevel;
+    const int cube = mLevels - sideBits;
+    rows.assign(std::size_t{1} << (2 * sideBits), 0);
     const std::int64_t grid = size();
     // Marks the cubes the node [min, min + 2^level) overlaps in the grid.
     const auto mark = [&](Index3 min, int level) {
@@ -167,7 +159,7 @@ void OctreeSnapshot::buildCoarse(const std::vector<std::vector<std::uint64_t>>& 
         const std::uint64_t row = (~std::uint64_t{0} << x0) & (~std::uint64_t{0} >> (63 - x1));
         for (std::int64_t z = min.z >> cube; z <= (std::min(min.z + s, grid) - 1) >> cube; ++z)
             for (std::int64_t y = min.y >> cube; y <= (std::min(min.y + s, grid) - 1) >> cube; ++y)
-                mCoarse[std::size_t((z << sideBits) | y)] |= row;
+                rows[std::size_t((z << sideBits) | y)] |= row;
     };
     // Every solid voxel lies in a full node of level >= 2 (listed full at
     // its level), or in a brick; and each partial node of the cubes' level
@@ -188,8 +180,41 @@ void OctreeSnapshot::buildCoarse(const std::vector<std::vector<std::uint64_t>>& 
                     mark(o + brickBitOffset(bit), 0);
         }
     }
-    for (std::uint64_t row : mCoarse)
-        mCoarseSolid += popcount64(row);
+    std::uint64_t solid = 0;
+    for (std::uint64_t row : rows)
+        solid += popcount64(row);
+    return solid;
+}
+
+void OctreeSnapshot::buildCoarse(const std::vector<std::vector<std::uint64_t>>& lists)
+{
+    // Sized by the rest: 32 cubes per axis (8 KiB) from 128 KiB on,
+    // otherwise 16 (2 KiB); never more than the grid's side, so small grids
+    // get cubes of single voxels. (64 per axis, cubes of 16 voxels in a
+    // 1024^3 grid, measured more row reads than it saved on 32-voxel rays
+    // as the only map; as a second one behind it, see fineRows(), it
+    // decides a third of the segments the first cannot.)
+    const std::size_t rest = bytes();
+    int sideBits = rest >= (std::size_t{128} << 10) ? 5 : 4;
+    sideBits = std::min(sideBits, mLevels);
+    mCoarseSideBits = sideBits;
+    mCoarseLevel = mLevels - sideBits;
+    mCoarseSolid = buildMap(lists, sideBits, mCoarse);
+    // The fine map: 64 cubes per axis (32 KiB) from 512 KiB on, where the
+    // coarse map is of use (fewer than 3/4 of its cubes solid), and kept
+    // only when it is sparse the same way.
+    const std::uint64_t coarseCubes = std::uint64_t{1} << (3 * sideBits);
+    if (rest >= (std::size_t{512} << 10) && mLevels >= kFineSideBits && sideBits < kFineSideBits &&
+        mCoarseSolid * 4 < coarseCubes * 3) {
+        const std::uint64_t solid = buildMap(lists, kFineSideBits, mFine);
+        if (solid * 4 < (std::uint64_t{1} << (3 * kFineSideBits)) * 3) {
+            mFineSideBits = kFineSideBits;
+            mFineLevel = mLevels - kFineSideBits;
+            mFineSolid = solid;
+        } else {
+            mFine = {};
+        }
+    }
 }
 
 void OctreeSnapshot::fillTable(int level, std::uint32_t idx, Index3 origin)
@@ -281,7 +306,7 @@ std::size_t OctreeSnapshot::wideBytes() const
 
 std::size_t OctreeSnapshot::bytes() const
 {
-    std::size_t n = wideBytes() + mCoarse.size() * sizeof(std::uint64_t);
+    std::size_t n = wideBytes() + (mCoarse.size() + mFine.size()) * sizeof(std::uint64_t);
     for (int level = 0; level <= kMaxLevels; ++level)
         n += mWords[std::size_t(level)].size() * sizeof(std::uint64_t) +
              mDensity[std::size_t(level)].size() * sizeof(float);

@@ -105,23 +105,33 @@ struct Axes {
     }
 };
 
-/// When the ray's whole segment [0, maxT] stays 2 voxels or more inside
-/// the grid [0, size)^3 on every axis (its end computed as
-/// origin + maxT * direction): the smallest even level >= 4 whose node
-/// holds that segment with the margin, and in lo, hi that box (voxel
-/// indices, inclusive: floor(min(o, e) - 2) to floor(max(o, e) + 2) per
-/// axis, o and e the segment's ends); otherwise -1 (also for an infinite
-/// maxT) and lo, hi unset. Then clip() would give t = 0 and a tExit above
-/// maxT, and a walk started at t = 0 enters no voxel outside the box before
-/// maxT: on each axis it starts in floor(o) or floor(o) - 1 (a start on a
-/// plane moving down, Axes::start) and enters a voxel at a time <= maxT
-/// only through a plane between the ends (moving up, plane v <= e; moving
-/// down, plane v + 1 >= e), while the rounding of a crossing time or of the
-/// end point is a tiny fraction of a voxel for origins within
-/// LocalRay::kMaxOrigin (< 2^-6 voxel), and the box reaches 1 voxel beyond
-/// that. So the walk never leaves the node of that level holding the box
-/// (it would step through one of the node's planes, outside the box), and
-/// every voxel it can hit lies in the box.
+/// segmentBox()'s answer for a box that reaches outside the grid: lo, hi
+/// hold it clipped to the grid, for the coarse map's test only.
+constexpr int kClippedBox = 0;
+
+/// The box of the ray's segment [0, maxT] (its end computed as
+/// origin + maxT * direction): the voxels within 2 of it on each axis,
+/// floor(min(o, e) - 2) to floor(max(o, e) + 2) (inclusive), o and e the
+/// segment's ends. Every voxel the walk can hit at a time <= maxT lies in
+/// it: the ray occupies, just after a time t in [0, maxT], a voxel that
+/// holds a point of the segment on each axis or, at t = maxT or on a start
+/// plane it moves down from, its neighbour (it starts in floor(o) or
+/// floor(o) - 1, Axes::start, and enters a voxel at a time <= maxT only
+/// through a plane between the ends: moving up, plane v <= e; moving down,
+/// plane v + 1 >= e); the rounding of a crossing time or of the end point
+/// is a tiny fraction of a voxel for origins within LocalRay::kMaxOrigin
+/// (< 2^-6 voxel), and the box reaches 1 voxel beyond that. The same holds
+/// for a ray entering the grid at t > 0 (clip(): it enters at a point of the
+/// segment).
+/// Returns, when the box lies in the grid (2 voxels or more inside it on
+/// every axis), the smallest even level >= 4 whose node holds the box: then
+/// clip() would give t = 0 and a tExit above maxT, and the walk never
+/// leaves that node (it would step through one of the node's planes,
+/// outside the box). When the box reaches outside the grid but meets it,
+/// kClippedBox, with lo, hi the box clipped to the grid (the voxels the walk
+/// can hit lie there still; the walk itself clips the ray). Otherwise -1
+/// (also for an infinite maxT; a box that misses the grid is left to
+/// clip()), lo and hi unset.
 inline int segmentBox(const LocalRay& ray, std::int64_t size, double maxT, std::int64_t* lo, std::int64_t* hi)
 {
     std::uint64_t spread = 0;
@@ -129,8 +139,19 @@ inline int segmentBox(const LocalRay& ray, std::int64_t size, double maxT, std::
         const double o = ray.origin()[a];
         const double e = o + maxT * ray.direction()[a]; // NaN for 0 * infinity: -1
         const double l = std::min(o, e) - 2.0, h = std::max(o, e) + 2.0;
-        if (!(l >= 0.0 && h < double(size)))
-            return -1;
+        if (!(l >= 0.0 && h < double(size))) [[unlikely]] {
+            // Near a face of the grid (or outside it): the box clipped.
+            for (int b = 0; b < 3; ++b) {
+                const double ob = ray.origin()[b], eb = ob + maxT * ray.direction()[b];
+                const double lb = std::min(ob, eb) - 2.0, hb = std::max(ob, eb) + 2.0;
+                // (NaN and infinity fail here; so does a box beside the grid.)
+                if (!(lb < double(size) && hb >= 0.0 && std::abs(eb) <= LocalRay::kMaxOrigin * 2.0))
+                    return -1;
+                lo[b] = lb >= 0.0 ? std::int64_t(lb) : 0;
+                hi[b] = hb < double(size) ? std::int64_t(hb) : size - 1;
+            }
+            return kClippedBox;
+        }
         // Both in [0, size): truncation is floor, and no unsigned conversion.
         lo[a] = std::int64_t(l);
         hi[a] = std::int64_t(h);
@@ -475,34 +496,54 @@ inline bool coldLevel(const OctreeSnapshot& snap, int level)
            kColdBytes;
 }
 
-/// True when no cube of the snapshot's coarse map (OctreeSnapshot::
-/// coarseRows()) that the box [lo, hi] (voxel indices in the grid,
-/// inclusive) overlaps holds a solid voxel: then none lies in the box.
-inline bool coarseEmpty(const OctreeSnapshot& snap, const LocalRay& ray, const std::int64_t* lo, const std::int64_t* hi)
+/// True when no cube of an occupancy map of the snapshot (OctreeSnapshot::
+/// coarseRows(), fineRows(): cubes of 2^cube voxels, 2^sideBits per axis)
+/// that the box [lo, hi] (voxel indices in the grid, inclusive) overlaps
+/// holds a solid voxel: then none lies in the box.
+inline bool mapEmpty(const std::uint64_t* rows, int cube, int sideBits, const LocalRay& ray, const std::int64_t* lo,
+                     const std::int64_t* hi)
 {
-    const int cube = snap.coarseLevel(), sideBits = snap.coarseSideBits();
-    const std::uint64_t* rows = snap.coarseRows().data();
     const std::uint64_t row = (~std::uint64_t{0} << (lo[0] >> cube)) & (~std::uint64_t{0} >> (63 - (hi[0] >> cube)));
-    // The origin's row first: a ray starting next to a solid voxel (ambient
-    // occlusion's, from a face) fails there at once. (The origin is in the
-    // box, 2 voxels inside the grid: truncation is floor.)
-    if ((rows[((std::int64_t(ray.origin()[2]) >> cube) << sideBits) | (std::int64_t(ray.origin()[1]) >> cube)] & row) !=
-        0)
+    const std::int64_t y0 = lo[1] >> cube, y1 = hi[1] >> cube, z0 = lo[2] >> cube, z1 = hi[2] >> cube;
+    if (((y1 - y0) | (z1 - z0)) <= 1) {
+        // At most 2 x 2 rows (a short segment's box in cubes wider than
+        // it): the four together, a row twice when a span is one cube, no
+        // branch on the box's shape.
+        const std::int64_t r0 = z0 << sideBits, r1 = z1 << sideBits;
+        return ((rows[r0 | y0] | rows[r0 | y1] | rows[r1 | y0] | rows[r1 | y1]) & row) == 0;
+    }
+    // The origin's row first (clamped to the box: the origin may lie
+    // outside the grid): a ray starting next to a solid voxel (ambient
+    // occlusion's, from a face) fails there at once.
+    const std::int64_t oy = std::clamp(std::int64_t(ray.origin()[1]), lo[1], hi[1]) >> cube;
+    const std::int64_t oz = std::clamp(std::int64_t(ray.origin()[2]), lo[2], hi[2]) >> cube;
+    if ((rows[(oz << sideBits) | oy] & row) != 0)
         return false;
-    const std::int64_t y0 = lo[1] >> cube, y1 = hi[1] >> cube, z1 = hi[2] >> cube;
-    for (std::int64_t z = lo[2] >> cube; z <= z1; ++z)
+    for (std::int64_t z = z0; z <= z1; ++z)
         for (std::int64_t y = y0; y <= y1; ++y)
             if ((rows[(z << sideBits) | y] & row) != 0)
                 return false;
     return true;
 }
 
+/// True when the snapshot's occupancy maps rule out a solid voxel in the
+/// box [lo, hi] (in the grid): the coarse map, then, where the snapshot has
+/// one, the fine map.
+inline bool boxEmpty(const OctreeSnapshot& snap, const LocalRay& ray, const std::int64_t* lo, const std::int64_t* hi)
+{
+    if (mapEmpty(snap.coarseRows().data(), snap.coarseLevel(), snap.coarseSideBits(), ray, lo, hi))
+        return true;
+    return !snap.fineRows().empty() &&
+           mapEmpty(snap.fineRows().data(), snap.fineLevel(), snap.fineSideBits(), ray, lo, hi);
+}
+
 /// Where a walk starts, found before anything else of the ray is set up.
-/// For a ray whose segment lies inside the grid (segmentBox() >= 0): its
-/// box is looked up in the snapshot's coarse map (coarseEmpty()), then the
-/// path is followed down the cells holding the box (which hold the start
-/// voxel: the box lies in one cell of each level above `inside`) to the
-/// node of level `inside`.
+/// For a ray with a finite segment whose box meets the grid (segmentBox()
+/// >= 0): the box is looked up in the snapshot's occupancy maps
+/// (mapsRuleOut()); then, when it lies inside the grid, the path is
+/// followed down the cells holding the box (which hold the start voxel: the
+/// box lies in one cell of each level above `inside`) to the node of level
+/// `inside`; a box clipped by the grid walks from the root.
 struct SegmentStart {
     enum class Kind { Walk, Miss, Full };
     Kind kind = Kind::Walk;
@@ -515,13 +556,42 @@ struct SegmentStart {
     int level = 0;
 };
 
+/// The occupancy maps' test of a segment's box (segmentBox() gave `inside`,
+/// >= 0, and lo, hi): true when they rule out a solid voxel in it. (Not
+/// worth a look when 3/4 of the coarse map's cubes or more hold voxels:
+/// boxes are then rarely empty, and the test would fail at a cost; nor for
+/// a box clipped by the grid spanning more than 3 cubes on y or z: a long
+/// ray's box would cost more rows than it could save.)
+[[gnu::always_inline]] inline bool mapsRuleOut(const OctreeSnapshot& snap, const LocalRay& ray, int inside,
+                                               const std::int64_t* lo, const std::int64_t* hi)
+{
+    const std::uint64_t cubes = std::uint64_t{1} << (3 * snap.coarseSideBits());
+    if (!(snap.coarseSolidCubes() * 4 < cubes * 3))
+        return false;
+    if (inside == kClippedBox) [[unlikely]] {
+        const int cube = snap.coarseLevel();
+        if (!((hi[1] >> cube) - (lo[1] >> cube) <= 2 && (hi[2] >> cube) - (lo[2] >> cube) <= 2))
+            return false;
+    }
+    return boxEmpty(snap, ray, lo, hi);
+}
+
+/// segmentStart()'s test alone, for a caller that ends such rays before
+/// anything else (castLocal: then segmentStart(..., false)).
+[[gnu::always_inline]] inline bool segmentMisses(const OctreeSnapshot& snap, const LocalRay& ray, double maxT)
+{
+    std::int64_t lo[3], hi[3];
+    const int inside = segmentBox(ray, snap.size(), maxT, lo, hi);
+    return inside >= 0 && mapsRuleOut(snap, ray, inside, lo, hi);
+}
+
 /// Kind::Miss when the walk would find no hit: no solid voxel lies in the
-/// box (the coarse map; counted as one cell visited), or the start voxel
-/// lies in an empty cell of a level above `inside` (one cell visited, as
-/// the walk counts it). The descent stops above a level of pauseLevels
+/// box (the maps, when testMaps; counted as one cell visited), or the start
+/// voxel lies in an empty cell of a level above `inside` (one cell visited,
+/// as the walk counts it). The descent stops above a level of pauseLevels
 /// (castMany's: run() reads that node after prefetching it).
 [[gnu::always_inline]] inline SegmentStart segmentStart(const OctreeSnapshot& snap, const LocalRay& ray, double maxT,
-                                                        std::uint32_t pauseLevels)
+                                                        std::uint32_t pauseLevels, bool testMaps = true)
 {
     SegmentStart s;
     s.level = snap.wideTopLevel();
@@ -530,11 +600,12 @@ struct SegmentStart {
     s.inside = segmentBox(ray, snap.size(), maxT, lo, hi);
     if (s.inside < 0)
         return s;
-    // (Not worth a look when 3/4 of the map's cubes or more hold voxels:
-    // boxes are then rarely empty, and the test would fail at a cost.)
-    const std::uint64_t cubes = std::uint64_t{1} << (3 * snap.coarseSideBits());
-    if (snap.coarseSolidCubes() * 4 < cubes * 3 && coarseEmpty(snap, ray, lo, hi)) {
+    if (testMaps && mapsRuleOut(snap, ray, s.inside, lo, hi)) {
         s.kind = SegmentStart::Kind::Miss;
+        return s;
+    }
+    if (s.inside == kClippedBox) {
+        s.inside = -1; // the walk from the root, clipping
         return s;
     }
     for (; s.level > s.inside && !((pauseLevels >> (s.level - 2)) & 1u); s.level -= 2) {
@@ -759,10 +830,13 @@ inline bool WideWalk::run()
 /// (measured 10-25% faster on whole-grid rays than WideWalk run to the end,
 /// so the single-ray path keeps its own loop; TestRaycaster checks that
 /// both give the brute force's hits).
-std::optional<LocalRayHit> traverseWideSingle(const OctreeSnapshot& snap, const LocalRay& ray, double maxT,
-                                              std::uint64_t* steps)
+/// For a ray whose segment's box the occupancy maps did not rule out: the
+/// caller tests that first (segmentMisses(), in a small function, so that a
+/// ray decided there pays nothing of this one's frame; a walking ray
+/// computes its box twice).
+[[gnu::noinline]] std::optional<LocalRayHit> traverseWideSingle(const OctreeSnapshot& snap, const LocalRay& ray,
+                                                                double maxT, std::uint64_t* steps)
 {
-    VOXTREE_ASSERT(maxT >= 0.0);
     constexpr double kInf = std::numeric_limits<double>::infinity();
     std::uint64_t visited = 0;
     const auto done = [&](std::optional<LocalRayHit> r) {
@@ -770,12 +844,9 @@ std::optional<LocalRayHit> traverseWideSingle(const OctreeSnapshot& snap, const 
             *steps = visited;
         return r;
     };
-    // A segment inside the grid goes down the cells holding it, and with
-    // nothing solid near it ends there (segmentStart()), before the rest of
-    // the ray is set up.
-    const SegmentStart start = segmentStart(snap, ray, maxT, 0u);
+    const SegmentStart start = segmentStart(snap, ray, maxT, 0u, false);
     if (start.kind == SegmentStart::Kind::Miss) {
-        ++visited;
+        ++visited; // an empty cell above the segment's node
         return done(std::nullopt);
     }
     const std::int64_t size = snap.size();
@@ -913,6 +984,15 @@ Raycaster::Raycaster(const VoxelGrid& grid) : Raycaster(grid.tree(), grid.frame(
 std::optional<LocalRayHit> Raycaster::castLocal(const OctreeSnapshot& snapshot, const LocalRay& ray, double maxT,
                                                 OctreeSnapshot::Cursor& /*cursor*/, std::uint64_t* steps)
 {
+    VOXTREE_ASSERT(maxT >= 0.0);
+    // A segment inside the grid goes down the cells holding it, and with
+    // nothing solid near it ends there (segmentStart()), before the rest of
+    // the ray is set up.
+    if (segmentMisses(snapshot, ray, maxT)) {
+        if (steps)
+            *steps = 1;
+        return std::nullopt;
+    }
     return traverseWideSingle(snapshot, ray, maxT, steps);
 }
 

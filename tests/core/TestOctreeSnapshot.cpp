@@ -330,6 +330,85 @@ private slots:
         }
     }
 
+    void fineMapMatchesTheVoxels_data()
+    {
+        QTest::addColumn<int>("levels");
+        QTest::addColumn<int>("voxels");
+        QTest::addColumn<int>("region"); // the voxels' z range: [0, size >> region)
+        // Big enough (512 KiB and more) and sparse: a fine map; too small,
+        // or spread over the grid so the coarse map is dense: none.
+        QTest::addRow("levels 10, 40000 voxels in the lower half") << 10 << 40000 << 1;
+        QTest::addRow("levels 10, 40000 voxels in a quarter") << 10 << 40000 << 2;
+        QTest::addRow("levels 10, 400 voxels (small)") << 10 << 400 << 1;
+        QTest::addRow("levels 10, 400000 voxels everywhere (dense)") << 10 << 400000 << 0;
+        QTest::addRow("levels 6, 20000 voxels (64 cubes of one voxel)") << 6 << 20000 << 1;
+        QTest::addRow("levels 5, 4000 voxels (no finer map than the coarse)") << 5 << 4000 << 0;
+        QTest::addRow("levels 13, 20000 voxels") << 13 << 20000 << 3;
+        QTest::addRow("levels 21, 20000 voxels") << 21 << 20000 << 4;
+    }
+    void fineMapMatchesTheVoxels()
+    {
+        // Each cube's bit against the tree's leaves, the rule of when the
+        // map exists (size of the rest, levels, both maps sparse), its layout,
+        // the count of its solid cubes, and its bytes in bytes().
+        QFETCH(int, levels);
+        QFETCH(int, voxels);
+        QFETCH(int, region);
+        std::mt19937_64 rng(std::uint64_t(levels) * 131 + std::uint64_t(voxels) + std::uint64_t(region));
+        Octree t(levels);
+        const std::int64_t n = t.size();
+        std::uniform_int_distribution<std::int64_t> coord(0, n - 1), zc(0, (n >> region) - 1);
+        std::vector<Index3> batch;
+        for (int i = 0; i < voxels; ++i)
+            batch.push_back({coord(rng), coord(rng), zc(rng)});
+        batch.push_back({n - 1, n - 1, (n >> region) - 1}); // the far corner's cube
+        t.setSolid(batch);
+        if (levels >= 10) // full nodes over several fine cubes
+            t.fillBox({{0, 0, 0}, {n / 32 - 1, n / 32 - 1, n / 64 - 1}});
+        const OctreeSnapshot s(t);
+        const std::size_t mapBytes = (s.coarseRows().size() + s.fineRows().size()) * sizeof(std::uint64_t);
+        const std::size_t rest = s.bytes() - mapBytes;
+        const std::uint64_t coarseCubes = std::uint64_t{1} << (3 * s.coarseSideBits());
+        // The fine map's cubes, from the leaves.
+        const int side = 6, cube = levels - side;
+        std::vector<std::uint64_t> expected(std::size_t{1} << (2 * side), 0);
+        if (cube >= 0)
+            t.forEachLeaf([&](const Octree::Node& nd) {
+                for (std::int64_t z = nd.bounds.min.z >> cube; z <= nd.bounds.max.z >> cube; ++z)
+                    for (std::int64_t y = nd.bounds.min.y >> cube; y <= nd.bounds.max.y >> cube; ++y)
+                        for (std::int64_t x = nd.bounds.min.x >> cube; x <= nd.bounds.max.x >> cube; ++x)
+                            expected[std::size_t((z << side) | y)] |= std::uint64_t{1} << x;
+            });
+        std::uint64_t solidCubes = 0;
+        for (std::uint64_t row : expected)
+            for (int x = 0; x < 64; ++x)
+                solidCubes += (row >> x) & 1u;
+        const bool exists = rest >= (std::size_t{512} << 10) && levels >= side && s.coarseSideBits() == 5 &&
+                            s.coarseSolidCubes() * 4 < coarseCubes * 3 &&
+                            solidCubes * 4 < (std::uint64_t{1} << (3 * side)) * 3;
+        QCOMPARE(!s.fineRows().empty(), exists);
+        if (!exists) {
+            QCOMPARE(s.fineSideBits(), 0);
+            QCOMPARE(s.fineSolidCubes(), std::uint64_t{0});
+            QCOMPARE(mapBytes, s.coarseRows().size_bytes());
+            QVERIFY2(levels < 10 || voxels != 40000, "the sparse 1024^3 scenes have a fine map");
+            return;
+        }
+        QVERIFY2(voxels != 400000 && voxels != 400, "the dense and the small scene have none");
+        QCOMPARE(s.fineSideBits(), side);
+        QCOMPARE(s.fineLevel(), cube);
+        QCOMPARE(s.fineRows().size(), std::size_t{1} << (2 * side));
+        QCOMPARE(s.fineSolidCubes(), solidCubes);
+        QCOMPARE(mapBytes, s.coarseRows().size_bytes() + (std::size_t{32} << 10));
+        const std::span<const std::uint64_t> rows = s.fineRows();
+        for (std::size_t i = 0; i < rows.size(); ++i)
+            QVERIFY2(rows[i] == expected[i],
+                     qPrintable(
+                         QStringLiteral("row %1: %2, expected %3").arg(i).arg(rows[i], 0, 16).arg(expected[i], 0, 16)));
+        // Equal trees, equal snapshots (the maps included).
+        QVERIFY(OctreeSnapshot(t) == s);
+    }
+
     void emptyAndFullTrees()
     {
         for (int levels = 1; levels <= 6; ++levels) {

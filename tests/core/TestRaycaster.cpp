@@ -19,6 +19,7 @@
 #include <limits>
 #include <optional>
 #include <random>
+#include <span>
 #include <tuple>
 #include <vector>
 
@@ -223,6 +224,49 @@ std::optional<LocalRayHit> cast(const OctreeSnapshot& s, const LocalRay& r, doub
 {
     OctreeSnapshot::Cursor c;
     return Raycaster::castLocal(s, r, maxT, c);
+}
+
+/// Raycaster.h's box of the segment [0, maxT] (the voxels within 2 of it,
+/// floor(min(o, e) - 2) to floor(max(o, e) + 2) per axis) clipped to the
+/// grid [0, n)^3, or nothing when it misses the grid or maxT is infinite;
+/// `clipped` says whether it reached outside.
+std::optional<Box> segmentBoxInGrid(const LocalRay& ray, double maxT, std::int64_t n, bool& clipped)
+{
+    clipped = false;
+    if (!std::isfinite(maxT))
+        return std::nullopt;
+    std::int64_t lo[3], hi[3];
+    for (int a = 0; a < 3; ++a) {
+        const double o = ray.origin()[a], e = o + maxT * ray.direction()[a];
+        const double l = std::floor(std::min(o, e) - 2.0), h = std::floor(std::max(o, e) + 2.0);
+        clipped = clipped || l < 0.0 || h >= double(n);
+        if (h < 0.0 || l >= double(n))
+            return std::nullopt;
+        lo[a] = std::max<std::int64_t>(0, std::int64_t(l));
+        hi[a] = std::min<std::int64_t>(n - 1, std::int64_t(h));
+    }
+    return Box{{lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}};
+}
+
+/// Whether every cube of an occupancy map (rows as OctreeSnapshot's maps:
+/// cube (x, y, z) is bit x of rows[z << sideBits | y], cubes of 2^cube
+/// voxels) that the box overlaps is empty.
+bool mapCubesEmpty(std::span<const std::uint64_t> rows, int cube, int sideBits, const Box& b)
+{
+    for (std::int64_t z = b.min.z >> cube; z <= b.max.z >> cube; ++z)
+        for (std::int64_t y = b.min.y >> cube; y <= b.max.y >> cube; ++y)
+            for (std::int64_t x = b.min.x >> cube; x <= b.max.x >> cube; ++x)
+                if ((rows[std::size_t((z << sideBits) | y)] >> x) & 1u)
+                    return false;
+    return true;
+}
+
+bool anyLeafIn(const std::vector<Box>& leaves, const Box& box)
+{
+    return std::any_of(leaves.begin(), leaves.end(), [&](const Box& b) {
+        return b.min.x <= box.max.x && b.max.x >= box.min.x && b.min.y <= box.max.y && b.max.y >= box.min.y &&
+               b.min.z <= box.max.z && b.max.z >= box.min.z;
+    });
 }
 
 } // namespace
@@ -1335,6 +1379,289 @@ private slots:
                                     .arg(oneStep)
                                     .arg(nearMisses)));
         }
+    }
+
+    void shortSegmentsNearTheGridFaces_data() { addLevelRows({1, 2, 3, 4, 5, 6, 7, 8, 10, 13, kMaxLevels}); }
+    void shortSegmentsNearTheGridFaces()
+    {
+        // Segments whose box (the voxels within 2 of them) reaches outside
+        // the grid: the occupancy maps test the box clipped to the grid.
+        // Origins within 3 voxels of a face, edge or corner (on the face
+        // planes 0 and size exactly, an ulp inside and outside, on the
+        // lattice or anywhere) and up to 3 voxels outside, directions inward,
+        // outward, along the face (zero components) and diagonal, segments
+        // of 0 to 40 voxels, some ending exactly where the first solid voxel
+        // is entered or an ulp either side; solid voxels on the faces, edges
+        // and corners and just inside the margin (2 voxels from a face).
+        // castLocal and castMany give the brute force's hits bit for bit and
+        // visit the same cells, and a box whose clipped cubes are all empty
+        // (within the budget of 3 coarse cubes on y and z) takes one step.
+        QFETCH(int, levels);
+        std::mt19937_64 rng(9700 + std::uint64_t(levels));
+        Octree t(levels);
+        const std::int64_t n = t.size();
+        std::uniform_int_distribution<std::int64_t> coord(0, n - 1);
+        const auto edgeCoord = [&] { // 0..3 voxels from either face
+            const std::int64_t d = std::int64_t(rng() % std::uint64_t(std::min<std::int64_t>(4, n)));
+            return rng() % 2 ? d : n - 1 - d;
+        };
+        for (int i = 0; i < 12; ++i) {
+            Index3 v{coord(rng), coord(rng), coord(rng)};
+            const int faces = 1 + int(rng() % 3); // on a face, an edge or a corner
+            for (int f = 0; f < faces; ++f) {
+                const std::int64_t e = edgeCoord();
+                (f == 0 ? v.x : f == 1 ? v.y : v.z) = e;
+            }
+            t.setSolid(v.x, v.y, v.z, true);
+        }
+        if (levels >= 4)
+            t.fillBox({{0, 0, n / 2}, {3, 3, n / 2 + 3}}); // a full node on an edge
+        const OctreeSnapshot snap(t);
+        const std::vector<Box> leaves = leafBoxes(t);
+        const std::vector<Index3> solid = levels <= 8 ? solidVoxels(t) : std::vector<Index3>{};
+        std::vector<Index3> seeds = solid;
+        if (seeds.empty()) // deep trees: a voxel of each leaf
+            for (const Box& b : leaves)
+                seeds.push_back(b.min);
+        std::normal_distribution<double> g;
+        std::uniform_real_distribution<double> unit(0.0, 1.0);
+        std::vector<LocalRay> rays;
+        std::vector<double> maxT;
+        for (int i = 0; i < 1500; ++i) {
+            glm::dvec3 o;
+            for (int a = 0; a < 3; ++a)
+                o[a] = unit(rng) * double(n);
+            const int near = 1 + int(rng() % 3); // a face, an edge or a corner
+            for (int k = 0; k < near; ++k) {
+                const int a = int((std::uint64_t(k) + rng()) % 3);
+                const bool low = rng() % 2;
+                double p = 0.0;
+                switch (rng() % 5) {
+                case 0:
+                    p = 0.0; // on the face plane
+                    break;
+                case 1:
+                    p = double(rng() % 4); // on the lattice, 0 to 3 planes in
+                    break;
+                case 2:
+                    p = std::nextafter(0.0, 1.0) * double(1 + rng() % 3); // just inside
+                    break;
+                case 3:
+                    p = -unit(rng) * 3.0; // outside, entering or not
+                    break;
+                default:
+                    p = unit(rng) * 3.5;
+                }
+                o[a] = low ? p : double(n) - p;
+                if (!low && rng() % 4 == 0)
+                    o[a] = std::nextafter(double(n), 0.0); // an ulp inside the max face
+            }
+            glm::dvec3 d;
+            const bool aimed = rng() % 2 == 0;
+            if (aimed) {
+                // From near a solid voxel (by a face, edge or corner) at it,
+                // or, on the lattice, along an axis or a diagonal past it.
+                const Index3 v = seeds[std::size_t(rng() % seeds.size())];
+                const glm::dvec3 c = glm::dvec3(double(v.x), double(v.y), double(v.z)) + 0.5;
+                for (int a = 0; a < 3; ++a) {
+                    const double va = c[a] - 0.5;
+                    if (va < 4.0 || va >= double(n) - 4.0)
+                        continue; // keep the face position chosen above
+                    o[a] = rng() % 2 ? std::floor(c[a]) + double(int(rng() % 7) - 3)
+                                     : c[a] + (unit(rng) * 2.0 - 1.0) * 6.0;
+                }
+                d = c - o;
+                if (rng() % 3 == 0)
+                    for (int a = 0; a < 3; ++a)
+                        d[a] = d[a] > 0.5 ? 1.0 : d[a] < -0.5 ? -1.0 : 0.0;
+                if (d == glm::dvec3(0.0))
+                    d = {0.0, 0.0, 1.0};
+            } else if (rng() % 2) {
+                do {
+                    for (int a = 0; a < 3; ++a)
+                        d[a] = double(int(rng() % 3) - 1);
+                } while (d == glm::dvec3(0.0));
+            } else {
+                d = {g(rng), g(rng), g(rng)};
+                if (rng() % 3 == 0)
+                    d[rng() % 3] = 0.0; // along a face
+                if (d == glm::dvec3(0.0))
+                    d = {1.0, 0.0, 0.0};
+            }
+            const LocalRay ray(o, d);
+            double end = aimed ? glm::length(d) + unit(rng) * 4.0 - 2.0 : unit(rng) * (rng() % 4 == 0 ? 40.0 : 10.0);
+            end = std::max(0.0, end);
+            if (rng() % 3 == 0) {
+                const auto first = bruteForceLeaves(leaves, ray, kInf);
+                if (first) {
+                    end = first->t;
+                    if (rng() % 2)
+                        end = rng() % 2 ? std::nextafter(end, kInf) : std::max(0.0, std::nextafter(end, 0.0));
+                }
+            }
+            rays.push_back(ray);
+            maxT.push_back(end);
+        }
+        std::vector<std::optional<LocalRayHit>> many(rays.size());
+        std::uint64_t steps = 0, singleSteps = 0;
+        Raycaster::castMany(snap, rays, maxT, many, &steps);
+        OctreeSnapshot::Cursor cursor;
+        int hits = 0, clippedBoxes = 0, oneStep = 0;
+        const bool mapUsed = snap.coarseSolidCubes() * 4 < (std::uint64_t{1} << (3 * snap.coarseSideBits())) * 3;
+        for (std::size_t i = 0; i < rays.size(); ++i) {
+            std::uint64_t st = 0;
+            const auto single = Raycaster::castLocal(snap, rays[i], maxT[i], cursor, &st);
+            singleSteps += st;
+            const auto expected = bruteForceLeaves(leaves, rays[i], maxT[i]);
+            QVERIFY2(same(single, expected), qPrintable(QStringLiteral("ray %1 (maxT %2): castLocal %3, expected %4")
+                                                            .arg(i)
+                                                            .arg(maxT[i], 0, 'g', 17)
+                                                            .arg(describe(single), describe(expected))));
+            QVERIFY2(same(many[i], expected), qPrintable(QStringLiteral("ray %1 (maxT %2): castMany %3, expected %4")
+                                                             .arg(i)
+                                                             .arg(maxT[i], 0, 'g', 17)
+                                                             .arg(describe(many[i]), describe(expected))));
+            hits += expected.has_value();
+            bool clipped = false;
+            const auto box = segmentBoxInGrid(rays[i], maxT[i], n, clipped);
+            if (!box || !clipped)
+                continue;
+            ++clippedBoxes;
+            const int cube = snap.coarseLevel();
+            const bool budget =
+                (box->max.y >> cube) - (box->min.y >> cube) <= 2 && (box->max.z >> cube) - (box->min.z >> cube) <= 2;
+            const bool ruledOut = mapCubesEmpty(snap.coarseRows(), cube, snap.coarseSideBits(), *box) ||
+                                  (!snap.fineRows().empty() &&
+                                   mapCubesEmpty(snap.fineRows(), snap.fineLevel(), snap.fineSideBits(), *box));
+            if (ruledOut) // the maps are exact: nothing solid in the box, no hit
+                QVERIFY2(!expected && !anyLeafIn(leaves, *box), qPrintable(QStringLiteral("ray %1").arg(i)));
+            if (mapUsed && budget && ruledOut) {
+                ++oneStep;
+                QVERIFY2(st == 1, qPrintable(QStringLiteral("ray %1: %2 steps").arg(i).arg(st)));
+            }
+        }
+        QCOMPARE(steps, singleSteps);
+        QVERIFY2(hits > 100 && clippedBoxes > 1000,
+                 qPrintable(QStringLiteral("%1 hits, %2 clipped boxes").arg(hits).arg(clippedBoxes)));
+        if (levels >= 6)
+            QVERIFY2(oneStep > 100, qPrintable(QString::number(oneStep)));
+    }
+
+    void fineMapRulesOutSegments_data() { addLevelRows({10, 12}); }
+    void fineMapRulesOutSegments()
+    {
+        // A snapshot with a fine occupancy map (big and sparse: random
+        // voxels in a slab, a thin plate with holes, a full node): short
+        // segments near solid voxels, many of whose boxes the coarse map
+        // cannot rule out and the fine one can; ending exactly at the first
+        // solid voxel's entry or an ulp either side, on cube planes of the
+        // fine map and an ulp either side, starting on them. castLocal and
+        // castMany give the brute force's hits and visit the same cells, and
+        // a box the fine map rules out takes one step.
+        QFETCH(int, levels);
+        std::mt19937_64 rng(9800 + std::uint64_t(levels));
+        Octree t(levels);
+        const std::int64_t n = t.size();
+        std::uniform_int_distribution<std::int64_t> coord(0, n - 1), slab(n / 4, n / 4 + n / 8);
+        std::vector<Index3> batch;
+        for (int i = 0; i < 25000; ++i)
+            batch.push_back({coord(rng), coord(rng), slab(rng)});
+        t.setSolid(batch);
+        const std::int64_t z = n / 2 + 5;
+        for (std::int64_t x = 40; x < 140; ++x)
+            for (std::int64_t y = 300; y < 400; ++y)
+                if ((x * 7 + y * 3) % 5 != 0)
+                    t.setSolid(x, y, z, true);
+        t.fillBox({{n - 64, n - 64, n - 64}, {n - 33, n - 33, n - 33}});
+        const OctreeSnapshot snap(t);
+        QVERIFY2(!snap.fineRows().empty(), qPrintable(QString::number(snap.bytes())));
+        const std::vector<Box> leaves = leafBoxes(t);
+        std::vector<Index3> seeds = {{90, 350, z}, {n - 40, n - 50, n - 60}};
+        for (int i = 0; i < 30; ++i)
+            seeds.push_back(batch[std::size_t(rng() % batch.size())]);
+        const int fine = snap.fineLevel();
+        std::normal_distribution<double> g;
+        std::uniform_real_distribution<double> unit(0.0, 1.0);
+        std::vector<LocalRay> rays;
+        std::vector<double> maxT;
+        for (int i = 0; i < 2000; ++i) {
+            const Index3 v = seeds[std::size_t(rng() % seeds.size())];
+            glm::dvec3 o = glm::dvec3(double(v.x), double(v.y), double(v.z)) + 0.5;
+            for (int a = 0; a < 3; ++a)
+                o[a] += (unit(rng) * 2.0 - 1.0) * 40.0;
+            if (rng() % 3 == 0) { // on a fine cube plane
+                const int a = int(rng() % 3);
+                o[a] = double((std::int64_t(o[a]) >> fine) << fine);
+            }
+            for (int a = 0; a < 3; ++a)
+                o[a] = std::clamp(o[a], 0.0, std::nextafter(double(n), 0.0));
+            const glm::dvec3 c = glm::dvec3(double(v.x), double(v.y), double(v.z)) + 0.5;
+            const bool aimed = rng() % 2 == 0;
+            glm::dvec3 d = aimed ? c - o : glm::dvec3{g(rng), g(rng), g(rng)};
+            if (rng() % 4 == 0)
+                d[rng() % 3] = 0.0;
+            if (d == glm::dvec3(0.0))
+                d = {0.0, 1.0, 0.0};
+            const LocalRay ray(o, d);
+            double end = aimed ? std::max(0.0, glm::length(d) + unit(rng) * 4.0 - 2.0) : unit(rng) * 32.0;
+            const int kind = int(rng() % 4);
+            if (kind == 0) {
+                const auto first = bruteForceLeaves(leaves, ray, kInf);
+                if (first) {
+                    end = first->t;
+                    if (rng() % 2)
+                        end = rng() % 2 ? std::nextafter(end, kInf) : std::max(0.0, std::nextafter(end, 0.0));
+                }
+            } else if (kind == 1) {
+                // End on a fine cube plane (or 2 voxels short of one, where
+                // the box's margin reaches it), an ulp either side.
+                int a = int(rng() % 3);
+                while (ray.parallel(a))
+                    a = (a + 1) % 3;
+                const std::int64_t s = nodeSize(fine);
+                const double p = o[a] + end * ray.direction()[a];
+                const std::int64_t plane = (std::int64_t(std::floor(p / double(s))) + (ray.step(a) > 0 ? 1 : 0)) * s -
+                                           (rng() % 2 ? 2 * ray.step(a) : 0);
+                const double c = ray.crossing(a, plane);
+                if (c >= 0.0)
+                    end = rng() % 3 == 0 ? c : std::max(0.0, std::nextafter(c, rng() % 2 ? kInf : 0.0));
+            }
+            rays.push_back(ray);
+            maxT.push_back(end);
+        }
+        std::vector<std::optional<LocalRayHit>> many(rays.size());
+        std::uint64_t steps = 0, singleSteps = 0;
+        Raycaster::castMany(snap, rays, maxT, many, &steps);
+        OctreeSnapshot::Cursor cursor;
+        int hits = 0, byFine = 0;
+        for (std::size_t i = 0; i < rays.size(); ++i) {
+            std::uint64_t st = 0;
+            const auto single = Raycaster::castLocal(snap, rays[i], maxT[i], cursor, &st);
+            singleSteps += st;
+            const auto expected = bruteForceLeaves(leaves, rays[i], maxT[i]);
+            QVERIFY2(same(single, expected), qPrintable(QStringLiteral("ray %1 (maxT %2): castLocal %3, expected %4")
+                                                            .arg(i)
+                                                            .arg(maxT[i], 0, 'g', 17)
+                                                            .arg(describe(single), describe(expected))));
+            QVERIFY2(same(many[i], expected), qPrintable(QStringLiteral("ray %1 (maxT %2): castMany %3, expected %4")
+                                                             .arg(i)
+                                                             .arg(maxT[i], 0, 'g', 17)
+                                                             .arg(describe(many[i]), describe(expected))));
+            hits += expected.has_value();
+            bool clipped = false;
+            const auto box = segmentBoxInGrid(rays[i], maxT[i], n, clipped);
+            if (!box || clipped)
+                continue;
+            if (!mapCubesEmpty(snap.coarseRows(), snap.coarseLevel(), snap.coarseSideBits(), *box) &&
+                mapCubesEmpty(snap.fineRows(), fine, snap.fineSideBits(), *box)) {
+                ++byFine;
+                QVERIFY2(!expected && !anyLeafIn(leaves, *box), qPrintable(QStringLiteral("ray %1").arg(i)));
+                QVERIFY2(st == 1, qPrintable(QStringLiteral("ray %1: %2 steps").arg(i).arg(st)));
+            }
+        }
+        QCOMPARE(steps, singleSteps);
+        QVERIFY2(hits > 150 && byFine > 50,
+                 qPrintable(QStringLiteral("%1 hits, %2 decided by the fine map").arg(hits).arg(byFine)));
     }
 
     void castManyChecksItsSpans()

@@ -22,7 +22,8 @@
 //   memory: the tree's node bytes plus 4 bytes per record for the
 //   densities, plus 128 KiB for the dense top table of trees of 8 levels or
 //   more, plus the ray index's wide nodes, see WideNode, plus a coarse
-//   occupancy map of 2 or 8 KiB, see coarseRows()).
+//   occupancy map of 2 or 8 KiB, see coarseRows(), and on snapshots of
+//   512 KiB or more where it helps a fine one of 32 KiB, see fineRows()).
 // Thread safety: all functions are const and may run concurrently; a
 // Cursor belongs to one thread.
 
@@ -161,6 +162,21 @@ public:
     std::span<const std::uint64_t> coarseRows() const { return mCoarse; }
     /// How many cubes of the coarse map hold solid voxels (its bits set).
     std::uint64_t coarseSolidCubes() const { return mCoarseSolid; }
+    /// A second, finer occupancy map of the same layout (cube (x, y, z) is
+    /// bit x of fineRows()[z << fineSideBits() | y]), which Raycaster asks
+    /// when the coarse one cannot rule a box out: cubes of 2^fineLevel()
+    /// voxels, 64 per axis (fineSideBits() = 6, 32 KiB), one word per row.
+    /// Invariant: it exists only when the rest of the snapshot (without
+    /// either map) takes 512 KiB or more (so it stays under 1/16 of it), the
+    /// grid has 6 levels or more, the coarse map has 32 cubes per axis and
+    /// fewer than 3/4 of them solid, and fewer than 3/4 of its own cubes are
+    /// solid (a dense map rules nothing out); otherwise fineRows() is empty
+    /// and fineSideBits() 0. Included in bytes(); a pure function of the
+    /// solid voxels, like the rest.
+    int fineLevel() const { return mFineLevel; }
+    int fineSideBits() const { return mFineSideBits; }
+    std::span<const std::uint64_t> fineRows() const { return mFine; }
+    std::uint64_t fineSolidCubes() const { return mFineSolid; }
 
     friend bool operator==(const OctreeSnapshot&, const OctreeSnapshot&) = default;
 
@@ -221,7 +237,16 @@ private:
     int mCoarseSideBits = 0;
     std::uint64_t mCoarseSolid = 0;
     std::vector<std::uint64_t> mCoarse;
+    /// The fine map (see fineRows()), built with the coarse one.
+    static constexpr int kFineSideBits = 6;
+    int mFineLevel = 0;
+    int mFineSideBits = 0;
+    std::uint64_t mFineSolid = 0;
+    std::vector<std::uint64_t> mFine;
     void buildCoarse(const std::vector<std::vector<std::uint64_t>>& lists);
+    /// Fills rows with the map of 2^sideBits cubes per axis; returns its bits set.
+    std::uint64_t buildMap(const std::vector<std::vector<std::uint64_t>>& lists, int sideBits,
+                           std::vector<std::uint64_t>& rows) const;
 };
 
 inline void OctreeSnapshot::prepare(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z) const

@@ -40,12 +40,15 @@
 // after the one the ray left: the other axes' cells and times carry over);
 // a ray that starts in the grid sets up its path from the start voxel's
 // index, and one whose whole segment [0, maxT] lies in a node (2 voxels
-// inside the grid) keeps no exit times above it. Before any of that, such a
-// segment's surroundings (the voxels within 2 of it on each axis: a box
-// that holds every voxel the walk could hit before maxT) are looked up in
-// the snapshot's coarse occupancy map (OctreeSnapshot::coarseRows()):
-// nothing solid there is a miss with no walk at all. On the live tree each
-// step is a probe resumed from the cursor's path.
+// inside the grid) keeps no exit times above it. Before any of that, a
+// finite segment's surroundings (the voxels within 2 of it on each axis: a
+// box that holds every voxel the walk could hit before maxT, clipped to the
+// grid when it reaches outside, then only when it spans at most 3 coarse
+// cubes on y and z) are looked up in the snapshot's coarse occupancy map
+// (OctreeSnapshot::coarseRows()) and, if that cannot rule them out, its
+// fine one (fineRows(), on big sparse snapshots): nothing solid there is a
+// miss with no walk at all. On the live tree each step is a probe resumed
+// from the cursor's path.
 
 #include <voxtree/GridFrame.h>
 #include <voxtree/LocalRay.h>
