@@ -129,10 +129,13 @@ constexpr int kClippedBox = 0;
 /// leaves that node (it would step through one of the node's planes,
 /// outside the box). When the box reaches outside the grid but meets it,
 /// kClippedBox, with lo, hi the box clipped to the grid (the voxels the walk
-/// can hit lie there still; the walk itself clips the ray). Otherwise -1
-/// (also for an infinite maxT; a box that misses the grid is left to
-/// clip()), lo and hi unset.
-inline int segmentBox(const LocalRay& ray, std::int64_t size, double maxT, std::int64_t* lo, std::int64_t* hi)
+/// can hit lie there still; the walk itself clips the ray), when maxT <=
+/// clipLimit (clipLimitOf(): then the box spans at most 3 cubes of the
+/// coarse map per axis; a longer one would cost more rows than it could
+/// save). Otherwise -1 (also for an infinite maxT; a box that misses the
+/// grid is left to clip()), lo and hi unset.
+inline int segmentBox(const LocalRay& ray, std::int64_t size, double maxT, double clipLimit, std::int64_t* lo,
+                      std::int64_t* hi)
 {
     std::uint64_t spread = 0;
     for (int a = 0; a < 3; ++a) {
@@ -140,7 +143,10 @@ inline int segmentBox(const LocalRay& ray, std::int64_t size, double maxT, std::
         const double e = o + maxT * ray.direction()[a]; // NaN for 0 * infinity: -1
         const double l = std::min(o, e) - 2.0, h = std::max(o, e) + 2.0;
         if (!(l >= 0.0 && h < double(size))) [[unlikely]] {
-            // Near a face of the grid (or outside it): the box clipped.
+            // Near a face of the grid (or outside it): the box clipped, for
+            // a segment no longer than clipLimit (also false for NaN).
+            if (!(maxT <= clipLimit))
+                return -1;
             for (int b = 0; b < 3; ++b) {
                 const double ob = ray.origin()[b], eb = ob + maxT * ray.direction()[b];
                 const double lb = std::min(ob, eb) - 2.0, hb = std::max(ob, eb) + 2.0;
@@ -159,6 +165,15 @@ inline int segmentBox(const LocalRay& ray, std::int64_t size, double maxT, std::
     }
     const int bits = spread == 0 ? 0 : 64 - __builtin_clzll(spread);
     return std::max(4, bits + (bits & 1));
+}
+
+/// segmentBox()'s clipLimit for a snapshot: segments of up to
+/// 2^(coarseLevel + 1) - 6 voxels have boxes of at most 2^(coarseLevel + 1) - 1
+/// voxels a side (4 for the margins, 1 for the floors), which meet at most 3
+/// coarse cubes per axis.
+inline double clipLimitOf(const OctreeSnapshot& snap)
+{
+    return double(nodeSize(snap.coarseLevel() + 1) - 6);
 }
 
 /// The traversal, on anything that answers probe(cursor, x, y, z) with
@@ -528,12 +543,18 @@ inline bool mapEmpty(const std::uint64_t* rows, int cube, int sideBits, const Lo
 
 /// True when the snapshot's occupancy maps rule out a solid voxel in the
 /// box [lo, hi] (in the grid): the coarse map, then, where the snapshot has
-/// one, the fine map.
+/// one and the box spans at most 2 coarse cubes on every axis (a short
+/// segment's box: the case the fine map is for; a longer one, ambient
+/// occlusion's rays from a solid face among them, would rarely pass it and
+/// pay its rows), the fine map.
 inline bool boxEmpty(const OctreeSnapshot& snap, const LocalRay& ray, const std::int64_t* lo, const std::int64_t* hi)
 {
-    if (mapEmpty(snap.coarseRows().data(), snap.coarseLevel(), snap.coarseSideBits(), ray, lo, hi))
+    const int cube = snap.coarseLevel();
+    if (mapEmpty(snap.coarseRows().data(), cube, snap.coarseSideBits(), ray, lo, hi))
         return true;
-    return !snap.fineRows().empty() &&
+    const bool small = (((hi[0] >> cube) - (lo[0] >> cube)) | ((hi[1] >> cube) - (lo[1] >> cube)) |
+                        ((hi[2] >> cube) - (lo[2] >> cube))) <= 1;
+    return small && !snap.fineRows().empty() &&
            mapEmpty(snap.fineRows().data(), snap.fineLevel(), snap.fineSideBits(), ray, lo, hi);
 }
 
@@ -556,61 +577,42 @@ struct SegmentStart {
     int level = 0;
 };
 
-/// The occupancy maps' test of a segment's box (segmentBox() gave `inside`,
-/// >= 0, and lo, hi): true when they rule out a solid voxel in it. (Not
+/// The occupancy maps' test of a segment's box (lo, hi: segmentBox() gave
+/// a level or kClippedBox): true when they rule out a solid voxel in it. (Not
 /// worth a look when 3/4 of the coarse map's cubes or more hold voxels:
-/// boxes are then rarely empty, and the test would fail at a cost; nor for
-/// a box clipped by the grid spanning more than 3 cubes on y or z: a long
-/// ray's box would cost more rows than it could save.)
-[[gnu::always_inline]] inline bool mapsRuleOut(const OctreeSnapshot& snap, const LocalRay& ray, int inside,
-                                               const std::int64_t* lo, const std::int64_t* hi)
+/// boxes are then rarely empty, and the test would fail at a cost.)
+[[gnu::always_inline]] inline bool mapsRuleOut(const OctreeSnapshot& snap, const LocalRay& ray, const std::int64_t* lo,
+                                               const std::int64_t* hi)
 {
     const std::uint64_t cubes = std::uint64_t{1} << (3 * snap.coarseSideBits());
     if (!(snap.coarseSolidCubes() * 4 < cubes * 3))
         return false;
-    if (inside == kClippedBox) [[unlikely]] {
-        const int cube = snap.coarseLevel();
-        if (!((hi[1] >> cube) - (lo[1] >> cube) <= 2 && (hi[2] >> cube) - (lo[2] >> cube) <= 2))
-            return false;
-    }
     return boxEmpty(snap, ray, lo, hi);
 }
 
-/// segmentStart()'s test alone, for a caller that ends such rays before
-/// anything else (castLocal: then segmentStart(..., false)).
-[[gnu::always_inline]] inline bool segmentMisses(const OctreeSnapshot& snap, const LocalRay& ray, double maxT)
-{
+/// A segment's box: segmentBox()'s level (or kClippedBox, or -1) and box.
+struct SegmentBox {
+    int inside = -1;
     std::int64_t lo[3], hi[3];
-    const int inside = segmentBox(ray, snap.size(), maxT, lo, hi);
-    return inside >= 0 && mapsRuleOut(snap, ray, inside, lo, hi);
-}
+};
 
-/// Kind::Miss when the walk would find no hit: no solid voxel lies in the
-/// box (the maps, when testMaps; counted as one cell visited), or the start
-/// voxel lies in an empty cell of a level above `inside` (one cell visited,
-/// as the walk counts it). The descent stops above a level of pauseLevels
+/// The start after the maps' test (when the box lies in the grid, the
+/// descent down the cells holding it): Kind::Miss when the start voxel lies
+/// in an empty cell of a level above `inside` (one cell visited, as the
+/// walk counts it). The descent stops above a level of pauseLevels
 /// (castMany's: run() reads that node after prefetching it).
-[[gnu::always_inline]] inline SegmentStart segmentStart(const OctreeSnapshot& snap, const LocalRay& ray, double maxT,
-                                                        std::uint32_t pauseLevels, bool testMaps = true)
+[[gnu::always_inline]] inline SegmentStart segmentDescent(const OctreeSnapshot& snap, const SegmentBox& box,
+                                                          std::uint32_t pauseLevels)
 {
     SegmentStart s;
     s.level = snap.wideTopLevel();
     s.node = &snap.wideNodes(s.level)[0];
-    std::int64_t lo[3], hi[3];
-    s.inside = segmentBox(ray, snap.size(), maxT, lo, hi);
-    if (s.inside < 0)
-        return s;
-    if (testMaps && mapsRuleOut(snap, ray, s.inside, lo, hi)) {
-        s.kind = SegmentStart::Kind::Miss;
-        return s;
-    }
-    if (s.inside == kClippedBox) {
-        s.inside = -1; // the walk from the root, clipping
-        return s;
-    }
+    if (box.inside < 4)
+        return s; // no box, or one clipped by the grid: the walk from the root, clipping (inside = -1)
+    s.inside = box.inside;
     for (; s.level > s.inside && !((pauseLevels >> (s.level - 2)) & 1u); s.level -= 2) {
         const int cellBits = s.level - 2;
-        const std::uint64_t bit = cellBit(lo, cellBits);
+        const std::uint64_t bit = cellBit(box.lo, cellBits);
         const OctreeSnapshot::WideNode& n = *s.node;
         if (!(n.occupied & bit)) {
             s.kind = SegmentStart::Kind::Miss;
@@ -623,6 +625,21 @@ struct SegmentStart {
         s.node = &snap.wideNodes(cellBits)[n.first + popcount64((n.occupied & ~n.full) & (bit - 1))];
     }
     return s;
+}
+
+/// Kind::Miss also when the maps rule out a solid voxel in the box (counted
+/// as one cell visited).
+[[gnu::always_inline]] inline SegmentStart segmentStart(const OctreeSnapshot& snap, const LocalRay& ray, double maxT,
+                                                        std::uint32_t pauseLevels)
+{
+    SegmentBox box;
+    box.inside = segmentBox(ray, snap.size(), maxT, clipLimitOf(snap), box.lo, box.hi);
+    if (box.inside >= 0 && mapsRuleOut(snap, ray, box.lo, box.hi)) {
+        SegmentStart s;
+        s.kind = SegmentStart::Kind::Miss;
+        return s;
+    }
+    return segmentDescent(snap, box, pauseLevels);
 }
 
 /// One walk is one ray's whole state, so that castMany() can advance several
@@ -830,13 +847,10 @@ inline bool WideWalk::run()
 /// (measured 10-25% faster on whole-grid rays than WideWalk run to the end,
 /// so the single-ray path keeps its own loop; TestRaycaster checks that
 /// both give the brute force's hits).
-/// For a ray whose segment's box the occupancy maps did not rule out: the
-/// caller tests that first (segmentMisses(), in a small function, so that a
-/// ray decided there pays nothing of this one's frame; a walking ray
-/// computes its box twice).
-[[gnu::noinline]] std::optional<LocalRayHit> traverseWideSingle(const OctreeSnapshot& snap, const LocalRay& ray,
-                                                                double maxT, std::uint64_t* steps)
+std::optional<LocalRayHit> traverseWideSingle(const OctreeSnapshot& snap, const LocalRay& ray, double maxT,
+                                              std::uint64_t* steps)
 {
+    VOXTREE_ASSERT(maxT >= 0.0);
     constexpr double kInf = std::numeric_limits<double>::infinity();
     std::uint64_t visited = 0;
     const auto done = [&](std::optional<LocalRayHit> r) {
@@ -844,9 +858,12 @@ inline bool WideWalk::run()
             *steps = visited;
         return r;
     };
-    const SegmentStart start = segmentStart(snap, ray, maxT, 0u, false);
+    // A finite segment whose surroundings the occupancy maps rule out ends
+    // here; one inside the grid goes down the cells holding it
+    // (segmentStart()), before the rest of the ray is set up.
+    const SegmentStart start = segmentStart(snap, ray, maxT, 0u);
     if (start.kind == SegmentStart::Kind::Miss) {
-        ++visited; // an empty cell above the segment's node
+        ++visited;
         return done(std::nullopt);
     }
     const std::int64_t size = snap.size();
@@ -984,15 +1001,6 @@ Raycaster::Raycaster(const VoxelGrid& grid) : Raycaster(grid.tree(), grid.frame(
 std::optional<LocalRayHit> Raycaster::castLocal(const OctreeSnapshot& snapshot, const LocalRay& ray, double maxT,
                                                 OctreeSnapshot::Cursor& /*cursor*/, std::uint64_t* steps)
 {
-    VOXTREE_ASSERT(maxT >= 0.0);
-    // A segment inside the grid goes down the cells holding it, and with
-    // nothing solid near it ends there (segmentStart()), before the rest of
-    // the ray is set up.
-    if (segmentMisses(snapshot, ray, maxT)) {
-        if (steps)
-            *steps = 1;
-        return std::nullopt;
-    }
     return traverseWideSingle(snapshot, ray, maxT, steps);
 }
 

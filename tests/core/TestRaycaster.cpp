@@ -261,6 +261,14 @@ bool mapCubesEmpty(std::span<const std::uint64_t> rows, int cube, int sideBits, 
     return true;
 }
 
+/// The box's span in coarse cubes, the largest of the three axes: 0 when it lies in one cube.
+std::int64_t coarseSpan(const OctreeSnapshot& snap, const Box& b)
+{
+    const int c = snap.coarseLevel();
+    return std::max(
+        {(b.max.x >> c) - (b.min.x >> c), (b.max.y >> c) - (b.min.y >> c), (b.max.z >> c) - (b.min.z >> c)});
+}
+
 bool anyLeafIn(const std::vector<Box>& leaves, const Box& box)
 {
     return std::any_of(leaves.begin(), leaves.end(), [&](const Box& b) {
@@ -1395,7 +1403,8 @@ private slots:
         // and corners and just inside the margin (2 voxels from a face).
         // castLocal and castMany give the brute force's hits bit for bit and
         // visit the same cells, and a box whose clipped cubes are all empty
-        // (within the budget of 3 coarse cubes on y and z) takes one step.
+        // (for segments of at most 2^(coarse level + 1) - 6 voxels) takes one
+        // step.
         QFETCH(int, levels);
         std::mt19937_64 rng(9700 + std::uint64_t(levels));
         Octree t(levels);
@@ -1528,10 +1537,9 @@ private slots:
                 continue;
             ++clippedBoxes;
             const int cube = snap.coarseLevel();
-            const bool budget =
-                (box->max.y >> cube) - (box->min.y >> cube) <= 2 && (box->max.z >> cube) - (box->min.z >> cube) <= 2;
+            const bool budget = maxT[i] <= double(nodeSize(cube + 1) - 6); // a clipped box's limit
             const bool ruledOut = mapCubesEmpty(snap.coarseRows(), cube, snap.coarseSideBits(), *box) ||
-                                  (!snap.fineRows().empty() &&
+                                  (!snap.fineRows().empty() && coarseSpan(snap, *box) <= 1 &&
                                    mapCubesEmpty(snap.fineRows(), snap.fineLevel(), snap.fineSideBits(), *box));
             if (ruledOut) // the maps are exact: nothing solid in the box, no hit
                 QVERIFY2(!expected && !anyLeafIn(leaves, *box), qPrintable(QStringLiteral("ray %1").arg(i)));
@@ -1652,8 +1660,9 @@ private slots:
             const auto box = segmentBoxInGrid(rays[i], maxT[i], n, clipped);
             if (!box || clipped)
                 continue;
+            // (The fine map is asked for boxes of at most 2 coarse cubes per axis.)
             if (!mapCubesEmpty(snap.coarseRows(), snap.coarseLevel(), snap.coarseSideBits(), *box) &&
-                mapCubesEmpty(snap.fineRows(), fine, snap.fineSideBits(), *box)) {
+                coarseSpan(snap, *box) <= 1 && mapCubesEmpty(snap.fineRows(), fine, snap.fineSideBits(), *box)) {
                 ++byFine;
                 QVERIFY2(!expected && !anyLeafIn(leaves, *box), qPrintable(QStringLiteral("ray %1").arg(i)));
                 QVERIFY2(st == 1, qPrintable(QStringLiteral("ray %1: %2 steps").arg(i).arg(st)));

@@ -43,8 +43,8 @@
 // inside the grid) keeps no exit times above it. Before any of that, a
 // finite segment's surroundings (the voxels within 2 of it on each axis: a
 // box that holds every voxel the walk could hit before maxT, clipped to the
-// grid when it reaches outside, then only when it spans at most 3 coarse
-// cubes on y and z) are looked up in the snapshot's coarse occupancy map
+// grid when it reaches outside, then only for segments of at most
+// 2^(coarse level + 1) - 6 voxels) are looked up in the snapshot's coarse occupancy map
 // (OctreeSnapshot::coarseRows()) and, if that cannot rule them out, its
 // fine one (fineRows(), on big sparse snapshots): nothing solid there is a
 // miss with no walk at all. On the live tree each step is a probe resumed
