@@ -105,6 +105,15 @@ struct Axes {
     }
 };
 
+/// The longest segment whose box segmentBox() clips to the grid: segments of up to
+/// 2^(coarseLevel + 1) - 6 voxels have boxes of at most 2^(coarseLevel + 1) - 1
+/// voxels a side (4 for the margins, 1 for the floors), which meet at most 3
+/// coarse cubes per axis.
+inline double clipLimitOf(const OctreeSnapshot& snap)
+{
+    return double(nodeSize(snap.coarseLevel() + 1) - 6);
+}
+
 /// segmentBox()'s answer for a box that reaches outside the grid: lo, hi
 /// hold it clipped to the grid, for the coarse map's test only.
 constexpr int kClippedBox = 0;
@@ -130,13 +139,13 @@ constexpr int kClippedBox = 0;
 /// outside the box). When the box reaches outside the grid but meets it,
 /// kClippedBox, with lo, hi the box clipped to the grid (the voxels the walk
 /// can hit lie there still; the walk itself clips the ray), when maxT <=
-/// clipLimit (clipLimitOf(): then the box spans at most 3 cubes of the
+/// clipLimitOf(snap) (then the box spans at most 3 cubes of the
 /// coarse map per axis; a longer one would cost more rows than it could
 /// save). Otherwise -1 (also for an infinite maxT; a box that misses the
 /// grid is left to clip()), lo and hi unset.
-inline int segmentBox(const LocalRay& ray, std::int64_t size, double maxT, double clipLimit, std::int64_t* lo,
-                      std::int64_t* hi)
+inline int segmentBox(const LocalRay& ray, const OctreeSnapshot& snap, double maxT, std::int64_t* lo, std::int64_t* hi)
 {
+    const std::int64_t size = snap.size();
     std::uint64_t spread = 0;
     for (int a = 0; a < 3; ++a) {
         const double o = ray.origin()[a];
@@ -144,8 +153,8 @@ inline int segmentBox(const LocalRay& ray, std::int64_t size, double maxT, doubl
         const double l = std::min(o, e) - 2.0, h = std::max(o, e) + 2.0;
         if (!(l >= 0.0 && h < double(size))) [[unlikely]] {
             // Near a face of the grid (or outside it): the box clipped, for
-            // a segment no longer than clipLimit (also false for NaN).
-            if (!(maxT <= clipLimit))
+            // a segment no longer than clipLimitOf() (also false for NaN).
+            if (!(maxT <= clipLimitOf(snap)))
                 return -1;
             for (int b = 0; b < 3; ++b) {
                 const double ob = ray.origin()[b], eb = ob + maxT * ray.direction()[b];
@@ -165,15 +174,6 @@ inline int segmentBox(const LocalRay& ray, std::int64_t size, double maxT, doubl
     }
     const int bits = spread == 0 ? 0 : 64 - __builtin_clzll(spread);
     return std::max(4, bits + (bits & 1));
-}
-
-/// segmentBox()'s clipLimit for a snapshot: segments of up to
-/// 2^(coarseLevel + 1) - 6 voxels have boxes of at most 2^(coarseLevel + 1) - 1
-/// voxels a side (4 for the margins, 1 for the floors), which meet at most 3
-/// coarse cubes per axis.
-inline double clipLimitOf(const OctreeSnapshot& snap)
-{
-    return double(nodeSize(snap.coarseLevel() + 1) - 6);
 }
 
 /// The traversal, on anything that answers probe(cursor, x, y, z) with
@@ -633,7 +633,7 @@ struct SegmentBox {
                                                         std::uint32_t pauseLevels)
 {
     SegmentBox box;
-    box.inside = segmentBox(ray, snap.size(), maxT, clipLimitOf(snap), box.lo, box.hi);
+    box.inside = segmentBox(ray, snap, maxT, box.lo, box.hi);
     if (box.inside >= 0 && mapsRuleOut(snap, ray, box.lo, box.hi)) {
         SegmentStart s;
         s.kind = SegmentStart::Kind::Miss;
