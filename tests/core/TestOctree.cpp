@@ -29,6 +29,26 @@ Octree fromModel(int levels, const Model& m)
     return t;
 }
 
+/// One edit of a tree and of its model alike: through cursor c, or through
+/// the tree's own setSolid when c is null.
+void editBoth(Octree& t, Model& m, Octree::Cursor* c, const Key& k, bool solid)
+{
+    const auto [x, y, z] = k;
+    if (c)
+        t.setSolid(*c, x, y, z, solid);
+    else
+        t.setSolid(x, y, z, solid);
+    if (solid)
+        m.insert(k);
+    else
+        m.erase(k);
+}
+
+bool isSolidAt(const Octree& t, Octree::Cursor& c, const Key& k)
+{
+    return t.isSolid(c, std::get<0>(k), std::get<1>(k), std::get<2>(k));
+}
+
 Model toModel(const Octree& t)
 {
     Model m;
@@ -821,17 +841,7 @@ private slots:
         };
         Model m;
         Octree::Cursor a, b;
-        const auto edit = [&](Octree::Cursor* c, const Key& k, bool solid) {
-            const auto [x, y, z] = k;
-            if (c)
-                t.setSolid(*c, x, y, z, solid);
-            else
-                t.setSolid(x, y, z, solid);
-            if (solid)
-                m.insert(k);
-            else
-                m.erase(k);
-        };
+        const auto edit = [&](Octree::Cursor* c, const Key& k, bool solid) { editBoth(t, m, c, k, solid); };
         for (int op = 0; op < 30000; ++op) {
             const int r = int(rng() % 1000);
             if (r < 10) {
@@ -909,21 +919,8 @@ private slots:
         };
         Model m;
         Octree::Cursor a, b;
-        const auto edit = [&](Octree::Cursor* c, const Key& k, bool solid) {
-            const auto [x, y, z] = k;
-            if (c)
-                t.setSolid(*c, x, y, z, solid);
-            else
-                t.setSolid(x, y, z, solid);
-            if (solid)
-                m.insert(k);
-            else
-                m.erase(k);
-        };
-        const auto check = [&](Octree::Cursor& c, const Key& k) {
-            const auto [x, y, z] = k;
-            QCOMPARE(t.isSolid(c, x, y, z), m.count(k) == 1);
-        };
+        const auto edit = [&](Octree::Cursor* c, const Key& k, bool solid) { editBoth(t, m, c, k, solid); };
+        const auto check = [&](Octree::Cursor& c, const Key& k) { QCOMPARE(isSolidAt(t, c, k), m.count(k) == 1); };
         const auto brick = [&](Octree::Cursor* c, const Key& k, bool solid) {
             const std::int64_t x0 = std::get<0>(k) & ~3, y0 = std::get<1>(k) & ~3, z0 = std::get<2>(k) & ~3;
             for (std::int64_t z = z0; z < z0 + 4; ++z)
@@ -1020,21 +1017,8 @@ private slots:
                     }
         t.setSolid(lattice);
         Octree::Cursor a, b;
-        const auto edit = [&](Octree::Cursor* c, const Key& k, bool solid) {
-            const auto [x, y, z] = k;
-            if (c)
-                t.setSolid(*c, x, y, z, solid);
-            else
-                t.setSolid(x, y, z, solid);
-            if (solid)
-                m.insert(k);
-            else
-                m.erase(k);
-        };
-        const auto check = [&](Octree::Cursor& c, const Key& k) {
-            const auto [x, y, z] = k;
-            QCOMPARE(t.isSolid(c, x, y, z), m.count(k) == 1);
-        };
+        const auto edit = [&](Octree::Cursor* c, const Key& k, bool solid) { editBoth(t, m, c, k, solid); };
+        const auto check = [&](Octree::Cursor& c, const Key& k) { QCOMPARE(isSolidAt(t, c, k), m.count(k) == 1); };
         const auto cube = [&](const Key& k, int level, bool solid) {
             const std::int64_t s = std::min(n, nodeSize(level));
             const std::int64_t x0 = std::get<0>(k) & ~(s - 1), y0 = std::get<1>(k) & ~(s - 1),
