@@ -8,6 +8,7 @@
 #include <QTest>
 
 #include <array>
+#include <initializer_list>
 #include <map>
 #include <numeric>
 #include <random>
@@ -94,6 +95,18 @@ void compareWithDirectBuild(const Octree& t, int levels, const Model& m)
     QCOMPARE(t.nodesPerLevel(), direct.nodesPerLevel());
     if (levels <= 10)
         QCOMPARE(t.nodesPerLevel(), referenceCounts(levels, m));
+}
+
+/// After a run of edits through cursors: each cursor finds every voxel of
+/// the model, the storage is valid, and the tree equals a direct build.
+void compareAfterEdits(const Octree& t, int levels, const Model& m, std::initializer_list<Octree::Cursor*> cursors)
+{
+    for (Octree::Cursor* c : cursors)
+        for (const auto& [x, y, z] : m)
+            QVERIFY(t.isSolid(*c, x, y, z));
+    QVERIFY(t.validate());
+    QCOMPARE(t.solidVoxelCount(), std::uint64_t(m.size()));
+    compareWithDirectBuild(t, levels, m);
 }
 
 } // namespace
@@ -882,12 +895,7 @@ private slots:
                 }
             }
         }
-        for (Octree::Cursor* c : {&a, &b})
-            for (const auto& [x, y, z] : m)
-                QVERIFY(t.isSolid(*c, x, y, z));
-        QVERIFY(t.validate());
-        QCOMPARE(t.solidVoxelCount(), std::uint64_t(m.size()));
-        compareWithDirectBuild(t, levels, m);
+        compareAfterEdits(t, levels, m, {&a, &b});
     }
 
     void bricksUnderKnownRecords_data() { addLevelRows({4, 5, 8, 10, kMaxLevels}); }
@@ -962,12 +970,7 @@ private slots:
                 QVERIFY(toModel(t) == m);
             }
         }
-        for (Octree::Cursor* c : {&a, &b})
-            for (const auto& [x, y, z] : m)
-                QVERIFY(t.isSolid(*c, x, y, z));
-        QVERIFY(t.validate());
-        QCOMPARE(t.solidVoxelCount(), std::uint64_t(m.size()));
-        compareWithDirectBuild(t, levels, m);
+        compareAfterEdits(t, levels, m, {&a, &b});
     }
 
     void chainsUnderKnownNodes_data() { addLevelRows({4, 5, 8, 9, 10, kMaxLevels}); }
@@ -1068,12 +1071,9 @@ private slots:
                 QVERIFY(toModel(t) == m);
             }
         }
-        for (Octree::Cursor* c : {&a, &b})
-            for (const auto& [x, y, z] : m)
-                QVERIFY(t.isSolid(*c, x, y, z));
-        QVERIFY(t.validate());
-        QCOMPARE(t.solidVoxelCount(), std::uint64_t(m.size()));
-        compareWithDirectBuild(t, levels, m);
+        compareAfterEdits(t, levels, m, {&a, &b});
+        if (QTest::currentTestFailed())
+            return;
         // Everything removed through the cursor: the chains prune to the root.
         const Model all = m;
         for (const Key& k : all)
