@@ -103,6 +103,7 @@ message(STATUS "voxtree-bench-octree: Voxtree and dense bitset; "
 # OpenVDB's meshToLevelSet on the bunny and a generated sphere.
 add_executable(voxtree-bench-voxelize BenchVoxelize.cpp)
 target_link_libraries(voxtree-bench-voxelize PRIVATE Voxtree::core benchmark::benchmark)
+target_include_directories(voxtree-bench-voxelize PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_compile_definitions(voxtree-bench-voxelize PRIVATE VOXTREE_BUNNY_OBJ="${PROJECT_SOURCE_DIR}/resources/meshes/bunny.obj")
 set_target_properties(voxtree-bench-voxelize PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
 if(TARGET OpenVDB::openvdb)

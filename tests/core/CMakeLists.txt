@@ -9,6 +9,10 @@ foreach(t TestTriangleMesh TestTriangleVoxelTest TestMeshImporter TestPolygonTri
     target_compile_definitions(${t} PRIVATE VOXTREE_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data")
   endif()
 endforeach()
+# The voxelizer's meshes are shared with its benchmark (tests/support).
+if(TARGET TestVoxelizer)
+  target_include_directories(TestVoxelizer PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+endif()
 # The voxelizer once more without its AVX-512 small-triangle path, as CPUs
 # without AVX-512 run it.
 if(TARGET TestVoxelizer)

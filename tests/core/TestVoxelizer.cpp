@@ -8,6 +8,8 @@
 
 #include <QtTest>
 
+#include "Icosphere.h"
+
 #include <glm/geometric.hpp>
 #include <glm/gtc/matrix_transform.hpp>
 
@@ -15,11 +17,11 @@
 #include <cfloat>
 #include <cmath>
 #include <deque>
-#include <map>
 #include <random>
 #include <set>
 
 using namespace voxtree;
+using voxtree::testing::icosphere;
 
 namespace {
 
@@ -39,44 +41,6 @@ TriangleMesh box(glm::dvec3 lo, glm::dvec3 hi)
         m.addTriangle(std::uint32_t(f[0]), std::uint32_t(f[2]), std::uint32_t(f[3]));
     }
     return m;
-}
-
-/// Icosahedron subdivided `levels` times, projected on a sphere; outward.
-TriangleMesh sphere(int levels, double radius, glm::dvec3 centre)
-{
-    const double t = (1.0 + std::sqrt(5.0)) / 2.0;
-    std::vector<glm::dvec3> v{{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
-                              {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
-    std::vector<std::array<std::uint32_t, 3>> f{{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
-                                                {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
-                                                {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
-                                                {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
-    for (auto& p : v)
-        p = glm::normalize(p);
-    for (int l = 0; l < levels; ++l) {
-        std::map<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t> mid;
-        const auto middle = [&](std::uint32_t a, std::uint32_t b) {
-            const auto key = std::minmax(a, b);
-            const auto it = mid.find(key);
-            if (it != mid.end())
-                return it->second;
-            v.push_back(glm::normalize(v[a] + v[b]));
-            return mid[key] = std::uint32_t(v.size() - 1);
-        };
-        std::vector<std::array<std::uint32_t, 3>> g;
-        for (const auto& tri : f) {
-            const std::uint32_t a = middle(tri[0], tri[1]), b = middle(tri[1], tri[2]), c = middle(tri[2], tri[0]);
-            g.push_back({tri[0], a, c});
-            g.push_back({tri[1], b, a});
-            g.push_back({tri[2], c, b});
-            g.push_back({a, b, c});
-        }
-        f = g;
-    }
-    std::vector<glm::dvec3> w;
-    for (const auto& p : v)
-        w.push_back(centre + p * radius);
-    return TriangleMesh(w, f);
 }
 
 TriangleMesh soup(int count, double extent, unsigned seed, double minSize, double maxSize)
@@ -323,7 +287,7 @@ private slots:
                            {{{2, 2, 2}, {2, 2, 2}, {2, 2, 2}}}});                   // a point on a corner
             break;
         case 6:
-            m = sphere(1, 3.3, {4.1, 3.9, 4.05});
+            m = icosphere(1, 3.3, {4.1, 3.9, 4.05});
             break;
         case 7:
             m = box({0.3, 0.2, 1.45}, {6.7, 5.9, 1.6});
@@ -466,7 +430,7 @@ private slots:
     {
         // The frame origin is a whole number of voxels, whatever the bounds,
         // so separately voxelized meshes line up with the scene of both.
-        const TriangleMesh a = sphere(2, 0.37, {0.123, 0.456, 0.789});
+        const TriangleMesh a = icosphere(2, 0.37, {0.123, 0.456, 0.789});
         const TriangleMesh b = box({0.61, 0.02, 0.33}, {0.97, 0.41, 0.52});
         TriangleMesh both = a;
         both.append(b);
@@ -497,7 +461,7 @@ private slots:
         // exactly 1e9 voxels on each axis.
         QFETCH(int, mode);
         const glm::dvec3 shift{1e6, -1e6, 1e6};
-        const TriangleMesh near = sphere(2, 0.0071, {0.00123, 0.00456, -0.00789});
+        const TriangleMesh near = icosphere(2, 0.0071, {0.00123, 0.00456, -0.00789});
         TriangleMesh far = near;
         far.transform(glm::translate(glm::dmat4(1.0), shift));
         const auto o = opts(Voxelizer::Mode(mode), 0.001);
@@ -527,7 +491,7 @@ private slots:
         TriangleMesh m;
         double size = 0.5;
         if (kind == 0) {
-            m = sphere(3, 9.3, {10.1, 9.7, 10.3});
+            m = icosphere(3, 9.3, {10.1, 9.7, 10.3});
         } else if (kind == 1) {
             std::mt19937 rng(21);
             std::uniform_real_distribution<double> pos(0.0, 12.0), unit(0.0, 1.0);
@@ -551,7 +515,7 @@ private slots:
             }
             m = triangles(ts);
         } else {
-            m = sphere(2, 0.0071, {1e6 + 0.00123, -1e6 + 0.00456, 1e6 - 0.00789});
+            m = icosphere(2, 0.0071, {1e6 + 0.00123, -1e6 + 0.00456, 1e6 - 0.00789});
             size = 0.001;
         }
         const Voxelizer::Result r = Voxelizer::voxelize(m, opts(Voxelizer::Mode::Thin, size));
@@ -580,7 +544,7 @@ private slots:
         QFETCH(double, radius);
         QFETCH(double, angle);
         const glm::dvec3 c{20.3, 19.8, 20.1};
-        TriangleMesh m = levels >= 0 ? sphere(levels, radius, {0, 0, 0}) : box(glm::dvec3(-radius), glm::dvec3(radius));
+        TriangleMesh m = levels >= 0 ? icosphere(levels, radius) : box(glm::dvec3(-radius), glm::dvec3(radius));
         m.transform(glm::translate(glm::dmat4(1.0), c) * glm::rotate(glm::dmat4(1.0), angle, glm::dvec3(1, 2, 3)));
         const auto thin = Voxelizer::voxelize(m, opts(Voxelizer::Mode::Thin, 1.0));
         const auto cons = Voxelizer::voxelize(m, opts(Voxelizer::Mode::Conservative, 1.0));
@@ -603,7 +567,7 @@ private slots:
 
     void solidVolumeConverges()
     {
-        const TriangleMesh m = sphere(4, 1.0, {0.1, -0.2, 0.3});
+        const TriangleMesh m = icosphere(4, 1.0, {0.1, -0.2, 0.3});
         const double volume = m.signedVolume();
         std::vector<double> errors;
         for (int res : {16, 32, 64, 128}) {
@@ -622,7 +586,7 @@ private slots:
 
     void insideMethods()
     {
-        const TriangleMesh m = sphere(3, 7.5, {10.2, 9.9, 10.1});
+        const TriangleMesh m = icosphere(3, 7.5, {10.2, 9.9, 10.1});
         const auto exact = Voxelizer::voxelize(m, opts(Voxelizer::Mode::Solid, 1.0));
         QCOMPARE(exact.insideMethod, Voxelizer::InsideMethod::WindingX);
 
@@ -642,7 +606,7 @@ private slots:
         QVERIFY2(std::abs(a - b) / a < 0.01, qPrintable(QString("%1 vs %2").arg(a).arg(b)));
 
         // Two overlapping spheres: non-zero winding gives their union.
-        const TriangleMesh other = sphere(3, 6.0, {15.3, 10.4, 9.6});
+        const TriangleMesh other = icosphere(3, 6.0, {15.3, 10.4, 9.6});
         TriangleMesh both = m;
         both.append(other);
         const auto u = Voxelizer::voxelize(both, opts(Voxelizer::Mode::Solid, 1.0));
@@ -683,7 +647,7 @@ private slots:
     {
         QFETCH(int, mode);
         QFETCH(int, inside);
-        TriangleMesh m = sphere(4, 30.0, {0.5, 0.25, -0.125});
+        TriangleMesh m = icosphere(4, 30.0, {0.5, 0.25, -0.125});
         if (inside == int(Voxelizer::InsideMethod::ParityX)) {
             std::vector<TriangleMesh::Triangle> flipped = m.triangles();
             for (std::size_t i = 0; i < flipped.size(); i += 3)
@@ -708,7 +672,7 @@ private slots:
 
     void estimatesAndBudgets()
     {
-        const TriangleMesh m = sphere(3, 10.0, {0, 0, 0});
+        const TriangleMesh m = icosphere(3, 10.0, {0, 0, 0});
         Voxelizer::Options o = opts(Voxelizer::Mode::Conservative, 0.5);
         const Voxelizer::Estimate e = Voxelizer::estimate(m, o);
         const auto r = Voxelizer::voxelize(m, o);
@@ -777,7 +741,7 @@ private slots:
 
     void progressAndCancel()
     {
-        const TriangleMesh m = sphere(5, 40.0, {0, 0, 0});
+        const TriangleMesh m = icosphere(5, 40.0, {0, 0, 0});
         std::vector<double> seen;
         const auto r = Voxelizer::voxelize(m, opts(Voxelizer::Mode::Conservative, 0.25), [&](double f) {
             seen.push_back(f);
@@ -840,7 +804,7 @@ private slots:
         // 1280 triangles about 1.4 voxels across, cut by all six faces of
         // a 16^3 grid: the grid gets exactly the full result's voxels inside it.
         QFETCH(int, mode);
-        const TriangleMesh m = sphere(3, 9.3, {8.2, 7.9, 8.1});
+        const TriangleMesh m = icosphere(3, 9.3, {8.2, 7.9, 8.1});
         VoxelGrid target(4, GridFrame(1.0, {0, 0, 0}));
         Voxelizer::voxelizeInto(target, m, opts(Voxelizer::Mode(mode), 1.0));
         const VoxelSet all = globalVoxels(Voxelizer::voxelize(m, opts(Voxelizer::Mode(mode), 1.0)));
