@@ -277,6 +277,45 @@ bool anyLeafIn(const std::vector<Box>& leaves, const Box& box)
     });
 }
 
+/// The check most tests here end with: every ray cast by castMany and by
+/// castLocal (one cursor for all of them, as a caller would), both answers
+/// bit for bit the brute force's, and both taking the same number of steps.
+struct CastCheck {
+    std::vector<std::optional<LocalRayHit>> expected; ///< the brute force's answer, per ray
+    std::vector<std::uint64_t> steps;                 ///< castLocal's steps, per ray
+    QString failure;                                  ///< the first disagreement; empty when there is none
+};
+
+CastCheck castBothAgainstBruteForce(const OctreeSnapshot& snap, const std::vector<Box>& leaves,
+                                    const std::vector<LocalRay>& rays, const std::vector<double>& maxT)
+{
+    CastCheck c;
+    std::vector<std::optional<LocalRayHit>> many(rays.size());
+    std::uint64_t manySteps = 0, singleSteps = 0;
+    Raycaster::castMany(snap, rays, maxT, many, &manySteps);
+    OctreeSnapshot::Cursor cursor;
+    for (std::size_t i = 0; i < rays.size(); ++i) {
+        std::uint64_t st = 0;
+        const auto single = Raycaster::castLocal(snap, rays[i], maxT[i], cursor, &st);
+        const auto expected = bruteForceLeaves(leaves, rays[i], maxT[i]);
+        const auto check = [&](const char* name, const std::optional<LocalRayHit>& got) {
+            if (c.failure.isEmpty() && !same(got, expected))
+                c.failure = QStringLiteral("ray %1 (maxT %2): %3 %4, expected %5")
+                                .arg(i)
+                                .arg(maxT[i], 0, 'g', 17)
+                                .arg(QString::fromLatin1(name), describe(got), describe(expected));
+        };
+        check("castLocal", single);
+        check("castMany", many[i]);
+        singleSteps += st;
+        c.expected.push_back(expected);
+        c.steps.push_back(st);
+    }
+    if (c.failure.isEmpty() && manySteps != singleSteps)
+        c.failure = QStringLiteral("castMany took %1 steps, castLocal %2").arg(manySteps).arg(singleSteps);
+    return c;
+}
+
 } // namespace
 
 class TestRaycaster : public QObject {
@@ -892,19 +931,11 @@ private slots:
             rays.emplace_back(o, d);
             maxT.push_back(rng() % 4 == 0 ? double(rng() % 64) : kInf);
         }
-        std::vector<std::optional<LocalRayHit>> many(rays.size());
-        Raycaster::castMany(snap, rays, maxT, many);
-        OctreeSnapshot::Cursor cursor;
+        const auto check = castBothAgainstBruteForce(snap, leaves, rays, maxT);
+        QVERIFY2(check.failure.isEmpty(), qPrintable(check.failure));
         int hits = 0, atStart = 0;
         for (std::size_t i = 0; i < rays.size(); ++i) {
-            const auto expected = bruteForceLeaves(leaves, rays[i], maxT[i]);
-            const auto single = Raycaster::castLocal(snap, rays[i], maxT[i], cursor);
-            QVERIFY2(same(single, expected), qPrintable(QStringLiteral("ray %1: castLocal %2, expected %3")
-                                                            .arg(i)
-                                                            .arg(describe(single), describe(expected))));
-            QVERIFY2(same(many[i], expected), qPrintable(QStringLiteral("ray %1: castMany %2, expected %3")
-                                                             .arg(i)
-                                                             .arg(describe(many[i]), describe(expected))));
+            const auto& expected = check.expected[i];
             hits += expected.has_value();
             atStart += expected && expected->t == 0.0;
         }
@@ -939,21 +970,13 @@ private slots:
                                  : LocalRay(o, glm::dvec3(double(v.x), double(v.y), double(v.z)) + 0.5 - o));
             maxT.push_back(i % 4 == 1 ? 48.0 : kInf);
         }
-        std::vector<std::optional<LocalRayHit>> many(rays.size());
-        std::uint64_t steps = 0, singleSteps = 0;
-        Raycaster::castMany(snap, rays, maxT, many, &steps);
-        OctreeSnapshot::Cursor cursor;
+        const auto check = castBothAgainstBruteForce(snap, leaves, rays, maxT);
+        QVERIFY2(check.failure.isEmpty(), qPrintable(check.failure));
         int hits = 0;
         for (std::size_t i = 0; i < rays.size(); ++i) {
-            std::uint64_t st = 0;
-            const auto single = Raycaster::castLocal(snap, rays[i], maxT[i], cursor, &st);
-            singleSteps += st;
-            const auto expected = bruteForceLeaves(leaves, rays[i], maxT[i]);
-            QVERIFY2(same(single, expected), qPrintable(describe(single) + " expected " + describe(expected)));
-            QVERIFY2(same(many[i], expected), qPrintable(describe(many[i]) + " expected " + describe(expected)));
+            const auto& expected = check.expected[i];
             hits += expected.has_value();
         }
-        QCOMPARE(steps, singleSteps);
         QVERIFY2(hits > 100 && hits < 270, qPrintable(QString::number(hits)));
     }
 
@@ -1069,29 +1092,15 @@ private slots:
             }
             inside += in;
         }
-        std::vector<std::optional<LocalRayHit>> many(rays.size());
-        std::uint64_t steps = 0, singleSteps = 0;
-        Raycaster::castMany(snap, rays, maxT, many, &steps);
-        OctreeSnapshot::Cursor cursor;
+        const auto check = castBothAgainstBruteForce(snap, leaves, rays, maxT);
+        QVERIFY2(check.failure.isEmpty(), qPrintable(check.failure));
         int hits = 0, atStart = 0, atEnd = 0;
         for (std::size_t i = 0; i < rays.size(); ++i) {
-            std::uint64_t st = 0;
-            const auto single = Raycaster::castLocal(snap, rays[i], maxT[i], cursor, &st);
-            singleSteps += st;
-            const auto expected = bruteForceLeaves(leaves, rays[i], maxT[i]);
-            QVERIFY2(same(single, expected), qPrintable(QStringLiteral("ray %1 (maxT %2): castLocal %3, expected %4")
-                                                            .arg(i)
-                                                            .arg(maxT[i], 0, 'g', 17)
-                                                            .arg(describe(single), describe(expected))));
-            QVERIFY2(same(many[i], expected), qPrintable(QStringLiteral("ray %1 (maxT %2): castMany %3, expected %4")
-                                                             .arg(i)
-                                                             .arg(maxT[i], 0, 'g', 17)
-                                                             .arg(describe(many[i]), describe(expected))));
+            const auto& expected = check.expected[i];
             hits += expected.has_value();
             atStart += expected && expected->t == 0.0;
             atEnd += expected && expected->t == maxT[i] && maxT[i] > 0.0;
         }
-        QCOMPARE(steps, singleSteps);
         QVERIFY2(inside > (levels <= 4 ? 150 : 400) && hits > 150 && atStart > 20 && atEnd > 20,
                  qPrintable(QStringLiteral("%1 segments inside, %2 hits, %3 at t = 0, %4 at maxT")
                                 .arg(inside)
@@ -1142,25 +1151,13 @@ private slots:
             rays.emplace_back(o, d);
             maxT.push_back(rng() % 3 == 0 ? double(s) * double(1 + rng() % 8) : kInf);
         }
-        std::vector<std::optional<LocalRayHit>> many(rays.size());
-        std::uint64_t steps = 0, singleSteps = 0;
-        Raycaster::castMany(snap, rays, maxT, many, &steps);
-        OctreeSnapshot::Cursor cursor;
+        const auto check = castBothAgainstBruteForce(snap, leaves, rays, maxT);
+        QVERIFY2(check.failure.isEmpty(), qPrintable(check.failure));
         int hits = 0;
         for (std::size_t i = 0; i < rays.size(); ++i) {
-            std::uint64_t st = 0;
-            const auto single = Raycaster::castLocal(snap, rays[i], maxT[i], cursor, &st);
-            singleSteps += st;
-            const auto expected = bruteForceLeaves(leaves, rays[i], maxT[i]);
-            QVERIFY2(same(single, expected), qPrintable(QStringLiteral("ray %1: castLocal %2, expected %3")
-                                                            .arg(i)
-                                                            .arg(describe(single), describe(expected))));
-            QVERIFY2(same(many[i], expected), qPrintable(QStringLiteral("ray %1: castMany %2, expected %3")
-                                                             .arg(i)
-                                                             .arg(describe(many[i]), describe(expected))));
+            const auto& expected = check.expected[i];
             hits += expected.has_value();
         }
-        QCOMPARE(steps, singleSteps);
         QVERIFY2(hits > 20, qPrintable(QString::number(hits)));
     }
 
@@ -1321,52 +1318,25 @@ private slots:
             rays.push_back(ray);
             maxT.push_back(end);
         }
-        std::vector<std::optional<LocalRayHit>> many(rays.size());
-        std::uint64_t steps = 0, singleSteps = 0;
-        Raycaster::castMany(snap, rays, maxT, many, &steps);
-        OctreeSnapshot::Cursor cursor;
+        const auto check = castBothAgainstBruteForce(snap, leaves, rays, maxT);
+        QVERIFY2(check.failure.isEmpty(), qPrintable(check.failure));
+        const bool mapUsed = snap.coarseSolidCubes() * 4 < (std::uint64_t{1} << (3 * snap.coarseSideBits())) * 3;
         int hits = 0, emptyBoxes = 0, oneStep = 0, nearMisses = 0;
         for (std::size_t i = 0; i < rays.size(); ++i) {
-            std::uint64_t st = 0;
-            const auto single = Raycaster::castLocal(snap, rays[i], maxT[i], cursor, &st);
-            singleSteps += st;
-            const auto expected = bruteForceLeaves(leaves, rays[i], maxT[i]);
-            QVERIFY2(same(single, expected), qPrintable(QStringLiteral("ray %1 (maxT %2): castLocal %3, expected %4")
-                                                            .arg(i)
-                                                            .arg(maxT[i], 0, 'g', 17)
-                                                            .arg(describe(single), describe(expected))));
-            QVERIFY2(same(many[i], expected), qPrintable(QStringLiteral("ray %1 (maxT %2): castMany %3, expected %4")
-                                                             .arg(i)
-                                                             .arg(maxT[i], 0, 'g', 17)
-                                                             .arg(describe(many[i]), describe(expected))));
+            const auto& expected = check.expected[i];
+            const std::uint64_t st = check.steps[i];
             hits += expected.has_value();
             // The segment's box as Raycaster.h defines it, when it lies 2
-            // voxels inside the grid: does a solid voxel lie in it?
-            Box box;
-            bool inside = true;
-            for (int a = 0; a < 3; ++a) {
-                const double o = rays[i].origin()[a], e = o + maxT[i] * rays[i].direction()[a];
-                const double l = std::min(o, e) - 2.0, h = std::max(o, e) + 2.0;
-                inside = inside && l >= 0.0 && h < double(n);
-                (a == 0 ? box.min.x : a == 1 ? box.min.y : box.min.z) = std::int64_t(std::floor(l));
-                (a == 0 ? box.max.x : a == 1 ? box.max.y : box.max.z) = std::int64_t(std::floor(h));
-            }
-            if (!inside)
+            // voxels inside the grid: does a solid voxel lie in it? When its
+            // cubes in the snapshot's coarse map are all empty, the segment is
+            // decided in one step (unless 3/4 of the map holds voxels).
+            bool clipped = false;
+            const auto box = segmentBoxInGrid(rays[i], maxT[i], n, clipped);
+            if (!box || clipped)
                 continue;
-            const bool occupied = std::any_of(leaves.begin(), leaves.end(), [&](const Box& b) {
-                return b.min.x <= box.max.x && b.max.x >= box.min.x && b.min.y <= box.max.y && b.max.y >= box.min.y &&
-                       b.min.z <= box.max.z && b.max.z >= box.min.z;
-            });
-            // Its cubes in the snapshot's coarse map: all empty, the segment
-            // is decided in one step (unless 3/4 of the map holds voxels).
-            const int cube = snap.coarseLevel();
-            bool coarseEmpty = !occupied;
-            for (std::int64_t z = box.min.z >> cube; z <= box.max.z >> cube && coarseEmpty; ++z)
-                for (std::int64_t y = box.min.y >> cube; y <= box.max.y >> cube && coarseEmpty; ++y)
-                    for (std::int64_t x = box.min.x >> cube; x <= box.max.x >> cube; ++x)
-                        coarseEmpty = coarseEmpty &&
-                                      !((snap.coarseRows()[std::size_t((z << snap.coarseSideBits()) | y)] >> x) & 1u);
-            const bool mapUsed = snap.coarseSolidCubes() * 4 < (std::uint64_t{1} << (3 * snap.coarseSideBits())) * 3;
+            const bool occupied = anyLeafIn(leaves, *box);
+            const bool coarseEmpty =
+                !occupied && mapCubesEmpty(snap.coarseRows(), snap.coarseLevel(), snap.coarseSideBits(), *box);
             if (!occupied)
                 ++emptyBoxes;
             else if (!expected)
@@ -1376,7 +1346,6 @@ private slots:
                 QVERIFY2(st == 1, qPrintable(QStringLiteral("ray %1: %2 steps").arg(i).arg(st)));
             }
         }
-        QCOMPARE(steps, singleSteps);
         QVERIFY2(hits > (levels <= 3 ? 50 : 150), qPrintable(QString::number(hits)));
         if (levels >= 6) {
             // (Deeper trees have cubes of 2^8 voxels and more: the rays,
@@ -1511,25 +1480,13 @@ private slots:
             rays.push_back(ray);
             maxT.push_back(end);
         }
-        std::vector<std::optional<LocalRayHit>> many(rays.size());
-        std::uint64_t steps = 0, singleSteps = 0;
-        Raycaster::castMany(snap, rays, maxT, many, &steps);
-        OctreeSnapshot::Cursor cursor;
+        const auto check = castBothAgainstBruteForce(snap, leaves, rays, maxT);
+        QVERIFY2(check.failure.isEmpty(), qPrintable(check.failure));
         int hits = 0, clippedBoxes = 0, oneStep = 0;
         const bool mapUsed = snap.coarseSolidCubes() * 4 < (std::uint64_t{1} << (3 * snap.coarseSideBits())) * 3;
         for (std::size_t i = 0; i < rays.size(); ++i) {
-            std::uint64_t st = 0;
-            const auto single = Raycaster::castLocal(snap, rays[i], maxT[i], cursor, &st);
-            singleSteps += st;
-            const auto expected = bruteForceLeaves(leaves, rays[i], maxT[i]);
-            QVERIFY2(same(single, expected), qPrintable(QStringLiteral("ray %1 (maxT %2): castLocal %3, expected %4")
-                                                            .arg(i)
-                                                            .arg(maxT[i], 0, 'g', 17)
-                                                            .arg(describe(single), describe(expected))));
-            QVERIFY2(same(many[i], expected), qPrintable(QStringLiteral("ray %1 (maxT %2): castMany %3, expected %4")
-                                                             .arg(i)
-                                                             .arg(maxT[i], 0, 'g', 17)
-                                                             .arg(describe(many[i]), describe(expected))));
+            const auto& expected = check.expected[i];
+            const std::uint64_t st = check.steps[i];
             hits += expected.has_value();
             bool clipped = false;
             const auto box = segmentBoxInGrid(rays[i], maxT[i], n, clipped);
@@ -1548,7 +1505,6 @@ private slots:
                 QVERIFY2(st == 1, qPrintable(QStringLiteral("ray %1: %2 steps").arg(i).arg(st)));
             }
         }
-        QCOMPARE(steps, singleSteps);
         QVERIFY2(hits > 100 && clippedBoxes > 1000,
                  qPrintable(QStringLiteral("%1 hits, %2 clipped boxes").arg(hits).arg(clippedBoxes)));
         if (levels >= 6)
@@ -1637,24 +1593,12 @@ private slots:
             rays.push_back(ray);
             maxT.push_back(end);
         }
-        std::vector<std::optional<LocalRayHit>> many(rays.size());
-        std::uint64_t steps = 0, singleSteps = 0;
-        Raycaster::castMany(snap, rays, maxT, many, &steps);
-        OctreeSnapshot::Cursor cursor;
+        const auto check = castBothAgainstBruteForce(snap, leaves, rays, maxT);
+        QVERIFY2(check.failure.isEmpty(), qPrintable(check.failure));
         int hits = 0, byFine = 0;
         for (std::size_t i = 0; i < rays.size(); ++i) {
-            std::uint64_t st = 0;
-            const auto single = Raycaster::castLocal(snap, rays[i], maxT[i], cursor, &st);
-            singleSteps += st;
-            const auto expected = bruteForceLeaves(leaves, rays[i], maxT[i]);
-            QVERIFY2(same(single, expected), qPrintable(QStringLiteral("ray %1 (maxT %2): castLocal %3, expected %4")
-                                                            .arg(i)
-                                                            .arg(maxT[i], 0, 'g', 17)
-                                                            .arg(describe(single), describe(expected))));
-            QVERIFY2(same(many[i], expected), qPrintable(QStringLiteral("ray %1 (maxT %2): castMany %3, expected %4")
-                                                             .arg(i)
-                                                             .arg(maxT[i], 0, 'g', 17)
-                                                             .arg(describe(many[i]), describe(expected))));
+            const auto& expected = check.expected[i];
+            const std::uint64_t st = check.steps[i];
             hits += expected.has_value();
             bool clipped = false;
             const auto box = segmentBoxInGrid(rays[i], maxT[i], n, clipped);
@@ -1668,7 +1612,6 @@ private slots:
                 QVERIFY2(st == 1, qPrintable(QStringLiteral("ray %1: %2 steps").arg(i).arg(st)));
             }
         }
-        QCOMPARE(steps, singleSteps);
         QVERIFY2(hits > 150 && byFine > 50,
                  qPrintable(QStringLiteral("%1 hits, %2 decided by the fine map").arg(hits).arg(byFine)));
     }
