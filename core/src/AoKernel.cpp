@@ -173,9 +173,9 @@ float AoKernel::evaluate(Index3 v, int face, Scratch& scratch) const
 {
     switch (mSettings.mode) {
     case AoMode::Sky:
-        return sky(v, face, scratch.cursor);
+        return sky(v, face);
     case AoMode::Rays:
-        return rays(v, face, scratch.cursor);
+        return rays(v, face);
     case AoMode::Cones:
         return cones(v, face, scratch);
     }
@@ -197,14 +197,14 @@ float AoKernel::nodeDensity(const std::int64_t k[3], int level, Scratch& scratch
     return e.value;
 }
 
-float AoKernel::sky(Index3 v, int face, OctreeSnapshot::Cursor& cursor) const
+float AoKernel::sky(Index3 v, int face) const
 {
     const glm::ivec3 n = AmbientOcclusion::faceNormal(face);
     const glm::dvec3 origin{double(v.x + n.x) + 0.5, double(v.y + n.y) + 0.5, double(v.z + n.z) + 0.5};
-    return Raycaster::castLocal(mSnapshot, LocalRay(origin, mUp), mSettings.distance, cursor) ? 0.0f : 1.0f;
+    return Raycaster::castLocalBesideSolid(mSnapshot, LocalRay(origin, mUp), mSettings.distance) ? 0.0f : 1.0f;
 }
 
-float AoKernel::rays(Index3 v, int face, OctreeSnapshot::Cursor& cursor) const
+float AoKernel::rays(Index3 v, int face) const
 {
     const FaceFrame f(v, face);
     // The face's own stream: the seed and the face, mixed.
@@ -220,7 +220,7 @@ float AoKernel::rays(Index3 v, int face, OctreeSnapshot::Cursor& cursor) const
         const double r2 = std::min((double(i) + rng.uniform()) / double(k), 1.0 - 0x1.0p-30);
         const double r = std::sqrt(r2), phi = 2.0 * std::numbers::pi * rng.uniform();
         const glm::dvec3 d = f.toGrid({r * std::cos(phi), r * std::sin(phi), std::sqrt(1.0 - r2)});
-        if (!Raycaster::castLocal(mSnapshot, LocalRay(f.centre, d), mSettings.distance, cursor))
+        if (!Raycaster::castLocalBesideSolid(mSnapshot, LocalRay(f.centre, d), mSettings.distance))
             ++open;
     }
     return float(double(open) / double(k));

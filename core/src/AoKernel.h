@@ -61,8 +61,8 @@ public:
 
 private:
     struct FaceFrame;
-    float sky(Index3 v, int face, OctreeSnapshot::Cursor& cursor) const;
-    float rays(Index3 v, int face, OctreeSnapshot::Cursor& cursor) const;
+    float sky(Index3 v, int face) const;
+    float rays(Index3 v, int face) const;
     float cones(Index3 v, int face, Scratch& scratch) const;
     /// Transmittance from the near box's edge to D along a cone of `axis`
     /// (face frame) and half-angle tangent `tanHalf`.

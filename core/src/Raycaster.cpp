@@ -142,7 +142,10 @@ constexpr int kClippedBox = 0;
 /// clipLimitOf(snap) (then the box spans at most 3 cubes of the
 /// coarse map per axis; a longer one would cost more rows than it could
 /// save). Otherwise -1 (also for an infinite maxT; a box that misses the
-/// grid is left to clip()), lo and hi unset.
+/// grid is left to clip()), lo and hi unset. With kClip false (a caller
+/// that does not ask the maps: the clipped box serves nothing else) a box
+/// reaching outside the grid is -1 too.
+template <bool kClip>
 inline int segmentBox(const LocalRay& ray, const OctreeSnapshot& snap, double maxT, std::int64_t* lo, std::int64_t* hi)
 {
     const std::int64_t size = snap.size();
@@ -154,7 +157,7 @@ inline int segmentBox(const LocalRay& ray, const OctreeSnapshot& snap, double ma
         if (!(l >= 0.0 && h < double(size))) [[unlikely]] {
             // Near a face of the grid (or outside it): the box clipped, for
             // a segment no longer than clipLimitOf() (also false for NaN).
-            if (!(maxT <= clipLimitOf(snap)))
+            if (!kClip || !(maxT <= clipLimitOf(snap)))
                 return -1;
             for (int b = 0; b < 3; ++b) {
                 const double ob = ray.origin()[b], eb = ob + maxT * ray.direction()[b];
@@ -628,13 +631,17 @@ struct SegmentBox {
 }
 
 /// Kind::Miss also when the maps rule out a solid voxel in the box (counted
-/// as one cell visited).
+/// as one cell visited). With kMaps false they are not asked (a ray
+/// starting beside a solid voxel: its box holds that voxel, so they never
+/// rule it out; for any ray the walk then finds the same hit, as the maps
+/// rule out only boxes holding nothing the walk could hit).
+template <bool kMaps>
 [[gnu::always_inline]] inline SegmentStart segmentStart(const OctreeSnapshot& snap, const LocalRay& ray, double maxT,
                                                         std::uint32_t pauseLevels)
 {
     SegmentBox box;
-    box.inside = segmentBox(ray, snap, maxT, box.lo, box.hi);
-    if (box.inside >= 0 && mapsRuleOut(snap, ray, box.lo, box.hi)) {
+    box.inside = segmentBox<kMaps>(ray, snap, maxT, box.lo, box.hi);
+    if (kMaps && box.inside >= 0 && mapsRuleOut(snap, ray, box.lo, box.hi)) {
         SegmentStart s;
         s.kind = SegmentStart::Kind::Miss;
         return s;
@@ -726,7 +733,7 @@ inline bool WideWalk::begin(const OctreeSnapshot& snap, const LocalRay& ray, dou
     // As traverseWideSingle(), but the descent to the segment's node stops
     // above a pause level when the segment is not tested (its node may miss
     // the cache: run() reads it after the prefetch).
-    const SegmentStart start = segmentStart(snap, ray, maxT, pauseLevels);
+    const SegmentStart start = segmentStart<true>(snap, ray, maxT, pauseLevels);
     if (start.kind == SegmentStart::Kind::Miss) {
         ++mVisited;
         return false; // no hit
@@ -847,8 +854,10 @@ inline bool WideWalk::run()
 /// (measured 10-25% faster on whole-grid rays than WideWalk run to the end,
 /// so the single-ray path keeps its own loop; TestRaycaster checks that
 /// both give the brute force's hits).
-std::optional<LocalRayHit> traverseWideSingle(const OctreeSnapshot& snap, const LocalRay& ray, double maxT,
-                                              std::uint64_t* steps)
+/// kMaps false: no occupancy-map test (segmentStart()), the same hit.
+template <bool kMaps>
+[[gnu::flatten]] std::optional<LocalRayHit> traverseWideSingle(const OctreeSnapshot& snap, const LocalRay& ray,
+                                                               double maxT, std::uint64_t* steps)
 {
     VOXTREE_ASSERT(maxT >= 0.0);
     constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -861,7 +870,7 @@ std::optional<LocalRayHit> traverseWideSingle(const OctreeSnapshot& snap, const 
     // A finite segment whose surroundings the occupancy maps rule out ends
     // here; one inside the grid goes down the cells holding it
     // (segmentStart()), before the rest of the ray is set up.
-    const SegmentStart start = segmentStart(snap, ray, maxT, 0u);
+    const SegmentStart start = segmentStart<kMaps>(snap, ray, maxT, 0u);
     if (start.kind == SegmentStart::Kind::Miss) {
         ++visited;
         return done(std::nullopt);
@@ -1001,7 +1010,13 @@ Raycaster::Raycaster(const VoxelGrid& grid) : Raycaster(grid.tree(), grid.frame(
 std::optional<LocalRayHit> Raycaster::castLocal(const OctreeSnapshot& snapshot, const LocalRay& ray, double maxT,
                                                 OctreeSnapshot::Cursor& /*cursor*/, std::uint64_t* steps)
 {
-    return traverseWideSingle(snapshot, ray, maxT, steps);
+    return traverseWideSingle<true>(snapshot, ray, maxT, steps);
+}
+
+std::optional<LocalRayHit> Raycaster::castLocalBesideSolid(const OctreeSnapshot& snapshot, const LocalRay& ray,
+                                                           double maxT, std::uint64_t* steps)
+{
+    return traverseWideSingle<false>(snapshot, ray, maxT, steps);
 }
 
 void Raycaster::castMany(const OctreeSnapshot& snapshot, std::span<const LocalRay> rays, std::span<const double> maxT,

@@ -1555,6 +1555,141 @@ private slots:
             QVERIFY2(oneStep > 100, qPrintable(QString::number(oneStep)));
     }
 
+    void besideSolidGivesCastLocalsHits_data() { addLevelRows({1, 2, 3, 4, 5, 6, 8, 10, 13, kMaxLevels}); }
+    void besideSolidGivesCastLocalsHits()
+    {
+        // Raycaster::castLocalBesideSolid (ambient occlusion's entry: no
+        // occupancy-map test) against the brute force and castLocal, bit for
+        // bit: rays from the centres of solid leaves' faces (AO's rays) and
+        // of the voxels beside them (the sky mode's), outward in random
+        // cosine-like directions, along the axes and diagonals, along the
+        // face (a zero component) and inward; solid voxels and a full node
+        // on the grid's faces, edges and corners (boxes clipped by the
+        // grid); segments of 0 to 40 voxels, infinite, or ending exactly at
+        // the first hit or an ulp either side; and, as any ray must give
+        // castLocal's hit, rays from anywhere (randomRay()), some in empty
+        // space that castLocal's maps decide in one step. The cells visited
+        // are castLocal's except where its maps decided the segment.
+        QFETCH(int, levels);
+        std::mt19937_64 rng(9900 + std::uint64_t(levels));
+        Octree t = levels <= 8 ? randomScene(levels, rng) : Octree(levels);
+        const std::int64_t n = t.size();
+        std::uniform_int_distribution<std::int64_t> coord(0, n - 1);
+        for (int i = 0; i < 40; ++i) {
+            Index3 v{coord(rng), coord(rng), coord(rng)};
+            for (int f = 0; f < int(rng() % 4); ++f) { // none, or on a face, an edge or a corner
+                const std::int64_t d = std::int64_t(rng() % std::uint64_t(std::min<std::int64_t>(3, n)));
+                (f == 0 ? v.x : f == 1 ? v.y : v.z) = rng() % 2 ? d : n - 1 - d;
+            }
+            t.setSolid(v.x, v.y, v.z, true);
+        }
+        if (levels >= 4)
+            t.fillBox({{n - 4, 0, n / 2}, {n - 1, 3, n / 2 + 3}}); // a full node on an edge
+        const OctreeSnapshot snap(t);
+        const std::vector<Box> leaves = leafBoxes(t);
+        std::normal_distribution<double> g;
+        std::uniform_real_distribution<double> unit(0.0, 1.0);
+        std::vector<LocalRay> rays;
+        std::vector<double> maxT;
+        for (int i = 0; i < 2000; ++i) {
+            std::optional<LocalRay> ray;
+            if (i % 4 == 3) {
+                ray = randomRay(n, rng);
+            } else {
+                // A face of a leaf: a voxel on it, the face's centre (or,
+                // one ray in four, the centre of the voxel beyond it).
+                const Box& b = leaves[std::size_t(rng() % leaves.size())];
+                const int axis = int(rng() % 3), sign = rng() % 2 ? 1 : -1;
+                glm::dvec3 o;
+                for (int a = 0; a < 3; ++a) {
+                    const std::int64_t lo = a == 0 ? b.min.x : a == 1 ? b.min.y : b.min.z;
+                    const std::int64_t hi = a == 0 ? b.max.x : a == 1 ? b.max.y : b.max.z;
+                    o[a] = double(lo + std::int64_t(rng() % std::uint64_t(hi - lo + 1))) + 0.5;
+                }
+                const Index3 bmax = b.max, bmin = b.min;
+                const double plane = sign > 0 ? double((axis == 0   ? bmax.x
+                                                        : axis == 1 ? bmax.y
+                                                                    : bmax.z) +
+                                                       1)
+                                              : double(axis == 0   ? bmin.x
+                                                       : axis == 1 ? bmin.y
+                                                                   : bmin.z);
+                o[axis] = rng() % 4 == 0 ? plane + 0.5 * sign : plane;
+                glm::dvec3 d;
+                switch (rng() % 5) {
+                case 0: // along the normal
+                    d = {0.0, 0.0, 0.0};
+                    d[axis] = sign;
+                    break;
+                case 1: // a lattice diagonal, outward
+                    do {
+                        for (int a = 0; a < 3; ++a)
+                            d[a] = double(int(rng() % 3) - 1);
+                        d[axis] = sign;
+                    } while (d == glm::dvec3(0.0));
+                    break;
+                case 2: // along the face
+                    d = {g(rng), g(rng), g(rng)};
+                    d[axis] = 0.0;
+                    if (d == glm::dvec3(0.0))
+                        d[(axis + 1) % 3] = 1.0;
+                    break;
+                case 3: // inward
+                    d = {g(rng), g(rng), g(rng)};
+                    d[axis] = -sign * (std::abs(d[axis]) + 0.1);
+                    break;
+                default: // the hemisphere, as ambient occlusion casts
+                    d = {g(rng), g(rng), g(rng)};
+                    d[axis] = sign * (std::abs(d[axis]) + 1e-3);
+                }
+                ray = LocalRay(o, d);
+            }
+            double end = 32.0;
+            switch (rng() % 4) {
+            case 0:
+                end = unit(rng) * 40.0;
+                break;
+            case 1:
+                end = kInf;
+                break;
+            case 2:
+                if (const auto first = bruteForceLeaves(leaves, *ray, kInf)) {
+                    end = first->t;
+                    if (rng() % 2)
+                        end = rng() % 2 ? std::nextafter(end, kInf) : std::max(0.0, std::nextafter(end, 0.0));
+                }
+                break;
+            default:
+                break;
+            }
+            rays.push_back(*ray);
+            maxT.push_back(end);
+        }
+        OctreeSnapshot::Cursor cursor;
+        int hits = 0, misses = 0, sameSteps = 0;
+        for (std::size_t i = 0; i < rays.size(); ++i) {
+            std::uint64_t st = 0, stLocal = 0;
+            const auto got = Raycaster::castLocalBesideSolid(snap, rays[i], maxT[i], &st);
+            const auto local = Raycaster::castLocal(snap, rays[i], maxT[i], cursor, &stLocal);
+            const auto expected = bruteForceLeaves(leaves, rays[i], maxT[i]);
+            QVERIFY2(same(got, expected),
+                     qPrintable(QStringLiteral("ray %1 (maxT %2): castLocalBesideSolid %3, expected %4")
+                                    .arg(i)
+                                    .arg(maxT[i], 0, 'g', 17)
+                                    .arg(describe(got), describe(expected))));
+            QVERIFY(same(local, expected));
+            // The same walk, unless castLocal's maps decided the segment
+            // (a miss counted as one cell).
+            QVERIFY2(st == stLocal || (stLocal == 1 && !expected),
+                     qPrintable(QStringLiteral("ray %1: %2 cells, castLocal %3").arg(i).arg(st).arg(stLocal)));
+            sameSteps += st == stLocal;
+            hits += expected.has_value();
+            misses += !expected.has_value();
+        }
+        QVERIFY2(hits > 300 && misses > 300 && sameSteps > 1000,
+                 qPrintable(QStringLiteral("%1 hits, %2 misses, %3 equal walks").arg(hits).arg(misses).arg(sameSteps)));
+    }
+
     void fineMapRulesOutSegments_data() { addLevelRows({10, 12}); }
     void fineMapRulesOutSegments()
     {

@@ -102,6 +102,15 @@ public:
     /// (kept so that callers holding one per thread need not change).
     static std::optional<LocalRayHit> castLocal(const OctreeSnapshot& snapshot, const LocalRay& ray, double maxT,
                                                 OctreeSnapshot::Cursor& cursor, std::uint64_t* steps = nullptr);
+    /// castLocal() for rays that start beside a solid voxel (ambient
+    /// occlusion's, from an exposed face's centre or its neighbour's):
+    /// the same hit, bit for bit, for any ray, without the test of the
+    /// segment's surroundings in the occupancy maps, which can never rule
+    /// out such a ray (its box holds that voxel) and only costs it time.
+    /// `steps` counts the walk's cells (where castLocal's maps decide a
+    /// segment it counts one).
+    static std::optional<LocalRayHit> castLocalBesideSolid(const OctreeSnapshot& snapshot, const LocalRay& ray,
+                                                           double maxT, std::uint64_t* steps = nullptr);
     /// Many rays on a snapshot at once: hits[i] is exactly what
     /// castLocal(snapshot, rays[i], maxT[i], ...) returns (maxT of one entry
     /// applies to every ray), bit for bit. The traversals of a few rays are
