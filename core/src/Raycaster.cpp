@@ -499,6 +499,22 @@ inline void enterNext(const Axes& ax, WideFrame& f, int nodeLevel, const std::in
     f.ahead &= ~(3u << (2 * a));
 }
 
+/// Prefetches the first bricks of a level-4 wide node `n` just entered: its
+/// partial cells' bricks are contiguous from n.first (Morton order), and
+/// 3 cache lines hold 24 of them, more than most nodes have (the shell's
+/// level-4 nodes have 18 on average). The walk's descent into one of them,
+/// a likely miss on big scenes (their bricks exceed the L2 cache), then
+/// overlaps the steps taken before it. A prefetch does not fault, so lines
+/// past the array's end are harmless (the addresses are computed as
+/// integers: no pointer beyond the array is formed).
+inline void prefetchBricks(const OctreeSnapshot& snap, const OctreeSnapshot::WideNode& n)
+{
+    const std::uintptr_t b = reinterpret_cast<std::uintptr_t>(snap.bricks().data()) + std::uintptr_t{n.first} * 8u;
+    __builtin_prefetch(reinterpret_cast<const void*>(b));
+    __builtin_prefetch(reinterpret_cast<const void*>(b + 64));
+    __builtin_prefetch(reinterpret_cast<const void*>(b + 128));
+}
+
 /// Nodes of a level taking more bytes than this on a snapshot are likely
 /// cache misses (this machine's L2 cache is 1 MiB per core: 1M random
 /// voxels in 1024^3 have 6 MB of level-4 wide nodes and 8 MB of bricks, the
@@ -939,6 +955,8 @@ template <bool kMaps>
             WideFrame& child = path[k + 1];
             if (cellBits > OctreeSnapshot::kBrickLevel) {
                 child.node = &snap.wideNodes(cellBits)[slot];
+                if (cellBits == 4)
+                    prefetchBricks(snap, *child.node);
             } else {
                 brick.occupied = brick.full = bricks[slot];
                 child.node = &brick;
@@ -961,6 +979,8 @@ template <bool kMaps>
             WideFrame& child = path[k + 1];
             if (cellBits > OctreeSnapshot::kBrickLevel) {
                 child.node = &snap.wideNodes(cellBits)[slot];
+                if (cellBits == 4)
+                    prefetchBricks(snap, *child.node);
             } else {
                 brick.occupied = brick.full = bricks[slot];
                 child.node = &brick;
