@@ -47,8 +47,11 @@
 // 2^(coarse level + 1) - 6 voxels) are looked up in the snapshot's coarse occupancy map
 // (OctreeSnapshot::coarseRows()) and, if that cannot rule them out, its
 // fine one (fineRows(), on big sparse snapshots): nothing solid there is a
-// miss with no walk at all. On the live tree each step is a probe resumed
-// from the cursor's path.
+// miss with no walk at all (castLocalBesideSolid skips that test). The
+// single-ray walk prefetches the first bricks of every level-4 node it
+// enters (they are contiguous), so that the descent into one overlaps the
+// steps before it. On the live tree each step is a probe resumed from the
+// cursor's path.
 
 #include <voxtree/GridFrame.h>
 #include <voxtree/LocalRay.h>
