@@ -142,7 +142,10 @@ constexpr int kClippedBox = 0;
 /// clipLimitOf(snap) (then the box spans at most 3 cubes of the
 /// coarse map per axis; a longer one would cost more rows than it could
 /// save). Otherwise -1 (also for an infinite maxT; a box that misses the
-/// grid is left to clip()), lo and hi unset.
+/// grid is left to clip()), lo and hi unset. With kClip false (a caller
+/// that does not ask the maps: the clipped box serves nothing else) a box
+/// reaching outside the grid is -1 too.
+template <bool kClip>
 inline int segmentBox(const LocalRay& ray, const OctreeSnapshot& snap, double maxT, std::int64_t* lo, std::int64_t* hi)
 {
     const std::int64_t size = snap.size();
@@ -154,7 +157,7 @@ inline int segmentBox(const LocalRay& ray, const OctreeSnapshot& snap, double ma
         if (!(l >= 0.0 && h < double(size))) [[unlikely]] {
             // Near a face of the grid (or outside it): the box clipped, for
             // a segment no longer than clipLimitOf() (also false for NaN).
-            if (!(maxT <= clipLimitOf(snap)))
+            if (!kClip || !(maxT <= clipLimitOf(snap)))
                 return -1;
             for (int b = 0; b < 3; ++b) {
                 const double ob = ray.origin()[b], eb = ob + maxT * ray.direction()[b];
@@ -496,6 +499,22 @@ inline void enterNext(const Axes& ax, WideFrame& f, int nodeLevel, const std::in
     f.ahead &= ~(3u << (2 * a));
 }
 
+/// Prefetches the first bricks of a level-4 wide node `n` just entered: its
+/// partial cells' bricks are contiguous from n.first (Morton order), and
+/// 3 cache lines hold 24 of them, more than most nodes have (the shell's
+/// level-4 nodes have 18 on average). The walk's descent into one of them,
+/// a likely miss on big scenes (their bricks exceed the L2 cache), then
+/// overlaps the steps taken before it. A prefetch does not fault, so lines
+/// past the array's end are harmless (the addresses are computed as
+/// integers: no pointer beyond the array is formed).
+inline void prefetchBricks(const OctreeSnapshot& snap, const OctreeSnapshot::WideNode& n)
+{
+    const std::uintptr_t b = reinterpret_cast<std::uintptr_t>(snap.bricks().data()) + std::uintptr_t{n.first} * 8u;
+    __builtin_prefetch(reinterpret_cast<const void*>(b));
+    __builtin_prefetch(reinterpret_cast<const void*>(b + 64));
+    __builtin_prefetch(reinterpret_cast<const void*>(b + 128));
+}
+
 /// Nodes of a level taking more bytes than this on a snapshot are likely
 /// cache misses (this machine's L2 cache is 1 MiB per core: 1M random
 /// voxels in 1024^3 have 6 MB of level-4 wide nodes and 8 MB of bricks, the
@@ -628,13 +647,17 @@ struct SegmentBox {
 }
 
 /// Kind::Miss also when the maps rule out a solid voxel in the box (counted
-/// as one cell visited).
+/// as one cell visited). With kMaps false they are not asked (a ray
+/// starting beside a solid voxel: its box holds that voxel, so they never
+/// rule it out; for any ray the walk then finds the same hit, as the maps
+/// rule out only boxes holding nothing the walk could hit).
+template <bool kMaps>
 [[gnu::always_inline]] inline SegmentStart segmentStart(const OctreeSnapshot& snap, const LocalRay& ray, double maxT,
                                                         std::uint32_t pauseLevels)
 {
     SegmentBox box;
-    box.inside = segmentBox(ray, snap, maxT, box.lo, box.hi);
-    if (box.inside >= 0 && mapsRuleOut(snap, ray, box.lo, box.hi)) {
+    box.inside = segmentBox<kMaps>(ray, snap, maxT, box.lo, box.hi);
+    if (kMaps && box.inside >= 0 && mapsRuleOut(snap, ray, box.lo, box.hi)) {
         SegmentStart s;
         s.kind = SegmentStart::Kind::Miss;
         return s;
@@ -726,7 +749,7 @@ inline bool WideWalk::begin(const OctreeSnapshot& snap, const LocalRay& ray, dou
     // As traverseWideSingle(), but the descent to the segment's node stops
     // above a pause level when the segment is not tested (its node may miss
     // the cache: run() reads it after the prefetch).
-    const SegmentStart start = segmentStart(snap, ray, maxT, pauseLevels);
+    const SegmentStart start = segmentStart<true>(snap, ray, maxT, pauseLevels);
     if (start.kind == SegmentStart::Kind::Miss) {
         ++mVisited;
         return false; // no hit
@@ -847,8 +870,10 @@ inline bool WideWalk::run()
 /// (measured 10-25% faster on whole-grid rays than WideWalk run to the end,
 /// so the single-ray path keeps its own loop; TestRaycaster checks that
 /// both give the brute force's hits).
-std::optional<LocalRayHit> traverseWideSingle(const OctreeSnapshot& snap, const LocalRay& ray, double maxT,
-                                              std::uint64_t* steps)
+/// kMaps false: no occupancy-map test (segmentStart()), the same hit.
+template <bool kMaps>
+[[gnu::flatten]] std::optional<LocalRayHit> traverseWideSingle(const OctreeSnapshot& snap, const LocalRay& ray,
+                                                               double maxT, std::uint64_t* steps)
 {
     VOXTREE_ASSERT(maxT >= 0.0);
     constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -861,7 +886,7 @@ std::optional<LocalRayHit> traverseWideSingle(const OctreeSnapshot& snap, const 
     // A finite segment whose surroundings the occupancy maps rule out ends
     // here; one inside the grid goes down the cells holding it
     // (segmentStart()), before the rest of the ray is set up.
-    const SegmentStart start = segmentStart(snap, ray, maxT, 0u);
+    const SegmentStart start = segmentStart<kMaps>(snap, ray, maxT, 0u);
     if (start.kind == SegmentStart::Kind::Miss) {
         ++visited;
         return done(std::nullopt);
@@ -930,6 +955,8 @@ std::optional<LocalRayHit> traverseWideSingle(const OctreeSnapshot& snap, const 
             WideFrame& child = path[k + 1];
             if (cellBits > OctreeSnapshot::kBrickLevel) {
                 child.node = &snap.wideNodes(cellBits)[slot];
+                if (cellBits == 4)
+                    prefetchBricks(snap, *child.node);
             } else {
                 brick.occupied = brick.full = bricks[slot];
                 child.node = &brick;
@@ -952,6 +979,8 @@ std::optional<LocalRayHit> traverseWideSingle(const OctreeSnapshot& snap, const 
             WideFrame& child = path[k + 1];
             if (cellBits > OctreeSnapshot::kBrickLevel) {
                 child.node = &snap.wideNodes(cellBits)[slot];
+                if (cellBits == 4)
+                    prefetchBricks(snap, *child.node);
             } else {
                 brick.occupied = brick.full = bricks[slot];
                 child.node = &brick;
@@ -1001,7 +1030,13 @@ Raycaster::Raycaster(const VoxelGrid& grid) : Raycaster(grid.tree(), grid.frame(
 std::optional<LocalRayHit> Raycaster::castLocal(const OctreeSnapshot& snapshot, const LocalRay& ray, double maxT,
                                                 OctreeSnapshot::Cursor& /*cursor*/, std::uint64_t* steps)
 {
-    return traverseWideSingle(snapshot, ray, maxT, steps);
+    return traverseWideSingle<true>(snapshot, ray, maxT, steps);
+}
+
+std::optional<LocalRayHit> Raycaster::castLocalBesideSolid(const OctreeSnapshot& snapshot, const LocalRay& ray,
+                                                           double maxT, std::uint64_t* steps)
+{
+    return traverseWideSingle<false>(snapshot, ray, maxT, steps);
 }
 
 void Raycaster::castMany(const OctreeSnapshot& snapshot, std::span<const LocalRay> rays, std::span<const double> maxT,

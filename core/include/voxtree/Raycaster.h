@@ -47,8 +47,11 @@
 // 2^(coarse level + 1) - 6 voxels) are looked up in the snapshot's coarse occupancy map
 // (OctreeSnapshot::coarseRows()) and, if that cannot rule them out, its
 // fine one (fineRows(), on big sparse snapshots): nothing solid there is a
-// miss with no walk at all. On the live tree each step is a probe resumed
-// from the cursor's path.
+// miss with no walk at all (castLocalBesideSolid skips that test). The
+// single-ray walk prefetches the first bricks of every level-4 node it
+// enters (they are contiguous), so that the descent into one overlaps the
+// steps before it. On the live tree each step is a probe resumed from the
+// cursor's path.
 
 #include <voxtree/GridFrame.h>
 #include <voxtree/LocalRay.h>
@@ -102,6 +105,15 @@ public:
     /// (kept so that callers holding one per thread need not change).
     static std::optional<LocalRayHit> castLocal(const OctreeSnapshot& snapshot, const LocalRay& ray, double maxT,
                                                 OctreeSnapshot::Cursor& cursor, std::uint64_t* steps = nullptr);
+    /// castLocal() for rays that start beside a solid voxel (ambient
+    /// occlusion's, from an exposed face's centre or its neighbour's):
+    /// the same hit, bit for bit, for any ray, without the test of the
+    /// segment's surroundings in the occupancy maps, which can never rule
+    /// out such a ray (its box holds that voxel) and only costs it time.
+    /// `steps` counts the walk's cells (where castLocal's maps decide a
+    /// segment it counts one).
+    static std::optional<LocalRayHit> castLocalBesideSolid(const OctreeSnapshot& snapshot, const LocalRay& ray,
+                                                           double maxT, std::uint64_t* steps = nullptr);
     /// Many rays on a snapshot at once: hits[i] is exactly what
     /// castLocal(snapshot, rays[i], maxT[i], ...) returns (maxT of one entry
     /// applies to every ray), bit for bit. The traversals of a few rays are
