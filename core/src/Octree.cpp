@@ -652,7 +652,7 @@ bool Octree::setSolidUnderRecord(Cursor& c, std::uint32_t record, std::uint32_t 
         std::uint64_t& w = pool(kBrickLevel)[idx];
         const std::uint64_t after = solid ? (w | m) : (w & ~m);
         if (after == 0 || after == kAllBits)
-            return false;
+            return removeBrickUnderRecord(c, record, x, y, z, after != 0);
         if (after != w) {
             w = after;
             mSolid = solid ? mSolid + 1 : mSolid - 1;
@@ -727,12 +727,83 @@ bool Octree::setSolidUnderRecord(Cursor& c, std::uint32_t record, std::uint32_t 
     return true;
 }
 
-void Octree::setSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_t z, bool solid, bool tryLean)
+bool Octree::removeBrickUnderRecord(Cursor& c, std::uint32_t record, std::uint32_t x, std::uint32_t y, std::uint32_t z,
+                                    bool fills)
+{
+    // The voxel's edit fills (or empties) its stored brick: the brick
+    // becomes a full bit (or no bit) of its level-3 record, as
+    // collapseOrPrune's first step (removeChild) does, unless that leaves
+    // the record uniform (then the general path collapses or prunes
+    // upward). Only level 2 moves, as in the lean creation.
+    const std::uint64_t r = pool(kRecordLevel)[record];
+    const unsigned child = childIndex(x, y, z, kBrickLevel);
+    const unsigned bit = 1u << child;
+    const unsigned mask = childMaskOf(r), left = mask & ~bit;
+    const unsigned full = fills ? fullMaskOf(r) | bit : fullMaskOf(r);
+    if (left == 0 && (full == 0 || full == 0xFFu))
+        return false;
+    ensureHeadroom(); // may throw Error(Budget): nothing has changed yet
+    NodePool& bricks = pool(kBrickLevel);
+    const auto n = unsigned(pop8(mask)), rank = unsigned(pop8(mask & (bit - 1u)));
+    const std::uint32_t oldFirst = firstChildOf(r);
+    std::uint32_t first = oldFirst;
+    unsigned capacity = capacityOf(r), moved;
+    if (n == 1) {
+        bricks.release(oldFirst, capacity);
+        first = 0;
+        capacity = 0;
+        moved = 0;
+    } else if (shrinks(n - 1, capacity)) {
+        capacity = grownCapacity(n - 1);
+        first = bricks.allocate(capacity);
+        std::uint64_t* w = bricks.data();
+        for (unsigned i = 0, j = 0; i < n; ++i)
+            if (i != rank)
+                w[first + j++] = w[oldFirst + i];
+        bricks.release(oldFirst, capacityOf(r));
+        moved = left; // all of them
+    } else {
+        std::uint64_t* w = bricks.data() + first;
+        for (unsigned i = rank; i + 1 < n; ++i)
+            w[i] = w[i + 1];
+        moved = left & ~(bit - 1u); // the later siblings
+    }
+    --mStoredWords;
+    mSolid = fills ? mSolid + 1 : mSolid - 1;
+    pool(kRecordLevel)[record] = makeRecord(left, full, first, capacity);
+    const bool fresh = tableFresh();
+    bumpGeneration();
+    if (fresh)
+        mTableGeneration = mGeneration; // the table names records of level 3 and up: none moved
+    // Re-point the cursor's entries of the siblings that moved (their rank
+    // among the stored children is their new place). No uniform node the
+    // cursor cached changed: none held this brick, which was partial, and
+    // the record stays partial; the brick's own entry becomes the uniform
+    // node of level 2 below.
+    const std::uint64_t key0 = brickKey(x, y, z) & ~kSiblingKeys[7];
+    for (; moved != 0; moved &= moved - 1) {
+        const auto i = unsigned(std::countr_zero(moved));
+        const std::uint64_t k = key0 | kSiblingKeys[i];
+        Cursor::CacheEntry& e = brickEntry(*c.mCache, k);
+        if (e.key == k)
+            e.idx = first + pop8(left & ((1u << i) - 1u));
+    }
+    c.mX = x;
+    c.mY = y;
+    c.mZ = z;
+    c.mIdx[std::size_t(kRecordLevel)] = record;
+    c.mValid = c.mKnown = kRecordLevel;
+    standOnUniform(c, x, y, z, kBrickLevel, fills, true);
+    c.mGeneration = mGeneration;
+    return true;
+}
+
+void Octree::setSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_t z, bool solid)
 {
     if (!inBounds(x, y, z))
         throwOutOfRange(x, y, z, size());
     const auto ux = std::uint32_t(x), uy = std::uint32_t(y), uz = std::uint32_t(z);
-    if (tryLean && c.mGeneration == mGeneration && c.mCache) {
+    if (c.mGeneration == mGeneration && c.mCache) {
         // The common case, a brick to create or one the brick cache missed
         // under a level-3 node the cursor knows: the lean path.
         const Cursor::CacheEntry& e = c.mCache->record[recordSlot(ux, uy, uz)];

@@ -229,7 +229,7 @@ public:
                 mSolid = solid ? mSolid + 1 : mSolid - 1;
                 return;
             }
-            setSolidSlow(cursor, x, y, z, solid, false); // the brick fills or empties: no lean path
+            setSolidSlow(cursor, x, y, z, solid); // the brick fills or empties
             return;
         }
         setSolidSlow(cursor, x, y, z, solid);
@@ -625,18 +625,27 @@ private:
     const NodePool& pool(int level) const { return mPools[std::size_t(level)]; }
     void prepare(Cursor& cursor, std::uint32_t x, std::uint32_t y, std::uint32_t z) const;
     bool isSolidSlow(Cursor& cursor, std::int64_t x, std::int64_t y, std::int64_t z) const;
-    /// With tryLean, asks setSolidUnderRecord first.
-    void setSolidSlow(Cursor& cursor, std::int64_t x, std::int64_t y, std::int64_t z, bool solid, bool tryLean = true);
+    /// Asks setSolidUnderRecord first.
+    void setSolidSlow(Cursor& cursor, std::int64_t x, std::int64_t y, std::int64_t z, bool solid);
     /// setSolidSlow's lean path, for a current cursor whose record cache
     /// holds `record`, the level-3 node holding (x, y, z): the voxel's brick
-    /// is stored (the brick cache missed it) and stays partial, or it is
-    /// absent and `solid` creates it in the record's children block. Leaves
-    /// the cursor as setSolidSlow would (on the brick, path through the
-    /// record) and returns true; returns false, having changed nothing, in
-    /// every other case (the brick fills or empties, a full brick, nothing to
-    /// clear), which the general path handles.
+    /// is stored and stays partial (the brick cache missed it), or it fills
+    /// or empties and the record stays partial (removeBrickUnderRecord), or
+    /// it is absent and `solid` creates it in the record's children block.
+    /// Leaves the cursor as setSolidSlow would (on the brick, or on the
+    /// uniform level-2 node a filled or emptied brick became, path through
+    /// the record) and returns true; returns false, having changed nothing,
+    /// in every other case (the record would become full or empty, a full
+    /// brick, nothing to clear), which the general path handles.
     bool setSolidUnderRecord(Cursor& cursor, std::uint32_t record, std::uint32_t x, std::uint32_t y, std::uint32_t z,
                              bool solid);
+    /// setSolidUnderRecord's case of a stored brick that the edit of (x, y,
+    /// z) fills (`fills`) or empties: the brick leaves the record's block
+    /// (removeChild's in-place shift or shrink), its bit joins the full mask
+    /// when it fills, and the solid count moves by one; false, having changed
+    /// nothing, when that would leave the record full or empty.
+    bool removeBrickUnderRecord(Cursor& cursor, std::uint32_t record, std::uint32_t x, std::uint32_t y, std::uint32_t z,
+                                bool fills);
     /// With edit, a descent the record cache cannot shorten may start at a
     /// level-4 node of the node4 cache.
     int startDescent(Cursor& cursor, std::uint32_t x, std::uint32_t y, std::uint32_t z, bool edit) const;
