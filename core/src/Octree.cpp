@@ -106,7 +106,7 @@ void Octree::overBudget(double neededBytes, const char* what) const
     throw Error(Error::Kind::Budget, msg);
 }
 
-void Octree::ensureHeadroom()
+void Octree::ensureHeadroom(Cursor& c)
 {
     // One point edit changes at most one block per level, of at most 8
     // words. Make sure every pool can take the next kBatch such edits without
@@ -129,12 +129,22 @@ void Octree::ensureHeadroom()
                 overBudget(double(extra), "this edit");
             continue;
         }
+        const std::uint64_t* const bricks = pool(kBrickLevel).data();
+        bool moved = false;
         for (int level = 2; level <= mTop; ++level) {
             NodePool& p = pool(level);
             const std::size_t want = p.sizeWords() + std::size_t(batch) * NodePool::kMaxBlock;
-            if (want > p.capacityWords())
+            if (want > p.capacityWords()) {
+                moved = true; // before reserve, which may throw after moving the words
+                const bool fresh = tableFresh();
+                bumpGeneration(); // every cursor's addresses of bricks and of its brick are stale
+                if (fresh)
+                    mTableGeneration = mGeneration; // the table holds indices
                 p.reserve(std::max(want, p.capacityWords() * 2));
+            }
         }
+        if (moved && bricks != pool(kBrickLevel).data())
+            rebaseBricks(c, bricks); // the editing cursor keeps its cache
         mEditsBeforeHeadroomCheck = batch - 1;
         refreshTable();
         return;
@@ -260,7 +270,7 @@ void Octree::prepare(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t 
     if (!c.mCache && ++c.mDescents >= Cursor::kArmAfter && mLevels >= kBrickLevel) {
         if (!c.mCacheStore)
             c.mCacheStore = std::make_unique<Cursor::BrickCache>();
-        c.mCacheStore->entry.fill({kNoBrick, 0, 0});
+        c.mCacheStore->entry.fill({kNoBrick, 0});
         c.mCacheStore->record.fill({kNoBrick, 0, 0});
         c.mCacheStore->node4.fill({kNoBrick, 0, 0});
         c.mCache = c.mCacheStore.get();
@@ -279,7 +289,24 @@ void Octree::standOnSlowBrick(Cursor& c, std::uint32_t x, std::uint32_t y, std::
     if (c.mCache) {
         Cursor::CacheEntry& e = brickEntry(*c.mCache, brickKey(x, y, z));
         e.key = brickKey(x, y, z);
-        e.idx = idx;
+        e.value = brickValue(w);
+    }
+}
+
+void Octree::rebaseBricks(Cursor& c, const std::uint64_t* oldBase) const
+{
+    // (In integers: the old addresses point into freed storage.)
+    const std::uint64_t shift = brickValue(pool(kBrickLevel).data()) - brickValue(oldBase);
+    if (c.mCache)
+        for (Cursor::CacheEntry& e : c.mCache->entry)
+            if (e.key != kNoBrick && !(e.key & kUniformKey))
+                e.value += shift;
+    if (c.mNodeBrick) {
+        c.mNodeBrick = reinterpret_cast<std::uint64_t*>(std::uintptr_t(brickValue(c.mNodeBrick) + shift));
+        c.mNodeWord = c.mNodeBrick;
+    } else if (!onUniformNode(c)) {
+        c.mNodeX = ~std::uint64_t{0}; // a brick of a grid smaller than a brick: no node until the next descent
+        c.mNodeWord = &kNoneSolid;
     }
 }
 
@@ -288,7 +315,7 @@ void Octree::forgetUniforms(Cursor& c)
     // Stamps older than the cursor's never match again; when the stamp
     // wraps around, every entry goes (bricks too: they are only missed).
     if (c.mCache && ++c.mUniformStamp == 0)
-        c.mCache->entry.fill({kNoBrick, 0, 0});
+        c.mCache->entry.fill({kNoBrick, 0});
 }
 
 void Octree::refreshBricksNear(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z) const
@@ -314,7 +341,7 @@ void Octree::refreshBricksNear(Cursor& c, std::uint32_t x, std::uint32_t y, std:
         Cursor::CacheEntry& e = brickEntry(*c.mCache, key);
         if (e.key == key) {
             if ((cm >> i) & 1u)
-                e.idx = childSlot(r, i);
+                e.value = brickValue(pool(kBrickLevel).data() + childSlot(r, i));
             else
                 e.key = kNoBrick;
         }
@@ -349,7 +376,7 @@ void Octree::refreshNodesNear(Cursor& c, std::uint32_t x, std::uint32_t y, std::
         const auto i = unsigned(std::countr_zero(moved));
         const std::uint32_t cx = nx | ((i & 1u) << kLevel), cy = ny | (((i >> 1) & 1u) << kLevel),
                             cz = nz | ((i >> 2) << kLevel);
-        Cursor::CacheEntry& e = cache[nodeSlot<kLevel, kSize>(cx, cy, cz)];
+        Cursor::NodeEntry& e = cache[nodeSlot<kLevel, kSize>(cx, cy, cz)];
         if (e.key == nodeKey<kLevel>(cx, cy, cz)) {
             if ((cm >> i) & 1u)
                 e.idx = childSlot(r, i);
@@ -367,13 +394,13 @@ int Octree::startDescent(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint3
     // level in one step.
     prepare(c, x, y, z);
     if (c.mValid > kRecordLevel && c.mCache && mTop > kRecordLevel) {
-        if (const Cursor::CacheEntry& e = c.mCache->record[recordSlot(x, y, z)]; e.key == recordKey(x, y, z)) {
+        if (const Cursor::NodeEntry& e = c.mCache->record[recordSlot(x, y, z)]; e.key == recordKey(x, y, z)) {
             c.mIdx[std::size_t(kRecordLevel)] = e.idx;
             c.mValid = c.mKnown = kRecordLevel;
             return kRecordLevel;
         }
         if (edit && c.mValid > kNode4Level && mTop > kNode4Level) {
-            if (const Cursor::CacheEntry& e = c.mCache->node4[node4Slot(x, y, z)]; e.key == node4Key(x, y, z)) {
+            if (const Cursor::NodeEntry& e = c.mCache->node4[node4Slot(x, y, z)]; e.key == node4Key(x, y, z)) {
                 c.mIdx[std::size_t(kNode4Level)] = e.idx;
                 c.mValid = c.mKnown = kNode4Level;
                 return kNode4Level;
@@ -660,7 +687,7 @@ bool Octree::setSolidUnderRecord(Cursor& c, std::uint32_t record, std::uint32_t 
     } else {
         if (!solid || (fullMaskOf(r) & bit))
             return false;
-        ensureHeadroom(); // may throw Error(Budget): nothing has changed yet
+        ensureHeadroom(c); // may throw Error(Budget): nothing has changed yet
         // A new brick of one voxel: into the block in place when it has
         // room (the later siblings shift up one word), else into a block of
         // grownCapacity(n + 1) words, as insertChild does.
@@ -709,7 +736,7 @@ bool Octree::setSolidUnderRecord(Cursor& c, std::uint32_t record, std::uint32_t 
             const std::uint64_t k = key0 | kSiblingKeys[i];
             Cursor::CacheEntry& e = brickEntry(*c.mCache, k);
             if (e.key == k)
-                e.idx = at + unsigned(i > child);
+                e.value = brickValue(bricks.data() + at + unsigned(i > child));
         }
     }
     c.mX = x;
@@ -719,10 +746,10 @@ bool Octree::setSolidUnderRecord(Cursor& c, std::uint32_t record, std::uint32_t 
     c.mIdx[std::size_t(kBrickLevel)] = idx;
     c.mValid = kBrickLevel;
     c.mKnown = kRecordLevel;
-    standOnBrick(c, x, y, z, pool(kBrickLevel).data() + idx);
+    std::uint64_t* const w = standOnBrick(c, x, y, z, pool(kBrickLevel).data() + idx);
     Cursor::CacheEntry& e = brickEntry(*c.mCache, key);
     e.key = key;
-    e.idx = idx;
+    e.value = brickValue(w);
     c.mGeneration = mGeneration;
     return true;
 }
@@ -742,7 +769,7 @@ bool Octree::removeBrickUnderRecord(Cursor& c, std::uint32_t record, std::uint32
     const unsigned full = fills ? fullMaskOf(r) | bit : fullMaskOf(r);
     if (left == 0 && (full == 0 || full == 0xFFu))
         return false;
-    ensureHeadroom(); // may throw Error(Budget): nothing has changed yet
+    ensureHeadroom(c); // may throw Error(Budget): nothing has changed yet
     NodePool& bricks = pool(kBrickLevel);
     const auto n = unsigned(pop8(mask)), rank = unsigned(pop8(mask & (bit - 1u)));
     const std::uint32_t oldFirst = firstChildOf(r);
@@ -786,7 +813,7 @@ bool Octree::removeBrickUnderRecord(Cursor& c, std::uint32_t record, std::uint32
         const std::uint64_t k = key0 | kSiblingKeys[i];
         Cursor::CacheEntry& e = brickEntry(*c.mCache, k);
         if (e.key == k)
-            e.idx = first + pop8(left & ((1u << i) - 1u));
+            e.value = brickValue(bricks.data() + first + pop8(left & ((1u << i) - 1u)));
     }
     c.mX = x;
     c.mY = y;
@@ -806,7 +833,7 @@ void Octree::setSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_
     if (c.mGeneration == mGeneration && c.mCache) {
         // The common case, a brick to create or one the brick cache missed
         // under a level-3 node the cursor knows: the lean path.
-        const Cursor::CacheEntry& e = c.mCache->record[recordSlot(ux, uy, uz)];
+        const Cursor::NodeEntry& e = c.mCache->record[recordSlot(ux, uy, uz)];
         if (e.key == recordKey(ux, uy, uz) && setSolidUnderRecord(c, e.idx, ux, uy, uz, solid))
             return;
     }
@@ -822,7 +849,7 @@ void Octree::setSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_
     const auto ensureHeadroomOnce = [this, &c](bool& done) {
         if (!done) {
             c.mGeneration = ~mGeneration; // the cursor's path is only trusted again once we finish
-            ensureHeadroom();
+            ensureHeadroom(c);
             done = true;
         }
     };

@@ -7,6 +7,7 @@
 
 #include <QTest>
 
+#include <algorithm>
 #include <array>
 #include <initializer_list>
 #include <map>
@@ -1082,6 +1083,178 @@ private slots:
         QCOMPARE(t.bytes(), Octree(levels).bytes());
         QCOMPARE(t.nodesPerLevel(), Octree(levels).nodesPerLevel());
         QVERIFY(t.validate());
+    }
+
+    void bricksFillAndEmptyUnderKnownRecords_data() { addLevelRows({4, 5, 8, 9, 10, kMaxLevels}); }
+    void bricksFillAndEmptyUnderKnownRecords()
+    {
+        // The cursor's lean path for a stored brick that fills or empties
+        // while its level-3 node stays partial: the brick leaves the node's
+        // block (siblings shifted down in place, or moved when the block
+        // shrinks: nodes get 5 to 8 bricks, so blocks of 8 words that later
+        // hold 2), its bit joins the full mask or vanishes, and the cursor
+        // re-points its entries of the siblings that moved and stands on
+        // the uniform brick. Bricks are filled and emptied voxel by voxel in
+        // a random order (the last voxel, which fills or empties the brick,
+        // is anywhere in it), interleaved with the cases left to the
+        // general path (the node's last brick filling or emptying, so it
+        // collapses or prunes), with edits through a second cursor and
+        // through the tree, and with reads of both cursors between the
+        // edits. A region of 4^3 level-3 nodes at the far corner, off the
+        // 8-grid for odd levels (clipped to the smaller grids).
+        QFETCH(int, levels);
+        Octree t(levels);
+        const std::int64_t n = t.size(), span = std::min<std::int64_t>(n, 32);
+        const std::int64_t base = std::max<std::int64_t>(0, n - span - 4 * (levels % 2));
+        const std::int64_t nodes = std::max<std::int64_t>(1, span / 8);
+        std::mt19937_64 rng(std::uint64_t(levels) * 9377 + 11);
+        const auto pick = [&](std::int64_t range) { return std::int64_t(rng() % std::uint64_t(range)); };
+        Model m;
+        Octree::Cursor a, b;
+        const auto edit = [&](Octree::Cursor* c, const Key& k, bool solid) { editBoth(t, m, c, k, solid); };
+        const auto check = [&](Octree::Cursor& c, const Key& k) { QCOMPARE(isSolidAt(t, c, k), m.count(k) == 1); };
+        // The 64 voxels of a brick, in a random order.
+        const auto brickVoxels = [&](const Key& k) {
+            std::vector<Key> v;
+            const std::int64_t x0 = std::get<0>(k) & ~3, y0 = std::get<1>(k) & ~3, z0 = std::get<2>(k) & ~3;
+            for (std::int64_t z = z0; z < std::min(n, z0 + 4); ++z)
+                for (std::int64_t y = y0; y < std::min(n, y0 + 4); ++y)
+                    for (std::int64_t x = x0; x < std::min(n, x0 + 4); ++x)
+                        v.push_back({x, y, z});
+            std::shuffle(v.begin(), v.end(), rng);
+            return v;
+        };
+        const auto brickOf = [&](std::int64_t node, unsigned child) {
+            const std::int64_t nx = node % nodes, ny = (node / nodes) % nodes, nz = node / (nodes * nodes);
+            return Key{std::min(n - 1, base + 8 * nx + 4 * (child & 1) + pick(4)),
+                       std::min(n - 1, base + 8 * ny + 4 * ((child >> 1) & 1) + pick(4)),
+                       std::min(n - 1, base + 8 * nz + 4 * (child >> 2) + pick(4))};
+        };
+        const std::int64_t nodeCount = nodes * nodes * nodes;
+        for (int op = 0; op < 3000; ++op) {
+            const int r = int(rng() % 100);
+            const std::int64_t node = pick(nodeCount);
+            const Key k = brickOf(node, unsigned(pick(8)));
+            if (r < 40) {
+                // Partial bricks in most children of the node (so its block
+                // grows to 8 words), then one brick filled or emptied.
+                for (unsigned child = 0; child < 8; ++child)
+                    if (rng() % 4 != 0)
+                        edit(&a, brickOf(node, child), true);
+                const bool fill = rng() % 2 == 0;
+                for (const Key& v : brickVoxels(k)) {
+                    edit(&a, v, fill);
+                    if (rng() % 16 == 0)
+                        check(b, v); // a second cursor between the first one's edits
+                }
+                check(a, k);
+                for (unsigned child = 0; child < 8; ++child)
+                    check(a, brickOf(node, child)); // siblings that moved
+                const auto [x, y, z] = k;
+                Octree::Cursor fresh;
+                const auto ux = std::uint32_t(x), uy = std::uint32_t(y), uz = std::uint32_t(z);
+                const Octree::Probe p = t.probe(a, ux, uy, uz), q = t.probe(fresh, ux, uy, uz);
+                QCOMPARE(p.solid, q.solid);
+                QCOMPARE(p.level, q.level);
+            } else if (r < 70) {
+                // Empty the bricks of the node one by one, the last one
+                // through the general path (the node prunes).
+                for (unsigned child = 0; child < 8; ++child) {
+                    const Key c = brickOf(node, child);
+                    for (const Key& v : brickVoxels(c))
+                        if (m.count(v))
+                            edit(&a, v, false);
+                    check(a, brickOf(node, (child + 1) % 8));
+                    check(b, brickOf(node, (child + 3) % 8));
+                }
+            } else if (r < 75) {
+                // Fill every brick of the node: the last one collapses it.
+                for (unsigned child = 0; child < 8; ++child)
+                    for (const Key& v : brickVoxels(brickOf(node, child)))
+                        edit(&a, v, true);
+                check(a, k);
+                edit(&a, k, false); // expands the full node again
+                check(a, k);
+            } else if (r < 85) {
+                edit(&b, k, rng() % 2 == 0);
+                check(a, k);
+            } else if (r < 88) {
+                edit(nullptr, k, rng() % 2 == 0);
+            } else {
+                check(r < 95 ? a : b, k);
+            }
+            if (op % 1000 == 999) {
+                QVERIFY(t.validate());
+                QCOMPARE(t.solidVoxelCount(), std::uint64_t(m.size()));
+                QVERIFY(toModel(t) == m);
+            }
+        }
+        compareAfterEdits(t, levels, m, {&a, &b});
+    }
+
+    void cursorKeepsBricksAcrossPoolGrowth_data() { addLevelRows({8, 9, 10, kMaxLevels}); }
+    void cursorKeepsBricksAcrossPoolGrowth()
+    {
+        // The brick cache holds the addresses of bricks, which move when a
+        // point edit makes the brick pool grow: the editing cursor's entries
+        // are rebased, every other cursor starts over. Cursor a creates
+        // bricks until the pool has grown many times, and in between
+        // edits (cache hits, written through the addresses) and reads
+        // the bricks it cached first; cursor b reads and edits them too.
+        // Checked against the model, also through fresh cursors, which
+        // read the storage itself.
+        QFETCH(int, levels);
+        Octree t(levels);
+        const std::int64_t n = t.size();
+        std::mt19937_64 rng(std::uint64_t(levels) * 4099 + 1);
+        Model m;
+        Octree::Cursor a, b;
+        const auto edit = [&](Octree::Cursor* c, const Key& k, bool solid) { editBoth(t, m, c, k, solid); };
+        const auto fresh = [&](const Key& k) {
+            const auto [x, y, z] = k;
+            return t.isSolid(x, y, z);
+        };
+        // A cluster of 8^3 bricks the cursors keep using.
+        const std::int64_t side = std::min<std::int64_t>(n, 32);
+        std::vector<Key> hot;
+        for (std::int64_t z = 0; z < side; z += 4)
+            for (std::int64_t y = 0; y < side; y += 4)
+                for (std::int64_t x = 0; x < side; x += 4)
+                    hot.push_back({x + 1, y + 2, z + 3});
+        for (const Key& k : hot)
+            edit(&a, k, true);
+        for (const Key& k : hot)
+            QVERIFY(isSolidAt(t, b, k));
+        // Then many bricks elsewhere, one voxel each (the pool grows from a
+        // few hundred words to 40,000), with the hot bricks edited between.
+        std::size_t grown = 0;
+        std::size_t reserved = t.reservedBytes();
+        for (std::int64_t i = 0; i < 40000; ++i) {
+            const std::int64_t x = 4 * (i % 64), y = 4 * ((i / 64) % 64), z = side + 4 * (i / 4096);
+            if (z >= n)
+                break;
+            edit(&a, {std::min(n - 1, x), std::min(n - 1, y), z}, true);
+            if (t.reservedBytes() != reserved) {
+                reserved = t.reservedBytes();
+                ++grown;
+            }
+            if (i % 97 == 0) {
+                const Key& h = hot[std::size_t(rng() % hot.size())];
+                const Key k{std::get<0>(h) + std::int64_t(rng() % 2), std::get<1>(h), std::get<2>(h)};
+                const bool solid = rng() % 3 != 0;
+                edit(rng() % 4 == 0 ? &b : &a, k, solid);
+                QCOMPARE(fresh(k), solid);
+                QCOMPARE(isSolidAt(t, a, k), solid);
+                QCOMPARE(isSolidAt(t, b, k), solid);
+            }
+        }
+        QVERIFY(grown >= 5);
+        for (const Key& k : hot) {
+            QCOMPARE(fresh(k), m.count(k) == 1);
+            QCOMPARE(isSolidAt(t, a, k), m.count(k) == 1);
+            QCOMPARE(isSolidAt(t, b, k), m.count(k) == 1);
+        }
+        compareAfterEdits(t, levels, m, {&a, &b});
     }
 
     void bricksOverBudgetLoseNothing()

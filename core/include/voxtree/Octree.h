@@ -152,11 +152,15 @@ public:
         int mKnown = 0;
         std::array<std::uint32_t, kMaxLevels + 3> mIdx{};
         /// The brick cache: entry brickEntry(brickKey(..)) holds what this
-        /// cursor found at a brick it reached: key brickKey() and in idx the
-        /// brick's pool(2) index, or key brickKey() | kUniformKey and in idx
-        /// solid << 5 | level for the uniform node of that level holding
-        /// the brick (kNoBrick: nothing), so that a brick lookup is one
-        /// key comparison.
+        /// cursor found at a brick it reached: key brickKey() and in value
+        /// the address of the brick's word in pool(2) (so a hit costs one
+        /// load more, not an index and the pool's base), or key brickKey() |
+        /// kUniformKey and in value stamp << 32 | solid << 5 | level for the
+        /// uniform node of that level holding the brick (kNoBrick: nothing),
+        /// so that a brick lookup is one key comparison. The addresses stay
+        /// true while the generation does: a pool that grows under a point
+        /// edit moves its words, so ensureHeadroom bumps the generation then
+        /// and rebases the editing cursor's brick entries (rebaseBricks).
         /// Valid under mGeneration like the path. The cursor's own
         /// structural edits re-point the entries of the bricks they moved
         /// (and drop those of the bricks they removed) in the level-3 node
@@ -168,12 +172,18 @@ public:
         /// One entry is 16 bytes, so that a lookup touches one cache line.
         struct CacheEntry {
             std::uint64_t key;
+            std::uint64_t value;
+        };
+        /// An entry of the record and node4 caches below: a node's key and
+        /// its pool index.
+        struct NodeEntry {
+            std::uint64_t key;
             std::uint32_t idx;
-            std::uint32_t stamp;
+            std::uint32_t unused;
         };
         /// record[recordSlot(..)] holds recordKey() (or kNoBrick) of a
         /// level-3 node under the root that this cursor passed, and in idx
-        /// its pool(3) index (stamp unused). Valid under mGeneration like
+        /// its pool(3) index. Valid under mGeneration like
         /// the path; the cursor's own edits that move or drop level-3
         /// records (in the children block of one level-4 node) re-point the
         /// entries of the records that moved and drop those of the records
@@ -187,8 +197,8 @@ public:
         /// drop their entries (refreshNode4Near).
         struct BrickCache {
             std::array<CacheEntry, kCacheSize> entry;
-            std::array<CacheEntry, kRecordCacheSize> record;
-            std::array<CacheEntry, kNode4CacheSize> node4;
+            std::array<NodeEntry, kRecordCacheSize> record;
+            std::array<NodeEntry, kNode4CacheSize> node4;
         };
         std::uint32_t mUniformStamp = 0;
         std::unique_ptr<BrickCache> mCacheStore;
@@ -212,7 +222,7 @@ public:
             std::uint64_t* w;
             if (cursor.mCache && ((ox | oy | oz) & mOutside) == 0 &&
                 brickEntry(*cursor.mCache, brickKey(ox, oy, oz)).key == brickKey(ox, oy, oz)) {
-                w = pool(kBrickLevel).data() + brickEntry(*cursor.mCache, brickKey(ox, oy, oz)).idx;
+                w = brickOf(brickEntry(*cursor.mCache, brickKey(ox, oy, oz)));
             } else if ((((ox ^ cursor.mNodeX) | (oy ^ cursor.mNodeY) | (oz ^ cursor.mNodeZ)) >> kBrickLevel) == 0 &&
                        cursor.mNodeBrick) {
                 w = cursor.mNodeBrick;
@@ -524,9 +534,9 @@ private:
                 const std::uint64_t key = brickKey(ox, oy, oz);
                 const Cursor::CacheEntry& e = brickEntry(*cursor.mCacheFirst, key);
                 if (e.key == key) {
-                    const std::uint64_t* w = pool(kBrickLevel).data() + e.idx;
+                    std::uint64_t* w = brickOf(e);
                     if constexpr (kStand)
-                        standOnBrick(cursor, x, y, z, const_cast<std::uint64_t*>(w));
+                        standOnBrick(cursor, x, y, z, w);
                     return (*w >> bit) & 1u;
                 }
             }
@@ -541,14 +551,6 @@ private:
         }
         return isSolidSlow(cursor, x, y, z);
     }
-    /// Whether the cursor's armed cache holds the partial brick holding
-    /// (x, y, z) (inside the grid); then idx is its pool(2) index.
-    static bool cachedBrick(const Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z, std::uint32_t& idx)
-    {
-        const Cursor::CacheEntry& e = brickEntry(*c.mCache, brickKey(x, y, z));
-        idx = e.idx;
-        return e.key == brickKey(x, y, z);
-    }
     /// When the cursor's armed cache holds the brick of (x, y, z) (inside
     /// the grid), or a current uniform node holding it: makes that the
     /// cursor's node and returns its word; else null.
@@ -557,13 +559,25 @@ private:
         const Cursor::CacheEntry& e = brickEntry(*c.mCache, brickKey(x, y, z));
         const std::uint64_t key = brickKey(x, y, z);
         if (e.key == key)
-            return standOnBrick(c, x, y, z, const_cast<std::uint64_t*>(pool(kBrickLevel).data()) + e.idx);
-        if (e.key != (key | kUniformKey) || e.stamp != c.mUniformStamp)
+            return standOnBrick(c, x, y, z, brickOf(e));
+        if (e.key != (key | kUniformKey) || (e.value >> 32) != c.mUniformStamp)
             return nullptr;
-        standOnUniform(c, x, y, z, int(e.idx & 31u), (e.idx & 32u) != 0, false);
+        standOnUniform(c, x, y, z, int(e.value & 31u), (e.value & 32u) != 0, false);
         return c.mNodeWord;
     }
     static void forgetUniforms(Cursor& c);
+    /// The brick a brick entry of the cache names, and the value naming w.
+    static std::uint64_t* brickOf(const Cursor::CacheEntry& e)
+    {
+        return reinterpret_cast<std::uint64_t*>(std::uintptr_t(e.value));
+    }
+    static std::uint64_t brickValue(const std::uint64_t* w)
+    {
+        return std::uint64_t(reinterpret_cast<std::uintptr_t>(w));
+    }
+    /// After pool(2)'s words moved from oldBase: re-points the cursor's
+    /// brick entries (and its brick) at the same indices from the new base.
+    void rebaseBricks(Cursor& c, const std::uint64_t* oldBase) const;
     /// Makes brick w, holding (x, y, z), the cursor's node; returns w.
     static std::uint64_t* standOnBrick(Cursor& c, std::int64_t x, std::int64_t y, std::int64_t z, std::uint64_t* w)
     {
@@ -592,8 +606,7 @@ private:
         if (remember && c.mCache) {
             Cursor::CacheEntry& e = brickEntry(*c.mCache, brickKey(x, y, z));
             e.key = brickKey(x, y, z) | kUniformKey;
-            e.idx = (solid ? 32u : 0u) | std::uint32_t(level);
-            e.stamp = c.mUniformStamp;
+            e.value = std::uint64_t(c.mUniformStamp) << 32 | (solid ? 32u : 0u) | std::uint32_t(level);
         }
     }
     void refreshBricksNear(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z) const;
@@ -606,7 +619,7 @@ private:
     void rememberRecord(Cursor& c) const
     {
         if (c.mCache && mTop > kRecordLevel && c.mValid <= kRecordLevel) {
-            Cursor::CacheEntry& e = c.mCache->record[recordSlot(c.mX, c.mY, c.mZ)];
+            Cursor::NodeEntry& e = c.mCache->record[recordSlot(c.mX, c.mY, c.mZ)];
             e.key = recordKey(c.mX, c.mY, c.mZ);
             e.idx = c.mIdx[std::size_t(kRecordLevel)];
         }
@@ -615,7 +628,7 @@ private:
     void rememberNode4(Cursor& c) const
     {
         if (c.mCache && mTop > kNode4Level && c.mValid <= kNode4Level && c.mKnown >= kNode4Level) {
-            Cursor::CacheEntry& e = c.mCache->node4[node4Slot(c.mX, c.mY, c.mZ)];
+            Cursor::NodeEntry& e = c.mCache->node4[node4Slot(c.mX, c.mY, c.mZ)];
             e.key = node4Key(c.mX, c.mY, c.mZ);
             e.idx = c.mIdx[std::size_t(kNode4Level)];
         }
@@ -670,7 +683,10 @@ private:
     void refreshTable();
     void tableRec(std::uint64_t record, int level, std::uint32_t x, std::uint32_t y, std::uint32_t z);
     void collapseOrPrune(Cursor& cursor, int level, bool full);
-    void ensureHeadroom();
+    /// Reserves room for the next point edits (see the definition). When a
+    /// pool had to grow, its words moved: bumps the generation (other
+    /// cursors' addresses are stale) and rebases `cursor`'s brick entries.
+    void ensureHeadroom(Cursor& cursor);
     [[noreturn]] void overBudget(double neededBytes, const char* what) const;
 
     Slot rootSlot() const;
