@@ -98,8 +98,9 @@ public:
     /// kRecordCacheSize level-3 records it passed (32 KiB), so that a
     /// descent to a brick not cached yet (a first visit, or a brick to
     /// create) under a level-3 node seen before starts there, one step above
-    /// the brick (and a point edit there that creates the brick, or edits
-    /// it in place, takes a lean path: setSolidUnderRecord). Simulated on
+    /// the brick (and a point edit there that creates the brick, edits
+    /// it in place, or fills or empties it while the level-3 node stays
+    /// partial, takes a lean path: setSolidUnderRecord). Simulated on
     /// the shell's insert order, 2048 entries miss 53k times per pass
     /// (44.7k first visits of a level-3 node), 1024 missed 62k. A third
     /// cache holds kNode4CacheSize level-4 nodes its edits passed (16 KiB),
