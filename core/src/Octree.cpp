@@ -106,7 +106,7 @@ void Octree::overBudget(double neededBytes, const char* what) const
     throw Error(Error::Kind::Budget, msg);
 }
 
-void Octree::ensureHeadroom()
+void Octree::ensureHeadroom(Cursor& c)
 {
     // One point edit changes at most one block per level, of at most 8
     // words. Make sure every pool can take the next kBatch such edits without
@@ -129,12 +129,22 @@ void Octree::ensureHeadroom()
                 overBudget(double(extra), "this edit");
             continue;
         }
+        const std::uint64_t* const bricks = pool(kBrickLevel).data();
+        bool moved = false;
         for (int level = 2; level <= mTop; ++level) {
             NodePool& p = pool(level);
             const std::size_t want = p.sizeWords() + std::size_t(batch) * NodePool::kMaxBlock;
-            if (want > p.capacityWords())
+            if (want > p.capacityWords()) {
+                moved = true; // before reserve, which may throw after moving the words
+                const bool fresh = tableFresh();
+                bumpGeneration(); // every cursor's addresses of bricks and of its brick are stale
+                if (fresh)
+                    mTableGeneration = mGeneration; // the table holds indices
                 p.reserve(std::max(want, p.capacityWords() * 2));
+            }
         }
+        if (moved && bricks != pool(kBrickLevel).data())
+            rebaseBricks(c, bricks); // the editing cursor keeps its cache
         mEditsBeforeHeadroomCheck = batch - 1;
         refreshTable();
         return;
@@ -260,7 +270,7 @@ void Octree::prepare(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t 
     if (!c.mCache && ++c.mDescents >= Cursor::kArmAfter && mLevels >= kBrickLevel) {
         if (!c.mCacheStore)
             c.mCacheStore = std::make_unique<Cursor::BrickCache>();
-        c.mCacheStore->entry.fill({kNoBrick, 0, 0});
+        c.mCacheStore->entry.fill({kNoBrick, 0});
         c.mCacheStore->record.fill({kNoBrick, 0, 0});
         c.mCacheStore->node4.fill({kNoBrick, 0, 0});
         c.mCache = c.mCacheStore.get();
@@ -279,7 +289,24 @@ void Octree::standOnSlowBrick(Cursor& c, std::uint32_t x, std::uint32_t y, std::
     if (c.mCache) {
         Cursor::CacheEntry& e = brickEntry(*c.mCache, brickKey(x, y, z));
         e.key = brickKey(x, y, z);
-        e.idx = idx;
+        e.value = brickValue(w);
+    }
+}
+
+void Octree::rebaseBricks(Cursor& c, const std::uint64_t* oldBase) const
+{
+    // (In integers: the old addresses point into freed storage.)
+    const std::uint64_t shift = brickValue(pool(kBrickLevel).data()) - brickValue(oldBase);
+    if (c.mCache)
+        for (Cursor::CacheEntry& e : c.mCache->entry)
+            if (e.key != kNoBrick && !(e.key & kUniformKey))
+                e.value += shift;
+    if (c.mNodeBrick) {
+        c.mNodeBrick = reinterpret_cast<std::uint64_t*>(std::uintptr_t(brickValue(c.mNodeBrick) + shift));
+        c.mNodeWord = c.mNodeBrick;
+    } else if (!onUniformNode(c)) {
+        c.mNodeX = ~std::uint64_t{0}; // a brick of a grid smaller than a brick: no node until the next descent
+        c.mNodeWord = &kNoneSolid;
     }
 }
 
@@ -288,7 +315,7 @@ void Octree::forgetUniforms(Cursor& c)
     // Stamps older than the cursor's never match again; when the stamp
     // wraps around, every entry goes (bricks too: they are only missed).
     if (c.mCache && ++c.mUniformStamp == 0)
-        c.mCache->entry.fill({kNoBrick, 0, 0});
+        c.mCache->entry.fill({kNoBrick, 0});
 }
 
 void Octree::refreshBricksNear(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z) const
@@ -314,7 +341,7 @@ void Octree::refreshBricksNear(Cursor& c, std::uint32_t x, std::uint32_t y, std:
         Cursor::CacheEntry& e = brickEntry(*c.mCache, key);
         if (e.key == key) {
             if ((cm >> i) & 1u)
-                e.idx = childSlot(r, i);
+                e.value = brickValue(pool(kBrickLevel).data() + childSlot(r, i));
             else
                 e.key = kNoBrick;
         }
@@ -349,7 +376,7 @@ void Octree::refreshNodesNear(Cursor& c, std::uint32_t x, std::uint32_t y, std::
         const auto i = unsigned(std::countr_zero(moved));
         const std::uint32_t cx = nx | ((i & 1u) << kLevel), cy = ny | (((i >> 1) & 1u) << kLevel),
                             cz = nz | ((i >> 2) << kLevel);
-        Cursor::CacheEntry& e = cache[nodeSlot<kLevel, kSize>(cx, cy, cz)];
+        Cursor::NodeEntry& e = cache[nodeSlot<kLevel, kSize>(cx, cy, cz)];
         if (e.key == nodeKey<kLevel>(cx, cy, cz)) {
             if ((cm >> i) & 1u)
                 e.idx = childSlot(r, i);
@@ -367,13 +394,13 @@ int Octree::startDescent(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint3
     // level in one step.
     prepare(c, x, y, z);
     if (c.mValid > kRecordLevel && c.mCache && mTop > kRecordLevel) {
-        if (const Cursor::CacheEntry& e = c.mCache->record[recordSlot(x, y, z)]; e.key == recordKey(x, y, z)) {
+        if (const Cursor::NodeEntry& e = c.mCache->record[recordSlot(x, y, z)]; e.key == recordKey(x, y, z)) {
             c.mIdx[std::size_t(kRecordLevel)] = e.idx;
             c.mValid = c.mKnown = kRecordLevel;
             return kRecordLevel;
         }
         if (edit && c.mValid > kNode4Level && mTop > kNode4Level) {
-            if (const Cursor::CacheEntry& e = c.mCache->node4[node4Slot(x, y, z)]; e.key == node4Key(x, y, z)) {
+            if (const Cursor::NodeEntry& e = c.mCache->node4[node4Slot(x, y, z)]; e.key == node4Key(x, y, z)) {
                 c.mIdx[std::size_t(kNode4Level)] = e.idx;
                 c.mValid = c.mKnown = kNode4Level;
                 return kNode4Level;
@@ -652,7 +679,7 @@ bool Octree::setSolidUnderRecord(Cursor& c, std::uint32_t record, std::uint32_t 
         std::uint64_t& w = pool(kBrickLevel)[idx];
         const std::uint64_t after = solid ? (w | m) : (w & ~m);
         if (after == 0 || after == kAllBits)
-            return false;
+            return removeBrickUnderRecord(c, record, x, y, z, after != 0);
         if (after != w) {
             w = after;
             mSolid = solid ? mSolid + 1 : mSolid - 1;
@@ -660,7 +687,7 @@ bool Octree::setSolidUnderRecord(Cursor& c, std::uint32_t record, std::uint32_t 
     } else {
         if (!solid || (fullMaskOf(r) & bit))
             return false;
-        ensureHeadroom(); // may throw Error(Budget): nothing has changed yet
+        ensureHeadroom(c); // may throw Error(Budget): nothing has changed yet
         // A new brick of one voxel: into the block in place when it has
         // room (the later siblings shift up one word), else into a block of
         // grownCapacity(n + 1) words, as insertChild does.
@@ -709,7 +736,7 @@ bool Octree::setSolidUnderRecord(Cursor& c, std::uint32_t record, std::uint32_t 
             const std::uint64_t k = key0 | kSiblingKeys[i];
             Cursor::CacheEntry& e = brickEntry(*c.mCache, k);
             if (e.key == k)
-                e.idx = at + unsigned(i > child);
+                e.value = brickValue(bricks.data() + at + unsigned(i > child));
         }
     }
     c.mX = x;
@@ -719,23 +746,94 @@ bool Octree::setSolidUnderRecord(Cursor& c, std::uint32_t record, std::uint32_t 
     c.mIdx[std::size_t(kBrickLevel)] = idx;
     c.mValid = kBrickLevel;
     c.mKnown = kRecordLevel;
-    standOnBrick(c, x, y, z, pool(kBrickLevel).data() + idx);
+    std::uint64_t* const w = standOnBrick(c, x, y, z, pool(kBrickLevel).data() + idx);
     Cursor::CacheEntry& e = brickEntry(*c.mCache, key);
     e.key = key;
-    e.idx = idx;
+    e.value = brickValue(w);
     c.mGeneration = mGeneration;
     return true;
 }
 
-void Octree::setSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_t z, bool solid, bool tryLean)
+bool Octree::removeBrickUnderRecord(Cursor& c, std::uint32_t record, std::uint32_t x, std::uint32_t y, std::uint32_t z,
+                                    bool fills)
+{
+    // The voxel's edit fills (or empties) its stored brick: the brick
+    // becomes a full bit (or no bit) of its level-3 record, as
+    // collapseOrPrune's first step (removeChild) does, unless that leaves
+    // the record uniform (then the general path collapses or prunes
+    // upward). Only level 2 moves, as in the lean creation.
+    const std::uint64_t r = pool(kRecordLevel)[record];
+    const unsigned child = childIndex(x, y, z, kBrickLevel);
+    const unsigned bit = 1u << child;
+    const unsigned mask = childMaskOf(r), left = mask & ~bit;
+    const unsigned full = fills ? fullMaskOf(r) | bit : fullMaskOf(r);
+    if (left == 0 && (full == 0 || full == 0xFFu))
+        return false;
+    ensureHeadroom(c); // may throw Error(Budget): nothing has changed yet
+    NodePool& bricks = pool(kBrickLevel);
+    const auto n = unsigned(pop8(mask)), rank = unsigned(pop8(mask & (bit - 1u)));
+    const std::uint32_t oldFirst = firstChildOf(r);
+    std::uint32_t first = oldFirst;
+    unsigned capacity = capacityOf(r), moved;
+    if (n == 1) {
+        bricks.release(oldFirst, capacity);
+        first = 0;
+        capacity = 0;
+        moved = 0;
+    } else if (shrinks(n - 1, capacity)) {
+        capacity = grownCapacity(n - 1);
+        first = bricks.allocate(capacity);
+        std::uint64_t* w = bricks.data();
+        for (unsigned i = 0, j = 0; i < n; ++i)
+            if (i != rank)
+                w[first + j++] = w[oldFirst + i];
+        bricks.release(oldFirst, capacityOf(r));
+        moved = left; // all of them
+    } else {
+        std::uint64_t* w = bricks.data() + first;
+        for (unsigned i = rank; i + 1 < n; ++i)
+            w[i] = w[i + 1];
+        moved = left & ~(bit - 1u); // the later siblings
+    }
+    --mStoredWords;
+    mSolid = fills ? mSolid + 1 : mSolid - 1;
+    pool(kRecordLevel)[record] = makeRecord(left, full, first, capacity);
+    const bool fresh = tableFresh();
+    bumpGeneration();
+    if (fresh)
+        mTableGeneration = mGeneration; // the table names records of level 3 and up: none moved
+    // Re-point the cursor's entries of the siblings that moved (their rank
+    // among the stored children is their new place). No uniform node the
+    // cursor cached changed: none held this brick, which was partial, and
+    // the record stays partial; the brick's own entry becomes the uniform
+    // node of level 2 below.
+    const std::uint64_t key0 = brickKey(x, y, z) & ~kSiblingKeys[7];
+    for (; moved != 0; moved &= moved - 1) {
+        const auto i = unsigned(std::countr_zero(moved));
+        const std::uint64_t k = key0 | kSiblingKeys[i];
+        Cursor::CacheEntry& e = brickEntry(*c.mCache, k);
+        if (e.key == k)
+            e.value = brickValue(bricks.data() + first + pop8(left & ((1u << i) - 1u)));
+    }
+    c.mX = x;
+    c.mY = y;
+    c.mZ = z;
+    c.mIdx[std::size_t(kRecordLevel)] = record;
+    c.mValid = c.mKnown = kRecordLevel;
+    standOnUniform(c, x, y, z, kBrickLevel, fills, true);
+    c.mGeneration = mGeneration;
+    return true;
+}
+
+void Octree::setSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_t z, bool solid)
 {
     if (!inBounds(x, y, z))
         throwOutOfRange(x, y, z, size());
     const auto ux = std::uint32_t(x), uy = std::uint32_t(y), uz = std::uint32_t(z);
-    if (tryLean && c.mGeneration == mGeneration && c.mCache) {
+    if (c.mGeneration == mGeneration && c.mCache) {
         // The common case, a brick to create or one the brick cache missed
         // under a level-3 node the cursor knows: the lean path.
-        const Cursor::CacheEntry& e = c.mCache->record[recordSlot(ux, uy, uz)];
+        const Cursor::NodeEntry& e = c.mCache->record[recordSlot(ux, uy, uz)];
         if (e.key == recordKey(ux, uy, uz) && setSolidUnderRecord(c, e.idx, ux, uy, uz, solid))
             return;
     }
@@ -751,7 +849,7 @@ void Octree::setSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_
     const auto ensureHeadroomOnce = [this, &c](bool& done) {
         if (!done) {
             c.mGeneration = ~mGeneration; // the cursor's path is only trusted again once we finish
-            ensureHeadroom();
+            ensureHeadroom(c);
             done = true;
         }
     };
