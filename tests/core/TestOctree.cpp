@@ -15,6 +15,7 @@
 #include <random>
 #include <set>
 #include <tuple>
+#include <utility>
 
 using namespace voxtree;
 
@@ -49,6 +50,16 @@ void editBoth(Octree& t, Model& m, Octree::Cursor* c, const Key& k, bool solid)
 bool isSolidAt(const Octree& t, Octree::Cursor& c, const Key& k)
 {
     return t.isSolid(c, std::get<0>(k), std::get<1>(k), std::get<2>(k));
+}
+
+/// Cursor c's probe of voxel k, and a fresh cursor's (which reads the
+/// storage itself, from the root): what c knows must not change the answer.
+std::pair<Octree::Probe, Octree::Probe> probeWithFresh(const Octree& t, Octree::Cursor& c, const Key& k)
+{
+    Octree::Cursor fresh;
+    const auto ux = std::uint32_t(std::get<0>(k)), uy = std::uint32_t(std::get<1>(k)),
+               uz = std::uint32_t(std::get<2>(k));
+    return {t.probe(c, ux, uy, uz), t.probe(fresh, ux, uy, uz)};
 }
 
 Model toModel(const Octree& t)
@@ -888,9 +899,7 @@ private slots:
                 const auto [x, y, z] = k;
                 QCOMPARE(t.isSolid(c, x, y, z), m.count(k) == 1);
                 if (r % 16 == 0) {
-                    Octree::Cursor fresh;
-                    const auto ux = std::uint32_t(x), uy = std::uint32_t(y), uz = std::uint32_t(z);
-                    const Octree::Probe p = t.probe(c, ux, uy, uz), q = t.probe(fresh, ux, uy, uz);
+                    const auto [p, q] = probeWithFresh(t, c, k);
                     QCOMPARE(p.solid, q.solid);
                     QCOMPARE(p.level, q.level);
                 }
@@ -1059,10 +1068,7 @@ private slots:
                 Octree::Cursor& c = r < 950 ? a : b;
                 check(c, k);
                 if (r % 8 == 0) {
-                    Octree::Cursor fresh;
-                    const auto [x, y, z] = k;
-                    const auto ux = std::uint32_t(x), uy = std::uint32_t(y), uz = std::uint32_t(z);
-                    const Octree::Probe p = t.probe(c, ux, uy, uz), q = t.probe(fresh, ux, uy, uz);
+                    const auto [p, q] = probeWithFresh(t, c, k);
                     QCOMPARE(p.solid, q.solid);
                     QCOMPARE(p.level, q.level);
                 }
@@ -1150,10 +1156,7 @@ private slots:
                 check(a, k);
                 for (unsigned child = 0; child < 8; ++child)
                     check(a, brickOf(node, child)); // siblings that moved
-                const auto [x, y, z] = k;
-                Octree::Cursor fresh;
-                const auto ux = std::uint32_t(x), uy = std::uint32_t(y), uz = std::uint32_t(z);
-                const Octree::Probe p = t.probe(a, ux, uy, uz), q = t.probe(fresh, ux, uy, uz);
+                const auto [p, q] = probeWithFresh(t, a, k);
                 QCOMPARE(p.solid, q.solid);
                 QCOMPARE(p.level, q.level);
             } else if (r < 70) {
@@ -1404,9 +1407,7 @@ private slots:
                 QVERIFY(t.isSolid(c, n - 1, n - 1, n - 1));
             }
             const auto agree = [&](std::int64_t x, std::int64_t y, std::int64_t z) {
-                Octree::Cursor fresh;
-                const auto ux = std::uint32_t(x), uy = std::uint32_t(y), uz = std::uint32_t(z);
-                const Octree::Probe p = t.probe(c, ux, uy, uz), q = t.probe(fresh, ux, uy, uz);
+                const auto [p, q] = probeWithFresh(t, c, {x, y, z});
                 return p.solid == q.solid && p.level == q.level;
             };
             for (const bool solid : {false, true}) {
