@@ -523,6 +523,29 @@ std::uint32_t Octree::insertChild(const Cursor& c, int level, std::uint32_t pare
     return first + rank;
 }
 
+void Octree::removeFromBlock(NodePool& p, std::uint32_t& first, unsigned& capacity, unsigned n, unsigned rank)
+{
+    const std::uint32_t oldFirst = first;
+    if (n == 1) {
+        p.release(oldFirst, capacity);
+        first = 0;
+        capacity = 0;
+    } else if (shrinks(n - 1, capacity)) {
+        const unsigned oldCapacity = capacity;
+        capacity = grownCapacity(n - 1);
+        first = p.allocate(capacity); // a new block: the old one is still held
+        std::uint64_t* w = p.data();
+        for (unsigned i = 0, j = 0; i < n; ++i)
+            if (i != rank)
+                w[first + j++] = w[oldFirst + i];
+        p.release(oldFirst, oldCapacity);
+    } else {
+        std::uint64_t* w = p.data() + first;
+        for (unsigned i = rank; i + 1 < n; ++i)
+            w[i] = w[i + 1];
+    }
+}
+
 void Octree::removeChild(const Cursor& c, int level, std::uint32_t parent, unsigned child, bool becomesFull)
 {
     // In place (the later siblings shift down one word) unless the block
@@ -536,23 +559,7 @@ void Octree::removeChild(const Cursor& c, int level, std::uint32_t parent, unsig
     const std::uint32_t oldFirst = firstChildOf(r);
     std::uint32_t first = oldFirst;
     unsigned capacity = capacityOf(r);
-    if (n == 1) {
-        below.release(oldFirst, capacity);
-        first = 0;
-        capacity = 0;
-    } else if (shrinks(n - 1, capacity)) {
-        capacity = grownCapacity(n - 1);
-        first = below.allocate(capacity);
-        std::uint64_t* w = below.data();
-        for (unsigned i = 0, j = 0; i < n; ++i)
-            if (i != rank)
-                w[first + j++] = w[oldFirst + i];
-        below.release(oldFirst, capacityOf(r));
-    } else {
-        std::uint64_t* w = below.data();
-        for (unsigned i = rank; i + 1 < n; ++i)
-            w[first + i] = w[first + i + 1];
-    }
+    removeFromBlock(below, first, capacity, n, rank);
     --mStoredWords;
     // The removed child, and the siblings after it (in place) or all (moved).
     noteMoved(level, n == 1 || first == oldFirst ? mask & ~((1u << child) - 1u) : mask);
@@ -774,27 +781,11 @@ bool Octree::removeBrickUnderRecord(Cursor& c, std::uint32_t record, std::uint32
     const auto n = unsigned(pop8(mask)), rank = unsigned(pop8(mask & (bit - 1u)));
     const std::uint32_t oldFirst = firstChildOf(r);
     std::uint32_t first = oldFirst;
-    unsigned capacity = capacityOf(r), moved;
-    if (n == 1) {
-        bricks.release(oldFirst, capacity);
-        first = 0;
-        capacity = 0;
-        moved = 0;
-    } else if (shrinks(n - 1, capacity)) {
-        capacity = grownCapacity(n - 1);
-        first = bricks.allocate(capacity);
-        std::uint64_t* w = bricks.data();
-        for (unsigned i = 0, j = 0; i < n; ++i)
-            if (i != rank)
-                w[first + j++] = w[oldFirst + i];
-        bricks.release(oldFirst, capacityOf(r));
-        moved = left; // all of them
-    } else {
-        std::uint64_t* w = bricks.data() + first;
-        for (unsigned i = rank; i + 1 < n; ++i)
-            w[i] = w[i + 1];
-        moved = left & ~(bit - 1u); // the later siblings
-    }
+    unsigned capacity = capacityOf(r);
+    removeFromBlock(bricks, first, capacity, n, rank);
+    // The siblings that moved: all of them (none when the block emptied:
+    // left is 0), or in place the later ones.
+    unsigned moved = first == oldFirst ? left & ~(bit - 1u) : left;
     --mStoredWords;
     mSolid = fills ? mSolid + 1 : mSolid - 1;
     pool(kRecordLevel)[record] = makeRecord(left, full, first, capacity);

@@ -413,6 +413,12 @@ private:
     /// more than 3 words per child would remain, so capacity <= 3 n always,
     /// and an insert and a removal repeated at one count never both move.
     static constexpr bool shrinks(unsigned n, unsigned capacity) { return capacity > 3 * n; }
+    /// The block of n words at `first` (of `capacity` words) in pool p
+    /// without its word of rank `rank`: in place, the later words shifting
+    /// down, unless that empties it (released: first and capacity 0) or it
+    /// shrinks (moved to a new block of grownCapacity(n - 1) words). Updates
+    /// first and capacity; the block moved iff first changed.
+    static void removeFromBlock(NodePool& p, std::uint32_t& first, unsigned& capacity, unsigned n, unsigned rank);
     /// Bits set in an 8-bit mask, by table: baseline x86-64 has no popcnt
     /// instruction and std::popcount would be a library call.
     static constexpr unsigned pop8(unsigned m) { return kPop8[m & 0xFFu]; }
