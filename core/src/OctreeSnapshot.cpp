@@ -211,9 +211,48 @@ void OctreeSnapshot::buildCoarse(const std::vector<std::vector<std::uint64_t>>& 
             mFineSideBits = kFineSideBits;
             mFineLevel = mLevels - kFineSideBits;
             mFineSolid = solid;
+            if (rest >= (std::size_t{2} << 20))
+                buildFineDistances();
         } else {
             mFine = {};
         }
+    }
+}
+
+void OctreeSnapshot::buildFineDistances()
+{
+    // The cubes within distance d of a solid one are the solid ones grown
+    // d times by one cube on every axis (a 3x3x3 dilation of the rows: x by
+    // shifts, then y, then z); a cube gets the first d at which it is in.
+    constexpr int kSide = 1 << kFineSideBits;
+    const auto row = [](int y, int z) { return std::size_t((z << kFineSideBits) | y); };
+    std::vector<std::uint64_t> in = mFine, before(in.size(), 0), grown(in.size()), wide(in.size());
+    mFineDistance.assign(std::size_t{1} << (3 * kFineSideBits - 1),
+                         std::uint8_t((kMaxFineDistance << 4) | kMaxFineDistance));
+    // Cubes in the grown rows `in` and not in `before` are at distance d.
+    const auto record = [&](int d) {
+        for (std::size_t r = 0; r < in.size(); ++r)
+            for (std::uint64_t bits = in[r] & ~before[r]; bits != 0; bits &= bits - 1) {
+                const std::size_t i = std::size_t(__builtin_ctzll(bits)) | r << kFineSideBits;
+                const int shift = int(i & 1u) * 4;
+                std::uint8_t& b = mFineDistance[i >> 1];
+                b = std::uint8_t((b & ~(15 << shift)) | (d << shift));
+            }
+        before = in;
+    };
+    record(0);
+    for (int d = 1; d < kMaxFineDistance; ++d) {
+        for (std::size_t i = 0; i < in.size(); ++i)
+            wide[i] = in[i] | (in[i] << 1) | (in[i] >> 1);
+        for (int z = 0; z < kSide; ++z)
+            for (int y = 0; y < kSide; ++y)
+                grown[row(y, z)] =
+                    wide[row(y, z)] | (y > 0 ? wide[row(y - 1, z)] : 0) | (y + 1 < kSide ? wide[row(y + 1, z)] : 0);
+        for (int z = 0; z < kSide; ++z)
+            for (int y = 0; y < kSide; ++y)
+                in[row(y, z)] =
+                    grown[row(y, z)] | (z > 0 ? grown[row(y, z - 1)] : 0) | (z + 1 < kSide ? grown[row(y, z + 1)] : 0);
+        record(d);
     }
 }
 
@@ -306,7 +345,7 @@ std::size_t OctreeSnapshot::wideBytes() const
 
 std::size_t OctreeSnapshot::bytes() const
 {
-    std::size_t n = wideBytes() + (mCoarse.size() + mFine.size()) * sizeof(std::uint64_t);
+    std::size_t n = wideBytes() + (mCoarse.size() + mFine.size()) * sizeof(std::uint64_t) + mFineDistance.size();
     for (int level = 0; level <= kMaxLevels; ++level)
         n += mWords[std::size_t(level)].size() * sizeof(std::uint64_t) +
              mDensity[std::size_t(level)].size() * sizeof(float);

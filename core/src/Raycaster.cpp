@@ -577,6 +577,51 @@ inline bool boxEmpty(const OctreeSnapshot& snap, const LocalRay& ray, const std:
            mapEmpty(snap.fineRows().data(), snap.fineLevel(), snap.fineSideBits(), ray, lo, hi);
 }
 
+/// The leap through empty space before a walk from the root (a ray the
+/// walk clips to the grid: a whole-grid or infinite one, or one from
+/// outside), on snapshots with fine cube distances
+/// (OctreeSnapshot::fineDistances()): from t, the ray in the grid, while
+/// the fine cube holding its point at t lies at a distance D >= 2 from any
+/// solid one, t moves to where the ray leaves the cubes within D - 1 of that
+/// one (all empty), each such leap counted as one cell visited. The ray
+/// occupies, just after t, a voxel within one voxel of the point (rounding
+/// is a tiny fraction of one, see segmentBox()), so in that box of cubes,
+/// which it then leaves only through one of the box's far planes, at a
+/// crossing time: until then it passes no solid voxel, and the walk started
+/// at the leap's end (enterNode() from the root, as for a ray entering the
+/// grid there) finds the same first hit, bit for bit (its entry time is a
+/// crossing of that voxel's own near plane, as without the leap). A far
+/// plane lies at least a cube (2^fineLevel() voxels) beyond the point, so
+/// each leap moves forward. Returns the time reached (t itself when the
+/// first cube is too near); at or past `limit` (stepLimit()) the ray misses.
+inline double leapThroughEmptySpace(const OctreeSnapshot& snap, const Axes& ax, double t, double limit,
+                                    std::uint64_t& visited)
+{
+    if (snap.fineDistances().empty())
+        return t;
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    const int cube = snap.fineLevel();
+    const std::int64_t last = (std::int64_t{1} << snap.fineSideBits()) - 1;
+    while (t < limit) {
+        std::int64_t c[3];
+        for (int a = 0; a < 3; ++a) {
+            const double p = ax.o[a] + t * ax.d[a]; // in the grid, up to rounding
+            c[a] = std::clamp(p > 0.0 ? std::int64_t(p) >> cube : 0, std::int64_t{0}, last);
+        }
+        const unsigned d = snap.fineDistance(std::uint32_t(c[0]), std::uint32_t(c[1]), std::uint32_t(c[2]));
+        if (d < 2)
+            break;
+        const std::int64_t r = std::int64_t(d) - 1;
+        double next = kInf;
+        for (int a = 0; a < 3; ++a)
+            if (ax.step[a] != 0) // the far plane: moving up c + r + 1, moving down c - r (in cubes)
+                next = std::min(next, ax.cross(a, (c[a] - r + ax.up[a] * (2 * r + 1)) * nodeSize(cube)));
+        t = next;
+        ++visited;
+    }
+    return t;
+}
+
 /// Where a walk starts, found before anything else of the ray is set up.
 /// For a ray with a finite segment whose box meets the grid (segmentBox()
 /// >= 0): the box is looked up in the snapshot's occupancy maps
@@ -772,6 +817,9 @@ inline bool WideWalk::begin(const OctreeSnapshot& snap, const LocalRay& ray, dou
         if (!mAx.clip(snap.size(), maxT, mT, tExit))
             return false;
         mLimit = stepLimit(tExit, maxT);
+        mT = leapThroughEmptySpace(snap, mAx, mT, mLimit, mVisited);
+        if (!(mT < mLimit))
+            return false;
         mPath[0].node = node;
         if (mT == 0.0) {
             enterAtStart(mAx, mPath[0], level);
@@ -924,6 +972,9 @@ template <bool kMaps>
         if (!ax.clip(size, maxT, t, tExit))
             return done(std::nullopt);
         limit = stepLimit(tExit, maxT);
+        t = leapThroughEmptySpace(snap, ax, t, limit, visited);
+        if (!(t < limit))
+            return done(std::nullopt);
         if (t == 0.0) {
             enterAtStart(ax, path[0], level);
         } else {

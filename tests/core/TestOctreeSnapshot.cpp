@@ -54,6 +54,34 @@ struct Counts {
     }
 };
 
+/// The map tests' scenes: `voxels` random voxels of a tree of `levels`
+/// in the slab z < size >> region, drawn from an rng seeded `seed`.
+std::vector<Index3> voxelsInSlab(int levels, int voxels, int region, std::uint64_t seed)
+{
+    std::mt19937_64 rng(seed);
+    const std::int64_t n = nodeSize(levels);
+    std::uniform_int_distribution<std::int64_t> coord(0, n - 1), zc(0, (n >> region) - 1);
+    std::vector<Index3> batch;
+    for (int i = 0; i < voxels; ++i)
+        batch.push_back({coord(rng), coord(rng), zc(rng)});
+    return batch;
+}
+
+/// The columns of the rows of voxelsInSlab() scenes.
+void addSlabColumns()
+{
+    QTest::addColumn<int>("levels");
+    QTest::addColumn<int>("voxels");
+    QTest::addColumn<int>("region"); // the voxels' z range: [0, size >> region)
+}
+
+/// The snapshot's bytes besides its occupancy maps and cube distances: what
+/// the rules of their sizes compare with.
+std::size_t bytesBesideTheMaps(const OctreeSnapshot& s)
+{
+    return s.bytes() - (s.coarseRows().size() + s.fineRows().size()) * sizeof(std::uint64_t) - s.fineDistances().size();
+}
+
 } // namespace
 
 class TestOctreeSnapshot : public QObject {
@@ -332,9 +360,7 @@ private slots:
 
     void fineMapMatchesTheVoxels_data()
     {
-        QTest::addColumn<int>("levels");
-        QTest::addColumn<int>("voxels");
-        QTest::addColumn<int>("region"); // the voxels' z range: [0, size >> region)
+        addSlabColumns();
         // Big enough (512 KiB and more) and sparse: a fine map; too small,
         // or spread over the grid so the coarse map is dense: none.
         QTest::addRow("levels 10, 40000 voxels in the lower half") << 10 << 40000 << 1;
@@ -354,20 +380,17 @@ private slots:
         QFETCH(int, levels);
         QFETCH(int, voxels);
         QFETCH(int, region);
-        std::mt19937_64 rng(std::uint64_t(levels) * 131 + std::uint64_t(voxels) + std::uint64_t(region));
         Octree t(levels);
         const std::int64_t n = t.size();
-        std::uniform_int_distribution<std::int64_t> coord(0, n - 1), zc(0, (n >> region) - 1);
-        std::vector<Index3> batch;
-        for (int i = 0; i < voxels; ++i)
-            batch.push_back({coord(rng), coord(rng), zc(rng)});
+        std::vector<Index3> batch = voxelsInSlab(
+            levels, voxels, region, std::uint64_t(levels) * 131 + std::uint64_t(voxels) + std::uint64_t(region));
         batch.push_back({n - 1, n - 1, (n >> region) - 1}); // the far corner's cube
         t.setSolid(batch);
         if (levels >= 10) // full nodes over several fine cubes
             t.fillBox({{0, 0, 0}, {n / 32 - 1, n / 32 - 1, n / 64 - 1}});
         const OctreeSnapshot s(t);
         const std::size_t mapBytes = (s.coarseRows().size() + s.fineRows().size()) * sizeof(std::uint64_t);
-        const std::size_t rest = s.bytes() - mapBytes;
+        const std::size_t rest = bytesBesideTheMaps(s);
         const std::uint64_t coarseCubes = std::uint64_t{1} << (3 * s.coarseSideBits());
         // The fine map's cubes, from the leaves.
         const int side = 6, cube = levels - side;
@@ -406,6 +429,95 @@ private slots:
                      qPrintable(
                          QStringLiteral("row %1: %2, expected %3").arg(i).arg(rows[i], 0, 16).arg(expected[i], 0, 16)));
         // Equal trees, equal snapshots (the maps included).
+        QVERIFY(OctreeSnapshot(t) == s);
+    }
+
+    void fineDistancesMatchTheMap_data()
+    {
+        addSlabColumns();
+        // A fine map and 2 MiB or more besides the maps: distances; a fine
+        // map on a smaller snapshot, or none: no distances.
+        QTest::addRow("levels 10, 120000 voxels in a quarter") << 10 << 120000 << 2;
+        QTest::addRow("levels 10, 20000 voxels in the lower half (a fine map, under 2 MiB)") << 10 << 20000 << 1;
+        QTest::addRow("levels 10, 400 voxels (small)") << 10 << 400 << 1;
+        QTest::addRow("levels 6, 20000 voxels") << 6 << 20000 << 1;
+        QTest::addRow("levels 12, 120000 voxels in an eighth") << 12 << 120000 << 3;
+        QTest::addRow("levels 16, 120000 voxels in an eighth") << 16 << 120000 << 3;
+        QTest::addRow("levels 21, 120000 voxels in a sixteenth") << 21 << 120000 << 4;
+    }
+    void fineDistancesMatchTheMap()
+    {
+        // Each fine cube's distance against a model: the smallest r (capped
+        // at kMaxFineDistance) for which the cubes within r of it on every
+        // axis (clipped to the grid) hold a solid one, counted with a summed
+        // volume table of the fine map's bits; the rule of when the
+        // distances exist, their layout and their bytes in bytes().
+        QFETCH(int, levels);
+        QFETCH(int, voxels);
+        QFETCH(int, region);
+        Octree t(levels);
+        const std::int64_t n = t.size();
+        std::vector<Index3> batch = voxelsInSlab(
+            levels, voxels, region, std::uint64_t(levels) * 7919 + std::uint64_t(voxels) + std::uint64_t(region));
+        batch.push_back({n - 1, n - 1, n - 1}); // a lone voxel in the far corner
+        batch.push_back({n / 2, 0, n - 1});     // and one on an edge
+        t.setSolid(batch);
+        const OctreeSnapshot s(t);
+        const std::size_t rest = bytesBesideTheMaps(s);
+        const bool exists = !s.fineRows().empty() && rest >= (std::size_t{2} << 20);
+        QCOMPARE(!s.fineDistances().empty(), exists);
+        if (!exists) {
+            QVERIFY2(levels < 10 || voxels != 120000, qPrintable(QString::number(rest)));
+            QVERIFY2(voxels != 20000 || levels != 10 || !s.fineRows().empty(), "the 20000-voxel scene has a fine map");
+            return;
+        }
+        QVERIFY2(voxels == 120000, qPrintable(QString::number(rest)));
+        QCOMPARE(s.fineDistances().size(), std::size_t{128} << 10);
+        constexpr int side = 64;
+        const std::span<const std::uint64_t> rows = s.fineRows();
+        // sum[(z * 65 + y) * 65 + x]: solid cubes in [0, x) x [0, y) x [0, z).
+        std::vector<std::int32_t> sum(std::size_t(side + 1) * (side + 1) * (side + 1), 0);
+        const auto at = [&](std::int64_t x, std::int64_t y, std::int64_t z) -> std::int32_t& {
+            return sum[std::size_t((z * (side + 1) + y) * (side + 1) + x)];
+        };
+        for (int z = 1; z <= side; ++z)
+            for (int y = 1; y <= side; ++y)
+                for (int x = 1; x <= side; ++x)
+                    at(x, y, z) = std::int32_t((rows[std::size_t(((z - 1) << 6) | (y - 1))] >> (x - 1)) & 1u) +
+                                  at(x - 1, y, z) + at(x, y - 1, z) + at(x, y, z - 1) - at(x - 1, y - 1, z) -
+                                  at(x - 1, y, z - 1) - at(x, y - 1, z - 1) + at(x - 1, y - 1, z - 1);
+        const auto solidIn = [&](std::int64_t x0, std::int64_t y0, std::int64_t z0, std::int64_t x1, std::int64_t y1,
+                                 std::int64_t z1) { // inclusive, clipped to the grid
+            x0 = std::max<std::int64_t>(x0, 0), y0 = std::max<std::int64_t>(y0, 0), z0 = std::max<std::int64_t>(z0, 0);
+            x1 = std::min<std::int64_t>(x1, side - 1) + 1, y1 = std::min<std::int64_t>(y1, side - 1) + 1;
+            z1 = std::min<std::int64_t>(z1, side - 1) + 1;
+            return at(x1, y1, z1) - at(x0, y1, z1) - at(x1, y0, z1) - at(x1, y1, z0) + at(x0, y0, z1) + at(x0, y1, z0) +
+                       at(x1, y0, z0) - at(x0, y0, z0) >
+                   0;
+        };
+        int far = 0;
+        for (int z = 0; z < side; ++z)
+            for (int y = 0; y < side; ++y)
+                for (int x = 0; x < side; ++x) {
+                    unsigned expected = OctreeSnapshot::kMaxFineDistance;
+                    for (int r = 0; r < OctreeSnapshot::kMaxFineDistance; ++r)
+                        if (solidIn(x - r, y - r, z - r, x + r, y + r, z + r)) {
+                            expected = unsigned(r);
+                            break;
+                        }
+                    far += expected >= 2;
+                    const unsigned got = s.fineDistance(std::uint32_t(x), std::uint32_t(y), std::uint32_t(z));
+                    if (got != expected)
+                        QFAIL(qPrintable(QStringLiteral("cube (%1 %2 %3): distance %4, expected %5")
+                                             .arg(x)
+                                             .arg(y)
+                                             .arg(z)
+                                             .arg(got)
+                                             .arg(expected)));
+                    const std::size_t i = std::size_t(x | (y << 6) | (z << 12));
+                    QCOMPARE(unsigned(s.fineDistances()[i >> 1] >> ((i & 1u) * 4u)) & 15u, got);
+                }
+        QVERIFY2(far > 20000, qPrintable(QString::number(far))); // a scene with room to leap
         QVERIFY(OctreeSnapshot(t) == s);
     }
 

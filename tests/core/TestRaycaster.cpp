@@ -277,6 +277,51 @@ bool anyLeafIn(const std::vector<Box>& leaves, const Box& box)
     });
 }
 
+/// A model of Raycaster's leap through empty space (see
+/// OctreeSnapshot::fineDistances()) for a ray with an infinite maxT: the
+/// ray clipped to the grid, then, while the fine cube holding its point
+/// lies 2 cubes or more from a solid one (distance D), moved to where it
+/// leaves the cubes within D - 1 of it. Returns the leaps; `through` says
+/// whether they took the ray out of the grid (a miss decided by them).
+int leapsOf(const OctreeSnapshot& s, const LocalRay& ray, bool& through)
+{
+    through = false;
+    const double size = double(s.size());
+    double t = 0.0, tExit = kInf;
+    for (int a = 0; a < 3; ++a) {
+        if (ray.parallel(a)) {
+            if (!(ray.origin()[a] >= 0.0 && ray.origin()[a] < size))
+                return 0;
+            continue;
+        }
+        const double t0 = ray.crossing(a, 0), t1 = ray.crossing(a, s.size());
+        t = std::max(t, std::min(t0, t1));
+        tExit = std::min(tExit, std::max(t0, t1));
+    }
+    if (!(t < tExit) || s.fineDistances().empty())
+        return 0;
+    const int cube = s.fineLevel();
+    int leaps = 0;
+    while (t < tExit) {
+        std::int64_t c[3];
+        for (int a = 0; a < 3; ++a) {
+            const double p = ray.origin()[a] + t * ray.direction()[a];
+            c[a] = std::clamp<std::int64_t>(std::int64_t(std::floor(std::max(p, 0.0))) >> cube, 0, 63);
+        }
+        const int d = int(s.fineDistance(std::uint32_t(c[0]), std::uint32_t(c[1]), std::uint32_t(c[2])));
+        if (d < 2)
+            return leaps;
+        double next = kInf;
+        for (int a = 0; a < 3; ++a)
+            if (!ray.parallel(a))
+                next = std::min(next, ray.crossing(a, (ray.step(a) > 0 ? c[a] + d : c[a] - d + 1) << cube));
+        t = next;
+        ++leaps;
+    }
+    through = true;
+    return leaps;
+}
+
 /// The check most tests here end with: every ray cast by castMany and by
 /// castLocal (one cursor for all of them, as a caller would), both answers
 /// bit for bit the brute force's, and both taking the same number of steps.
@@ -1749,6 +1794,116 @@ private slots:
         }
         QVERIFY2(hits > 150 && byFine > 50,
                  qPrintable(QStringLiteral("%1 hits, %2 decided by the fine map").arg(hits).arg(byFine)));
+    }
+
+    void leapsThroughEmptySpace_data() { addLevelRows({10, 12, 16, kMaxLevels}); }
+    void leapsThroughEmptySpace()
+    {
+        // A snapshot with fine cube distances (2 MiB and more: random voxels
+        // in a slab) and empty space above it holding lone voxels and a full
+        // node: rays from anywhere in the grid and from outside it, infinite
+        // or to the grid's edge (the walks from the root, which leap), aimed
+        // at the lone targets (their first entry, exactly or an ulp either
+        // side, as the end of rays from outside), along lattice directions
+        // and with zero components from fine cube planes. castLocal and
+        // castMany give the brute force's hits and take the same steps; an
+        // infinite ray takes at least the model's leaps (leapsOf()), exactly
+        // those when they carry it out of the grid, and many rays leap.
+        QFETCH(int, levels);
+        std::mt19937_64 rng(4400 + std::uint64_t(levels));
+        Octree t(levels);
+        const std::int64_t n = t.size();
+        std::uniform_int_distribution<std::int64_t> coord(0, n - 1), slab(0, (n >> 3) - 1), upper(n / 2, n - 1);
+        std::vector<Index3> batch;
+        for (int i = 0; i < 120000; ++i)
+            batch.push_back({coord(rng), coord(rng), slab(rng)});
+        std::vector<Index3> targets = {{n - 1, n - 1, n - 1}, {0, n - 1, n - 1}, {n / 2, n / 2, n / 2}};
+        for (int i = 0; i < 12; ++i)
+            targets.push_back({coord(rng), coord(rng), upper(rng)});
+        for (const Index3& v : targets)
+            batch.push_back(v);
+        t.setSolid(batch);
+        const std::int64_t fullSide = std::int64_t{1} << (levels - 7); // a full node of half a fine cube
+        const Index3 fullMin{n / 4 - n / 4 % fullSide, n / 2 + fullSide, 3 * n / 4};
+        t.fillBox({fullMin, {fullMin.x + fullSide - 1, fullMin.y + fullSide - 1, fullMin.z + fullSide - 1}});
+        targets.push_back(fullMin);
+        const OctreeSnapshot snap(t);
+        QVERIFY2(!snap.fineDistances().empty(), qPrintable(QString::number(snap.bytes())));
+        const std::vector<Box> leaves = leafBoxes(t);
+        const int fine = snap.fineLevel();
+        const double size = double(n);
+        std::normal_distribution<double> g;
+        std::uniform_real_distribution<double> unit(0.0, 1.0);
+        const auto inGrid = [&] { return glm::dvec3(unit(rng), unit(rng), unit(rng)) * size; };
+        const auto outside = [&] {
+            glm::dvec3 o = inGrid();
+            const int a = int(rng() % 3);
+            o[a] = rng() % 2 ? -unit(rng) * size : size + unit(rng) * size;
+            return o;
+        };
+        const auto gridEnd = [&](const LocalRay& r) {
+            double e = kInf;
+            for (int a = 0; a < 3; ++a)
+                if (!r.parallel(a))
+                    e = std::min(e, r.crossing(a, r.step(a) > 0 ? n : 0));
+            return e;
+        };
+        std::vector<LocalRay> rays;
+        std::vector<double> maxT;
+        for (int i = 0; i < 1000; ++i) {
+            const int kind = int(rng() % 5);
+            glm::dvec3 o = kind == 3 ? outside() : inGrid();
+            glm::dvec3 d{g(rng), g(rng), g(rng)};
+            double end = kInf;
+            if (kind == 0 || kind == 3) { // aimed at a lone target
+                const Index3 v = targets[std::size_t(rng() % targets.size())];
+                d = glm::dvec3(double(v.x), double(v.y), double(v.z)) + glm::dvec3(unit(rng), unit(rng), unit(rng)) - o;
+            } else if (kind == 1) { // a lattice direction or zero components, from a fine cube plane
+                static constexpr int kDirs[][3] = {{1, 0, 0},  {0, -1, 0}, {0, 0, 1}, {1, 1, 0},
+                                                   {1, -1, 1}, {-1, 1, 1}, {2, 1, 0}, {-1, -1, -1}};
+                const auto& l = kDirs[rng() % 8];
+                d = {double(l[0]), double(l[1]), double(l[2])};
+                for (int a = 0; a < 3; ++a)
+                    if (rng() % 2)
+                        o[a] = double((std::int64_t(o[a]) >> fine) << fine);
+            }
+            if (d == glm::dvec3(0.0))
+                d = {0.0, 0.0, 1.0};
+            const LocalRay ray(o, d);
+            if (kind == 2) {
+                end = gridEnd(ray); // the bench's whole-grid rays
+            } else if (kind == 3 && rng() % 2) {
+                if (const auto first = bruteForceLeaves(leaves, ray, kInf)) {
+                    end = first->t;
+                    if (rng() % 2)
+                        end = rng() % 2 ? std::nextafter(end, kInf) : std::nextafter(end, 0.0);
+                }
+            }
+            rays.push_back(ray);
+            maxT.push_back(end);
+        }
+        const auto check = castBothAgainstBruteForce(snap, leaves, rays, maxT);
+        QVERIFY2(check.failure.isEmpty(), qPrintable(check.failure));
+        int hits = 0, leaping = 0, leftByLeaps = 0;
+        for (std::size_t i = 0; i < rays.size(); ++i) {
+            hits += check.expected[i].has_value();
+            if (maxT[i] != kInf)
+                continue;
+            bool through = false;
+            const int leaps = leapsOf(snap, rays[i], through);
+            leaping += leaps > 0;
+            const QString what = QStringLiteral("ray %1: %2 steps, %3 leaps").arg(i).arg(check.steps[i]).arg(leaps);
+            QVERIFY2(check.steps[i] >= std::uint64_t(leaps), qPrintable(what));
+            if (through) {
+                ++leftByLeaps;
+                QVERIFY2(!check.expected[i] && check.steps[i] == std::uint64_t(leaps), qPrintable(what));
+            }
+        }
+        QVERIFY2(hits > 100 && leaping > 200 && leftByLeaps > 50,
+                 qPrintable(QStringLiteral("%1 hits, %2 rays leaping, %3 out of the grid by leaps")
+                                .arg(hits)
+                                .arg(leaping)
+                                .arg(leftByLeaps)));
     }
 
     void castManyChecksItsSpans()

@@ -23,7 +23,9 @@
 //   densities, plus 128 KiB for the dense top table of trees of 8 levels or
 //   more, plus the ray index's wide nodes, see WideNode, plus a coarse
 //   occupancy map of 2 or 8 KiB, see coarseRows(), and on snapshots of
-//   512 KiB or more where it helps a fine one of 32 KiB, see fineRows()).
+//   512 KiB or more where it helps a fine one of 32 KiB, see fineRows(),
+//   and from 2 MiB on the fine cubes' distances, 128 KiB, see
+//   fineDistance()).
 // Thread safety: all functions are const and may run concurrently; a
 // Cursor belongs to one thread.
 
@@ -177,6 +179,26 @@ public:
     int fineSideBits() const { return mFineSideBits; }
     std::span<const std::uint64_t> fineRows() const { return mFine; }
     std::uint64_t fineSolidCubes() const { return mFineSolid; }
+    /// The fine map's cubes' distances, for Raycaster's leaps through empty
+    /// space: fineDistance(x, y, z) is the Chebyshev distance, in cubes, from
+    /// fine cube (x, y, z) to the nearest solid one (0 for a solid cube, 1
+    /// beside one), capped at kMaxFineDistance; cubes outside the grid count
+    /// as empty. So every cube within fineDistance() - 1 of it on each axis
+    /// holds nothing solid. Stored as 4 bits per cube, two cubes a byte (cube
+    /// index x | y << 6 | z << 12, the even one in the low half):
+    /// fineDistances() is 128 KiB.
+    /// Invariant: it exists exactly when the fine map does and the rest of
+    /// the snapshot (without the maps) takes 2 MiB or more, so that it stays
+    /// under 1/16 of it; otherwise fineDistances() is empty. Included in
+    /// bytes(); a pure function of the solid voxels, like the rest.
+    static constexpr int kMaxFineDistance = 15;
+    std::span<const std::uint8_t> fineDistances() const { return mFineDistance; }
+    /// @note fineDistances() must not be empty; x, y, z in [0, 64).
+    unsigned fineDistance(std::uint32_t x, std::uint32_t y, std::uint32_t z) const
+    {
+        const std::uint32_t i = x | (y << kFineSideBits) | (z << (2 * kFineSideBits));
+        return unsigned(mFineDistance[i >> 1] >> ((i & 1u) * 4u)) & 15u;
+    }
 
     friend bool operator==(const OctreeSnapshot&, const OctreeSnapshot&) = default;
 
@@ -243,6 +265,9 @@ private:
     int mFineSideBits = 0;
     std::uint64_t mFineSolid = 0;
     std::vector<std::uint64_t> mFine;
+    /// The fine cubes' distances (see fineDistances()), built from mFine.
+    std::vector<std::uint8_t> mFineDistance;
+    void buildFineDistances();
     void buildCoarse(const std::vector<std::vector<std::uint64_t>>& lists);
     /// Fills rows with the map of 2^sideBits cubes per axis; returns its bits set.
     std::uint64_t buildMap(const std::vector<std::vector<std::uint64_t>>& lists, int sideBits,

@@ -47,7 +47,15 @@
 // 2^(coarse level + 1) - 6 voxels) are looked up in the snapshot's coarse occupancy map
 // (OctreeSnapshot::coarseRows()) and, if that cannot rule them out, its
 // fine one (fineRows(), on big sparse snapshots): nothing solid there is a
-// miss with no walk at all (castLocalBesideSolid skips that test). The
+// miss with no walk at all (castLocalBesideSolid skips that test). A walk
+// from the root (a ray the walk clips to the grid: infinite, reaching
+// outside it, or from outside) on a snapshot with fine cube distances
+// (OctreeSnapshot::fineDistances(), big sparse scenes) first leaps through
+// empty space: while the fine cube under the ray's point lies D >= 2 cubes
+// from any solid one, the ray moves to where it leaves the cubes within
+// D - 1 of it (one crossing time per axis, each leap counted as one node
+// visited), and the exact walk starts there, as for a ray entering the
+// grid at that time, so every hit stays bit for bit the same. The
 // single-ray walk prefetches the first bricks of every level-4 node it
 // enters (they are contiguous), so that the descent into one overlaps the
 // steps before it. On the live tree each step is a probe resumed from the
