@@ -241,6 +241,8 @@ Octree::Cursor& Octree::Cursor::operator=(const Cursor& other)
         mValid = other.mValid;
         mKnown = other.mKnown;
         mIdx = other.mIdx;
+        mEditKey = kNoBrick;
+        mEditBrick = nullptr;
         mCache = nullptr; // the copy keeps its own storage, disarmed
         mCacheFirst = nullptr;
         mDescents = 0;
@@ -256,6 +258,7 @@ void Octree::prepare(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t 
         c.mValid = mTop;
         c.mKnown = mTop;
         c.mIdx[std::size_t(mTop)] = 0;
+        c.mEditKey = kNoBrick; // its word may have moved since
         c.mCache = nullptr;
         c.mCacheFirst = nullptr;
         c.mDescents = 0;
@@ -329,6 +332,7 @@ void Octree::refreshBricksNear(Cursor& c, std::uint32_t x, std::uint32_t y, std:
     static_assert(brickKey(4, 8, 12) == (std::uint64_t{1} << 2 | std::uint64_t{2} << 23 | std::uint64_t{3} << 44));
     static_assert(brickKey(3, 3, 3) == 0 && (brickKey(~0u >> 11, ~0u >> 11, ~0u >> 11) >> 63) == 0);
     static_assert(kSiblingKeys[7] == brickKey(4, 4, 4));
+    static_assert(packedBrickBitsAgree());
     // Only the children mMovedBricks names moved or vanished.
     const bool stored = c.mValid <= 3; // the level-3 node is still on the cursor's path
     const std::uint64_t r = stored ? pool(3)[c.mIdx[3]] : 0;
@@ -821,6 +825,7 @@ void Octree::setSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_
     if (!inBounds(x, y, z))
         throwOutOfRange(x, y, z, size());
     const auto ux = std::uint32_t(x), uy = std::uint32_t(y), uz = std::uint32_t(z);
+    c.mEditKey = kNoBrick; // the edits below may move its word
     if (c.mGeneration == mGeneration && c.mCache) {
         // The common case, a brick to create or one the brick cache missed
         // under a level-3 node the cursor knows: the lean path.

@@ -1260,6 +1260,117 @@ private slots:
         compareAfterEdits(t, levels, m, {&a, &b});
     }
 
+    void editsResumeTheLastCachedBrick_data() { addLevelRows({2, 3, 4, 8, 9, 10, kMaxLevels}); }
+    void editsResumeTheLastCachedBrick()
+    {
+        // setSolid's inline path keeps the brick it last found in the brick
+        // cache (its key and its word) and edits it again after one key
+        // comparison. That word moves when a brick is inserted before it in
+        // its level-3 node's block, or the block moves, or the pool grows:
+        // by this cursor's own slow edits, or by another cursor's, after
+        // which this cursor may take the new generation through a query.
+        // Cursor a scans rows of a region at the far corner (off the 8-grid
+        // for odd levels; so its cache arms and most edits resume the last
+        // brick), and in between: cursor b creates a brick before a's last
+        // one and a reads elsewhere, then edits that brick again; a itself
+        // creates such a brick, then edits its last one; a edits another
+        // tree and comes back; edits through the tree; a edits voxels
+        // outside the grid whose packed keys alias its last brick's (x or y
+        // beyond 21 bits, or negative: must throw, changing nothing). Each
+        // edit checked through a fresh cursor, probes against a fresh
+        // cursor's, then both trees against the model and a direct build.
+        QFETCH(int, levels);
+        Octree t(levels), other(levels);
+        const std::int64_t n = t.size(), span = std::min<std::int64_t>(n, 32);
+        const std::int64_t base = std::max<std::int64_t>(0, n - span - 4 * (levels % 2));
+        std::mt19937_64 rng(std::uint64_t(levels) * 6151 + 7);
+        const auto pick = [&](std::int64_t range) { return std::int64_t(rng() % std::uint64_t(range)); };
+        Model m, otherModel;
+        Octree::Cursor a, b;
+        const auto edit = [&](Octree::Cursor* c, const Key& k, bool solid) {
+            editBoth(t, m, c, k, solid);
+            QCOMPARE(t.isSolid(std::get<0>(k), std::get<1>(k), std::get<2>(k)), solid); // a fresh cursor
+        };
+        // A voxel of the brick of child `child` of the level-3 node holding k.
+        const auto inSibling = [&](const Key& k, unsigned child) {
+            const auto at = [&](std::int64_t v, unsigned bit) {
+                return std::min(n - 1, (v & ~std::int64_t{7}) + 4 * std::int64_t(bit) + pick(4));
+            };
+            return Key{at(std::get<0>(k), child & 1u), at(std::get<1>(k), (child >> 1) & 1u),
+                       at(std::get<2>(k), child >> 2)};
+        };
+        const auto childOf = [](const Key& k) {
+            return unsigned(((std::get<0>(k) >> 2) & 1) | (((std::get<1>(k) >> 2) & 1) << 1) |
+                            (((std::get<2>(k) >> 2) & 1) << 2));
+        };
+        const auto sameBrick = [&](const Key& k) {
+            const auto at = [&](std::int64_t v) { return std::min(n - 1, (v & ~std::int64_t{3}) + pick(4)); };
+            return Key{at(std::get<0>(k)), at(std::get<1>(k)), at(std::get<2>(k))};
+        };
+        Key last{base, base, base};
+        int resumed = 0, outside = 0;
+        for (int row = 0; row < 1500; ++row) {
+            // A run along x of a random row, 60% solid (bricks mostly partial).
+            const std::int64_t y = base + pick(span), z = base + pick(span), x0 = base + pick(span);
+            for (std::int64_t x = x0; x < std::min(n, x0 + 4 + pick(12)); ++x) {
+                last = {x, y, z};
+                edit(&a, last, rng() % 5 < 3);
+            }
+            const int r = int(rng() % 100);
+            if (r < 30) {
+                // b inserts a brick before a's last one (its word moves), a
+                // takes the new generation through a read elsewhere.
+                edit(&b, inSibling(last, childOf(last) == 0 ? 1u + unsigned(pick(7)) : unsigned(pick(childOf(last)))),
+                     true);
+                const Key elsewhere{base + pick(span), base + pick(span), base + pick(span)};
+                QCOMPARE(isSolidAt(t, a, elsewhere), m.count(elsewhere) == 1);
+                edit(&a, sameBrick(last), rng() % 2 == 0);
+                ++resumed;
+            } else if (r < 55) {
+                // a inserts (or removes) a sibling brick itself, then edits its last brick.
+                edit(&a, inSibling(last, unsigned(pick(8))), rng() % 4 != 0);
+                edit(&a, sameBrick(last), rng() % 2 == 0);
+                ++resumed;
+            } else if (r < 65) {
+                // a on another tree, then back.
+                const Key k{pick(n), pick(n), pick(n)};
+                other.setSolid(a, std::get<0>(k), std::get<1>(k), std::get<2>(k), true);
+                otherModel.insert(k);
+                edit(&a, sameBrick(last), rng() % 2 == 0);
+            } else if (r < 75) {
+                edit(nullptr, sameBrick(last), rng() % 2 == 0);
+                edit(&a, sameBrick(last), rng() % 2 == 0);
+            } else if (r < 85) {
+                // Outside the grid, aliasing the last brick's key.
+                const auto [x, y2, z2] = sameBrick(last);
+                const std::int64_t far = std::int64_t{1} << 21;
+                for (const Key& k : {Key{x + far, y2, z2}, Key{x, y2 + far, z2}, Key{x - far, y2, z2},
+                                     Key{x + 2 * far, y2, z2 - far}}) {
+                    try {
+                        t.setSolid(a, std::get<0>(k), std::get<1>(k), std::get<2>(k), true);
+                        QFAIL("setSolid outside the grid did not throw");
+                    } catch (const Error& e) {
+                        QCOMPARE(e.kind(), Error::Kind::OutOfRange);
+                    }
+                    ++outside;
+                }
+                QCOMPARE(t.solidVoxelCount(), std::uint64_t(m.size()));
+                QCOMPARE(isSolidAt(t, a, last), m.count(last) == 1);
+            }
+            const auto [p, q] = probeWithFresh(t, a, sameBrick(last));
+            QCOMPARE(p.solid, q.solid);
+            QCOMPARE(p.level, q.level);
+            if (row % 500 == 499) {
+                QVERIFY(t.validate());
+                QCOMPARE(t.solidVoxelCount(), std::uint64_t(m.size()));
+                QVERIFY(toModel(t) == m);
+            }
+        }
+        QVERIFY(resumed > 500 && outside > 400);
+        compareAfterEdits(t, levels, m, {&a, &b});
+        compareAfterEdits(other, levels, otherModel, {&a});
+    }
+
     void bricksOverBudgetLoseNothing()
     {
         // Bricks created by a cursor under level-3 nodes it knows, until

@@ -144,6 +144,18 @@ public:
         std::uint64_t mNodeMask = ~std::uint64_t{0} << kBrickLevel;
         const std::uint64_t* mNodeWord = &kNoneSolid;
         std::uint64_t* mNodeBrick = nullptr;
+        /// The brick setSolid's inline path last found in the brick cache:
+        /// its key brickKey() (kNoBrick: none; never a key outside the
+        /// grid, whose keys are only compared once inBounds) and its word in
+        /// pool(2), so that the next edits of that brick (3 of 4 voxels of
+        /// a scan along x) skip the cache's slot and entry: one comparison.
+        /// True while mGeneration is current: only the inline edit path
+        /// sets it, from a cache entry; prepare resets it when the cursor
+        /// takes a new generation, and setSolidSlow before any edit of this
+        /// cursor that may move bricks (the only edits that leave the
+        /// cursor's generation current; other edits change the tree's).
+        std::uint64_t mEditKey = kNoBrick;
+        std::uint64_t* mEditBrick = nullptr;
         /// The path: mIdx[mValid..mKnown] are the stored ancestors of (mX,
         /// mY, mZ), the voxel of the last descent: mValid is the lowest,
         /// mKnown the highest (below mTop when the descent started from the
@@ -215,15 +227,22 @@ public:
     }
     void setSolid(Cursor& cursor, std::int64_t x, std::int64_t y, std::int64_t z, bool solid)
     {
-        // Fast paths, inline, as in isSolidAt: a partial brick the cache
-        // holds, or the brick the cursor stands on, that stays partial. All
-        // in 64 bits (see isSolidAt).
+        // Fast paths, inline, as in isSolidAt: the brick the last inline
+        // edit found in the cache (mEditKey), a partial brick the cache
+        // holds (which becomes mEditKey), or the brick the cursor stands
+        // on, that stays partial. All in 64 bits (see isSolidAt).
         if (cursor.mGeneration == mGeneration) {
             const auto ox = std::uint64_t(x), oy = std::uint64_t(y), oz = std::uint64_t(z);
+            const bool inside = ((ox | oy | oz) & mOutside) == 0;
+            const std::uint64_t packed = packedVoxel(ox, oy, oz); // exact inside only
+            const std::uint64_t key = packed & kBrickKeyMask;
             std::uint64_t* w;
-            if (cursor.mCache && ((ox | oy | oz) & mOutside) == 0 &&
-                brickEntry(*cursor.mCache, brickKey(ox, oy, oz)).key == brickKey(ox, oy, oz)) {
-                w = brickOf(brickEntry(*cursor.mCache, brickKey(ox, oy, oz)));
+            if (inside && key == cursor.mEditKey) {
+                w = cursor.mEditBrick;
+            } else if (inside && cursor.mCache && brickEntry(*cursor.mCache, key).key == key) {
+                w = brickOf(brickEntry(*cursor.mCache, key));
+                cursor.mEditKey = key;
+                cursor.mEditBrick = w;
             } else if ((((ox ^ cursor.mNodeX) | (oy ^ cursor.mNodeY) | (oz ^ cursor.mNodeZ)) >> kBrickLevel) == 0 &&
                        cursor.mNodeBrick) {
                 w = cursor.mNodeBrick;
@@ -231,7 +250,7 @@ public:
                 setSolidSlow(cursor, x, y, z, solid);
                 return;
             }
-            const std::uint64_t m = std::uint64_t{1} << ((ox & 3u) | ((oy & 3u) << 2) | ((oz & 3u) << 4)); // brickBit
+            const std::uint64_t m = std::uint64_t{1} << packedBrickBit(packed);
             const std::uint64_t before = *w, after = solid ? (before | m) : (before & ~m);
             if (after == before)
                 return;
@@ -449,9 +468,37 @@ private:
         ((std::uint64_t{1} << 21) - 4) * (1 | std::uint64_t{1} << 21 | std::uint64_t{1} << 42);
     static constexpr std::uint64_t brickKey(std::uint64_t x, std::uint64_t y, std::uint64_t z)
     {
-        return (x | (y << 21) | (z << 42)) & kBrickKeyMask;
+        return packedVoxel(x, y, z) & kBrickKeyMask;
+    }
+    /// The voxel as brickKey packs it, before the mask: x | y << 21 | z << 42
+    /// (exact inside the grid: 21 bits per axis).
+    static constexpr std::uint64_t packedVoxel(std::uint64_t x, std::uint64_t y, std::uint64_t z)
+    {
+        return x | (y << 21) | (z << 42);
     }
     static_assert(kMaxLevels <= 21, "brick keys hold 21 bits per axis");
+    /// brickBit of a packed voxel inside the grid: its three 2-bit fields
+    /// (bits 0-1, 21-22, 42-43) moved by one multiply to bits 58-59, 60-61
+    /// and 62-63 (the other products land below bit 43 or above bit 63,
+    /// with no carry into bit 58), so an and, a multiply and a shift
+    /// instead of three ands, two shifts and two ors.
+    static constexpr std::uint64_t kBrickBitFields = 3 | std::uint64_t{3} << 21 | std::uint64_t{3} << 42;
+    static constexpr std::uint64_t kBrickBitGather =
+        std::uint64_t{1} << 58 | std::uint64_t{1} << 39 | std::uint64_t{1} << 20;
+    static constexpr unsigned packedBrickBit(std::uint64_t packed)
+    {
+        return unsigned(((packed & kBrickBitFields) * kBrickBitGather) >> 58);
+    }
+    static constexpr bool packedBrickBitsAgree()
+    {
+        for (std::uint32_t high : {0u, 4u, (1u << 21) - 4})
+            for (unsigned bit = 0; bit < 64; ++bit) {
+                const std::uint32_t x = high | (bit & 3u), y = (high ^ 8u) | ((bit >> 2) & 3u), z = high | (bit >> 4);
+                if (packedBrickBit(packedVoxel(x, y, z)) != bit || brickBit(x, y, z) != bit)
+                    return false;
+            }
+        return true;
+    } // (asserted in Octree.cpp, where the class is complete)
     /// Entry of the brick of key brickKey(..) in the cache: slot bx ^ by << 6
     /// ^ bz << 3 in the low 12 bits (and the brick coordinates' high bits
     /// folded in), so bricks next to each other along x share cache lines of
