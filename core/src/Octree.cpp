@@ -241,8 +241,6 @@ Octree::Cursor& Octree::Cursor::operator=(const Cursor& other)
         mValid = other.mValid;
         mKnown = other.mKnown;
         mIdx = other.mIdx;
-        mEditKey = kNoBrick;
-        mEditBrick = nullptr;
         mCache = nullptr; // the copy keeps its own storage, disarmed
         mCacheFirst = nullptr;
         mDescents = 0;
@@ -258,7 +256,6 @@ void Octree::prepare(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t 
         c.mValid = mTop;
         c.mKnown = mTop;
         c.mIdx[std::size_t(mTop)] = 0;
-        c.mEditKey = kNoBrick; // its word may have moved since
         c.mCache = nullptr;
         c.mCacheFirst = nullptr;
         c.mDescents = 0;
@@ -825,7 +822,6 @@ void Octree::setSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_
     if (!inBounds(x, y, z))
         throwOutOfRange(x, y, z, size());
     const auto ux = std::uint32_t(x), uy = std::uint32_t(y), uz = std::uint32_t(z);
-    c.mEditKey = kNoBrick; // the edits below may move its word
     if (c.mGeneration == mGeneration && c.mCache) {
         // The common case, a brick to create or one the brick cache missed
         // under a level-3 node the cursor knows: the lean path.

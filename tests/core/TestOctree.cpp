@@ -1260,18 +1260,21 @@ private slots:
         compareAfterEdits(t, levels, m, {&a, &b});
     }
 
-    void editsResumeTheLastCachedBrick_data() { addLevelRows({2, 3, 4, 8, 9, 10, kMaxLevels}); }
-    void editsResumeTheLastCachedBrick()
+    void editsOfBricksThatMove_data() { addLevelRows({2, 3, 4, 8, 9, 10, kMaxLevels}); }
+    void editsOfBricksThatMove()
     {
-        // setSolid's inline path keeps the brick it last found in the brick
-        // cache (its key and its word) and edits it again after one key
-        // comparison. That word moves when a brick is inserted before it in
-        // its level-3 node's block, or the block moves, or the pool grows:
-        // by this cursor's own slow edits, or by another cursor's, after
-        // which this cursor may take the new generation through a query.
+        // setSolid's inline path edits bricks through the addresses of the
+        // cursor's brick cache (the bit from the packed voxel: one multiply).
+        // A brick's word moves when a brick is inserted before it in its
+        // level-3 node's block, or the block moves, or the pool grows: by
+        // this cursor's own slow edits, or by another cursor's, after which
+        // this cursor may take the new generation through a query. (A
+        // cursor that also kept the last brick its inline edits found, to
+        // skip the cache's slot, was tried and dropped: see the bench
+        // README, octree9; these cases are the ones it had to survive.)
         // Cursor a scans rows of a region at the far corner (off the 8-grid
-        // for odd levels; so its cache arms and most edits resume the last
-        // brick), and in between: cursor b creates a brick before a's last
+        // for odd levels; so its cache arms and most edits are cache hits),
+        // and in between: cursor b creates a brick before a's last
         // one and a reads elsewhere, then edits that brick again; a itself
         // creates such a brick, then edits its last one; a edits another
         // tree and comes back; edits through the tree; a edits voxels

@@ -144,18 +144,6 @@ public:
         std::uint64_t mNodeMask = ~std::uint64_t{0} << kBrickLevel;
         const std::uint64_t* mNodeWord = &kNoneSolid;
         std::uint64_t* mNodeBrick = nullptr;
-        /// The brick setSolid's inline path last found in the brick cache:
-        /// its key brickKey() (kNoBrick: none; never a key outside the
-        /// grid, whose keys are only compared once inBounds) and its word in
-        /// pool(2), so that the next edits of that brick (3 of 4 voxels of
-        /// a scan along x) skip the cache's slot and entry: one comparison.
-        /// True while mGeneration is current: only the inline edit path
-        /// sets it, from a cache entry; prepare resets it when the cursor
-        /// takes a new generation, and setSolidSlow before any edit of this
-        /// cursor that may move bricks (the only edits that leave the
-        /// cursor's generation current; other edits change the tree's).
-        std::uint64_t mEditKey = kNoBrick;
-        std::uint64_t* mEditBrick = nullptr;
         /// The path: mIdx[mValid..mKnown] are the stored ancestors of (mX,
         /// mY, mZ), the voxel of the last descent: mValid is the lowest,
         /// mKnown the highest (below mTop when the descent started from the
@@ -227,22 +215,17 @@ public:
     }
     void setSolid(Cursor& cursor, std::int64_t x, std::int64_t y, std::int64_t z, bool solid)
     {
-        // Fast paths, inline, as in isSolidAt: the brick the last inline
-        // edit found in the cache (mEditKey), a partial brick the cache
-        // holds (which becomes mEditKey), or the brick the cursor stands
-        // on, that stays partial. All in 64 bits (see isSolidAt).
+        // Fast paths, inline, as in isSolidAt: a partial brick the cache
+        // holds, or the brick the cursor stands on, that stays partial. All
+        // in 64 bits (see isSolidAt); the brick bit from the packed voxel.
         if (cursor.mGeneration == mGeneration) {
             const auto ox = std::uint64_t(x), oy = std::uint64_t(y), oz = std::uint64_t(z);
             const bool inside = ((ox | oy | oz) & mOutside) == 0;
             const std::uint64_t packed = packedVoxel(ox, oy, oz); // exact inside only
             const std::uint64_t key = packed & kBrickKeyMask;
             std::uint64_t* w;
-            if (inside && key == cursor.mEditKey) {
-                w = cursor.mEditBrick;
-            } else if (inside && cursor.mCache && brickEntry(*cursor.mCache, key).key == key) {
+            if (inside && cursor.mCache && brickEntry(*cursor.mCache, key).key == key) {
                 w = brickOf(brickEntry(*cursor.mCache, key));
-                cursor.mEditKey = key;
-                cursor.mEditBrick = w;
             } else if ((((ox ^ cursor.mNodeX) | (oy ^ cursor.mNodeY) | (oz ^ cursor.mNodeZ)) >> kBrickLevel) == 0 &&
                        cursor.mNodeBrick) {
                 w = cursor.mNodeBrick;
