@@ -329,6 +329,7 @@ void Octree::refreshBricksNear(Cursor& c, std::uint32_t x, std::uint32_t y, std:
     static_assert(brickKey(4, 8, 12) == (std::uint64_t{1} << 2 | std::uint64_t{2} << 23 | std::uint64_t{3} << 44));
     static_assert(brickKey(3, 3, 3) == 0 && (brickKey(~0u >> 11, ~0u >> 11, ~0u >> 11) >> 63) == 0);
     static_assert(kSiblingKeys[7] == brickKey(4, 4, 4));
+    static_assert(packedBrickBitsAgree());
     // Only the children mMovedBricks names moved or vanished.
     const bool stored = c.mValid <= 3; // the level-3 node is still on the cursor's path
     const std::uint64_t r = stored ? pool(3)[c.mIdx[3]] : 0;
