@@ -7,6 +7,7 @@
 #include <QTest>
 
 #include <functional>
+#include <initializer_list>
 #include <random>
 #include <vector>
 
@@ -54,20 +55,24 @@ struct Counts {
     }
 };
 
-/// The map tests' scenes: `voxels` random voxels of a tree of `levels`
-/// in the slab z < size >> region, drawn from an rng seeded `seed`.
-std::vector<Index3> voxelsInSlab(int levels, int voxels, int region, std::uint64_t seed)
+/// The map tests' scenes: a tree of `levels` with `voxels` random voxels
+/// in the slab z < size >> region (an rng seeded levels * seedScale +
+/// voxels + region draws them), and the voxels `extra`.
+Octree treeInSlab(int levels, int voxels, int region, std::uint64_t seedScale, std::initializer_list<Index3> extra)
 {
-    std::mt19937_64 rng(seed);
+    std::mt19937_64 rng(std::uint64_t(levels) * seedScale + std::uint64_t(voxels) + std::uint64_t(region));
     const std::int64_t n = nodeSize(levels);
     std::uniform_int_distribution<std::int64_t> coord(0, n - 1), zc(0, (n >> region) - 1);
     std::vector<Index3> batch;
     for (int i = 0; i < voxels; ++i)
         batch.push_back({coord(rng), coord(rng), zc(rng)});
-    return batch;
+    batch.insert(batch.end(), extra);
+    Octree t(levels);
+    t.setSolid(batch);
+    return t;
 }
 
-/// The columns of the rows of voxelsInSlab() scenes.
+/// The columns of the rows of treeInSlab() scenes.
 void addSlabColumns()
 {
     QTest::addColumn<int>("levels");
@@ -380,12 +385,9 @@ private slots:
         QFETCH(int, levels);
         QFETCH(int, voxels);
         QFETCH(int, region);
-        Octree t(levels);
-        const std::int64_t n = t.size();
-        std::vector<Index3> batch = voxelsInSlab(
-            levels, voxels, region, std::uint64_t(levels) * 131 + std::uint64_t(voxels) + std::uint64_t(region));
-        batch.push_back({n - 1, n - 1, (n >> region) - 1}); // the far corner's cube
-        t.setSolid(batch);
+        const std::int64_t n = nodeSize(levels);
+        Octree t =
+            treeInSlab(levels, voxels, region, 131, {{n - 1, n - 1, (n >> region) - 1}}); // + the far corner's cube
         if (levels >= 10) // full nodes over several fine cubes
             t.fillBox({{0, 0, 0}, {n / 32 - 1, n / 32 - 1, n / 64 - 1}});
         const OctreeSnapshot s(t);
@@ -455,13 +457,9 @@ private slots:
         QFETCH(int, levels);
         QFETCH(int, voxels);
         QFETCH(int, region);
-        Octree t(levels);
-        const std::int64_t n = t.size();
-        std::vector<Index3> batch = voxelsInSlab(
-            levels, voxels, region, std::uint64_t(levels) * 7919 + std::uint64_t(voxels) + std::uint64_t(region));
-        batch.push_back({n - 1, n - 1, n - 1}); // a lone voxel in the far corner
-        batch.push_back({n / 2, 0, n - 1});     // and one on an edge
-        t.setSolid(batch);
+        const std::int64_t n = nodeSize(levels);
+        // + a lone voxel in the far corner and one on an edge
+        const Octree t = treeInSlab(levels, voxels, region, 7919, {{n - 1, n - 1, n - 1}, {n / 2, 0, n - 1}});
         const OctreeSnapshot s(t);
         const std::size_t rest = bytesBesideTheMaps(s);
         const bool exists = !s.fineRows().empty() && rest >= (std::size_t{2} << 20);
