@@ -515,6 +515,39 @@ inline void prefetchBricks(const OctreeSnapshot& snap, const OctreeSnapshot::Wid
     __builtin_prefetch(reinterpret_cast<const void*>(b + 128));
 }
 
+/// The bit of frame f's current cell in the masks of its node, of `level`
+/// (a brick's voxels, at kBrickLevel, in brickBit order: kCellBit's upper half).
+inline std::uint64_t cellBitOf(const WideFrame& f, const Axes& ax, int level)
+{
+    const std::uint32_t cell = (f.ahead ^ ax.flip) | (std::uint32_t(level == OctreeSnapshot::kBrickLevel) << 6);
+    return std::uint64_t{1} << kCellBit[cell];
+}
+
+/// The stored child of n's partial cell `bit`: index n.first + the partial
+/// cells before it, in the snapshot's wide nodes or bricks of its level.
+inline std::uint32_t childSlot(const OctreeSnapshot::WideNode& n, std::uint64_t bit)
+{
+    return n.first + popcount64((n.occupied & ~n.full) & (bit - 1));
+}
+
+/// castLocal's descent into n's partial cell `bit` (cells of cellBits): the
+/// child's node, a wide node (a level-4 one's bricks prefetched, see
+/// prefetchBricks()), or the brick written into `brick` as a node whose
+/// cells (voxels) are full or empty.
+inline const OctreeSnapshot::WideNode* descendInto(const OctreeSnapshot& snap, const OctreeSnapshot::WideNode& n,
+                                                   std::uint64_t bit, int cellBits, OctreeSnapshot::WideNode& brick)
+{
+    const std::uint32_t slot = childSlot(n, bit);
+    if (cellBits > OctreeSnapshot::kBrickLevel) {
+        const OctreeSnapshot::WideNode* child = &snap.wideNodes(cellBits)[slot];
+        if (cellBits == 4)
+            prefetchBricks(snap, *child);
+        return child;
+    }
+    brick.occupied = brick.full = snap.bricks()[slot];
+    return &brick;
+}
+
 /// Nodes of a level taking more bytes than this on a snapshot are likely
 /// cache misses (this machine's L2 cache is 1 MiB per core: 1M random
 /// voxels in 1024^3 have 6 MB of level-4 wide nodes and 8 MB of bricks, the
@@ -686,7 +719,7 @@ struct SegmentBox {
             s.kind = SegmentStart::Kind::Full;
             return s;
         }
-        s.node = &snap.wideNodes(cellBits)[n.first + popcount64((n.occupied & ~n.full) & (bit - 1))];
+        s.node = &snap.wideNodes(cellBits)[childSlot(n, bit)];
     }
     return s;
 }
@@ -864,8 +897,7 @@ inline bool WideWalk::run()
     };
     for (;;) {
         WideFrame& f = mPath[k];
-        const std::uint32_t cell = (f.ahead ^ ax.flip) | (std::uint32_t(level == OctreeSnapshot::kBrickLevel) << 6);
-        const std::uint64_t bit = std::uint64_t{1} << kCellBit[cell];
+        const std::uint64_t bit = cellBitOf(f, ax, level);
         const OctreeSnapshot::WideNode& n = *f.node;
         if (n.occupied & bit) {
             const int cellBits = level - 2;
@@ -874,7 +906,7 @@ inline bool WideWalk::run()
                 return hitIn(f.cell, nodeSize(cellBits));
             }
             {
-                const std::uint32_t slot = n.first + popcount64((n.occupied & ~n.full) & (bit - 1));
+                const std::uint32_t slot = childSlot(n, bit);
                 WideFrame& child = mPath[k + 1];
                 const bool pause = (mPauseLevels >> cellBits) & 1u;
                 if (cellBits > OctreeSnapshot::kBrickLevel) {
@@ -985,7 +1017,6 @@ template <bool kMaps>
             enterNode(ax, t, path[0], level, zero, rootExit, -1);
         }
     }
-    const std::span<const std::uint64_t> bricks = snap.bricks();
     OctreeSnapshot::WideNode brick; // the last frame's brick as its node: voxels are full or empty cells
     int k = 0, through = -1;        // the current frame, the axis its cell was entered through
     int reusable = 0;               // see stepOut()
@@ -994,24 +1025,15 @@ template <bool kMaps>
         // that the loop below has no test of t == 0 in its descents.
         for (;;) {
             const WideFrame& f = path[k];
-            const std::uint32_t cell = (f.ahead ^ ax.flip) | (std::uint32_t(level == OctreeSnapshot::kBrickLevel) << 6);
-            const std::uint64_t bit = std::uint64_t{1} << kCellBit[cell];
+            const std::uint64_t bit = cellBitOf(f, ax, level);
             const OctreeSnapshot::WideNode& n = *f.node;
             if (!(n.occupied & bit))
                 break; // the loop below tests it again and steps out of it
             const int cellBits = level - 2;
             if (n.full & bit)
                 return hitIn(f.cell, nodeSize(cellBits));
-            const std::uint32_t slot = n.first + popcount64((n.occupied & ~n.full) & (bit - 1));
             WideFrame& child = path[k + 1];
-            if (cellBits > OctreeSnapshot::kBrickLevel) {
-                child.node = &snap.wideNodes(cellBits)[slot];
-                if (cellBits == 4)
-                    prefetchBricks(snap, *child.node);
-            } else {
-                brick.occupied = brick.full = bricks[slot];
-                child.node = &brick;
-            }
+            child.node = descendInto(snap, n, bit, cellBits, brick);
             enterAtStart(ax, child, cellBits);
             ++k;
             level = cellBits;
@@ -1019,23 +1041,14 @@ template <bool kMaps>
     }
     for (;;) {
         WideFrame& f = path[k];
-        const std::uint32_t cell = (f.ahead ^ ax.flip) | (std::uint32_t(level == OctreeSnapshot::kBrickLevel) << 6);
-        const std::uint64_t bit = std::uint64_t{1} << kCellBit[cell];
+        const std::uint64_t bit = cellBitOf(f, ax, level);
         const OctreeSnapshot::WideNode& n = *f.node;
         if (n.occupied & bit) {
             const int cellBits = level - 2;
             if (n.full & bit) // (every solid voxel of a brick)
                 return hitIn(f.cell, nodeSize(cellBits));
-            const std::uint32_t slot = n.first + popcount64((n.occupied & ~n.full) & (bit - 1));
             WideFrame& child = path[k + 1];
-            if (cellBits > OctreeSnapshot::kBrickLevel) {
-                child.node = &snap.wideNodes(cellBits)[slot];
-                if (cellBits == 4)
-                    prefetchBricks(snap, *child.node);
-            } else {
-                brick.occupied = brick.full = bricks[slot];
-                child.node = &brick;
-            }
+            child.node = descendInto(snap, n, bit, cellBits, brick);
             if (k + 1 <= reusable) // t > 0 (see above)
                 enterNext(ax, child, cellBits, f.cell, through);
             else
