@@ -26,6 +26,7 @@ find_package(OpenMesh REQUIRED)
 find_package(Threads REQUIRED)
 target_sources(voxtree PRIVATE
   src/BrickMap.cpp
+  src/CpuFeatures.cpp
   src/MeshFileCheck.cpp
   src/MeshImporter.cpp
   src/PolygonTriangulator.cpp

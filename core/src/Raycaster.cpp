@@ -1,3 +1,5 @@
+#include "CpuFeatures.h"
+
 #include <voxtree/Error.h>
 #include <voxtree/Octree.h>
 #include <voxtree/Raycaster.h>
@@ -258,7 +260,10 @@ std::optional<LocalRayHit> traverse(const Source& snap, const LocalRay& ray, dou
     }
 }
 
-/// Bits set in a 64-bit word without the popcnt instruction (baseline x86-64).
+/// Bits set in a 64-bit word without the popcnt instruction (baseline
+/// x86-64, where std::popcount is a library call). GCC recognises this
+/// sequence: in the walks compiled for the bit instructions (VOXTREE_BIT_TARGET
+/// below) it is one popcnt.
 inline unsigned popcount64(std::uint64_t v)
 {
     v = v - ((v >> 1) & 0x5555555555555555ull);
@@ -1067,51 +1072,11 @@ template <bool kMaps>
     }
 }
 
-/// RayHit in world units from a local hit of `ray` (made from origin).
-RayHit worldHit(const GridFrame& frame, const LocalRay& ray, const LocalRayHit& local, glm::dvec3 origin)
+/// castMany()'s walks: the rays in turn, a few (kLanes) interleaved.
+[[gnu::always_inline]] inline void castWalks(const OctreeSnapshot& snapshot, std::span<const LocalRay> rays,
+                                             std::span<const double> maxT, std::span<std::optional<LocalRayHit>> hits,
+                                             std::uint64_t* steps)
 {
-    const double s = frame.voxelSize();
-    RayHit hit{local.voxel, local.normal, local.t * s, origin};
-    if (local.t > 0.0) {
-        hit.point = origin + ray.direction() * hit.distance;
-        // Put the point exactly on the plane of the face entered.
-        const Index3 g = frame.toGlobal(local.voxel);
-        for (int a = 0; a < 3; ++a)
-            if (local.normal[a] != 0) {
-                const std::int64_t plane = (a == 0 ? g.x : a == 1 ? g.y : g.z) + (local.normal[a] > 0 ? 1 : 0);
-                hit.point[a] = indexToWorldMin(plane, s);
-            }
-    }
-    return hit;
-}
-
-} // namespace
-
-Raycaster::Raycaster(const Octree& tree, const GridFrame& frame) : mSnapshot(tree), mFrame(frame) {}
-
-Raycaster::Raycaster(const VoxelGrid& grid) : Raycaster(grid.tree(), grid.frame()) {}
-
-std::optional<LocalRayHit> Raycaster::castLocal(const OctreeSnapshot& snapshot, const LocalRay& ray, double maxT,
-                                                OctreeSnapshot::Cursor& /*cursor*/, std::uint64_t* steps)
-{
-    return traverseWideSingle<true>(snapshot, ray, maxT, steps);
-}
-
-std::optional<LocalRayHit> Raycaster::castLocalBesideSolid(const OctreeSnapshot& snapshot, const LocalRay& ray,
-                                                           double maxT, std::uint64_t* steps)
-{
-    return traverseWideSingle<false>(snapshot, ray, maxT, steps);
-}
-
-void Raycaster::castMany(const OctreeSnapshot& snapshot, std::span<const LocalRay> rays, std::span<const double> maxT,
-                         std::span<std::optional<LocalRayHit>> hits, std::uint64_t* steps)
-{
-    if (hits.size() != rays.size())
-        throw Error(Error::Kind::InvalidArgument, "castMany: " + std::to_string(rays.size()) + " rays but room for " +
-                                                      std::to_string(hits.size()) + " hits");
-    if (maxT.size() != 1 && maxT.size() != rays.size())
-        throw Error(Error::Kind::InvalidArgument, "castMany: " + std::to_string(maxT.size()) + " max distances for " +
-                                                      std::to_string(rays.size()) + " rays; give one, or one per ray");
     // Enough walks in flight to cover a miss to memory with the others' work
     // (measured on the random scene: 8, 16 and 32 within noise, 4 clearly
     // less; the random rows are mostly compute, see tests/bench/README.md).
@@ -1164,6 +1129,103 @@ void Raycaster::castMany(const OctreeSnapshot& snapshot, std::span<const LocalRa
     }
     if (steps)
         *steps = visited;
+}
+
+/// The walks compiled twice: as plain x86-64, and a second time for the
+/// bit instructions (VOXTREE_BIT_TARGET: popcnt, lzcnt, BMI1, BMI2; no FMA, no
+/// AVX, so that every time is rounded as in the first, bit for bit), taken
+/// where the CPU has them (CpuFeatures::bitInstructions()). flatten inlines
+/// the whole walk into each, so the second's child slots are one popcnt
+/// (GCC turns popcount64()'s shifts and masks into it where the target
+/// has it), segmentBox()'s count of leading zeros one lzcnt, and its
+/// shifts BMI2's.
+#if defined(__x86_64__) && defined(__GNUC__)
+#define VOXTREE_BIT_TARGET __attribute__((target("popcnt,lzcnt,bmi,bmi2"), flatten))
+constexpr bool kHaveBitTarget = true;
+#else
+#define VOXTREE_BIT_TARGET [[gnu::flatten]]
+constexpr bool kHaveBitTarget = false;
+#endif
+
+/// Whether castLocal(), castLocalBesideSolid() and castMany() take the bit
+/// instructions' walks. (A ray cast by another file's static initializer
+/// before this one runs sees false, the plain walks: the same hits.)
+const bool gBitWalks = kHaveBitTarget && CpuFeatures::bitInstructions();
+
+template <bool kMaps>
+VOXTREE_BIT_TARGET std::optional<LocalRayHit> traverseWideSingleBits(const OctreeSnapshot& snap, const LocalRay& ray,
+                                                                     double maxT, std::uint64_t* steps)
+{
+    return traverseWideSingle<kMaps>(snap, ray, maxT, steps);
+}
+
+VOXTREE_BIT_TARGET void castWalksBits(const OctreeSnapshot& snapshot, std::span<const LocalRay> rays,
+                                      std::span<const double> maxT, std::span<std::optional<LocalRayHit>> hits,
+                                      std::uint64_t* steps)
+{
+    castWalks(snapshot, rays, maxT, hits, steps);
+}
+
+[[gnu::flatten]] void castWalksPlain(const OctreeSnapshot& snapshot, std::span<const LocalRay> rays,
+                                     std::span<const double> maxT, std::span<std::optional<LocalRayHit>> hits,
+                                     std::uint64_t* steps)
+{
+    castWalks(snapshot, rays, maxT, hits, steps);
+}
+
+/// RayHit in world units from a local hit of `ray` (made from origin).
+RayHit worldHit(const GridFrame& frame, const LocalRay& ray, const LocalRayHit& local, glm::dvec3 origin)
+{
+    const double s = frame.voxelSize();
+    RayHit hit{local.voxel, local.normal, local.t * s, origin};
+    if (local.t > 0.0) {
+        hit.point = origin + ray.direction() * hit.distance;
+        // Put the point exactly on the plane of the face entered.
+        const Index3 g = frame.toGlobal(local.voxel);
+        for (int a = 0; a < 3; ++a)
+            if (local.normal[a] != 0) {
+                const std::int64_t plane = (a == 0 ? g.x : a == 1 ? g.y : g.z) + (local.normal[a] > 0 ? 1 : 0);
+                hit.point[a] = indexToWorldMin(plane, s);
+            }
+    }
+    return hit;
+}
+
+} // namespace
+
+Raycaster::Raycaster(const Octree& tree, const GridFrame& frame) : mSnapshot(tree), mFrame(frame) {}
+
+Raycaster::Raycaster(const VoxelGrid& grid) : Raycaster(grid.tree(), grid.frame()) {}
+
+std::optional<LocalRayHit> Raycaster::castLocal(const OctreeSnapshot& snapshot, const LocalRay& ray, double maxT,
+                                                OctreeSnapshot::Cursor& /*cursor*/, std::uint64_t* steps)
+{
+    if (gBitWalks)
+        return traverseWideSingleBits<true>(snapshot, ray, maxT, steps);
+    return traverseWideSingle<true>(snapshot, ray, maxT, steps);
+}
+
+std::optional<LocalRayHit> Raycaster::castLocalBesideSolid(const OctreeSnapshot& snapshot, const LocalRay& ray,
+                                                           double maxT, std::uint64_t* steps)
+{
+    if (gBitWalks)
+        return traverseWideSingleBits<false>(snapshot, ray, maxT, steps);
+    return traverseWideSingle<false>(snapshot, ray, maxT, steps);
+}
+
+void Raycaster::castMany(const OctreeSnapshot& snapshot, std::span<const LocalRay> rays, std::span<const double> maxT,
+                         std::span<std::optional<LocalRayHit>> hits, std::uint64_t* steps)
+{
+    if (hits.size() != rays.size())
+        throw Error(Error::Kind::InvalidArgument, "castMany: " + std::to_string(rays.size()) + " rays but room for " +
+                                                      std::to_string(hits.size()) + " hits");
+    if (maxT.size() != 1 && maxT.size() != rays.size())
+        throw Error(Error::Kind::InvalidArgument, "castMany: " + std::to_string(maxT.size()) + " max distances for " +
+                                                      std::to_string(rays.size()) + " rays; give one, or one per ray");
+    if (gBitWalks)
+        castWalksBits(snapshot, rays, maxT, hits, steps);
+    else
+        castWalksPlain(snapshot, rays, maxT, hits, steps);
 }
 
 std::optional<LocalRayHit> Raycaster::castLocal(const Octree& tree, const LocalRay& ray, double maxT,

@@ -1,5 +1,7 @@
 #include "SurfaceRasterizer.h"
 
+#include "CpuFeatures.h"
+
 #include <glm/geometric.hpp>
 
 #include <algorithm>
@@ -359,12 +361,7 @@ void SurfaceRasterizer::sweep(const TriangleVoxelTest& t, const std::int64_t lo[
 bool SurfaceRasterizer::smallBoxEnabled()
 {
 #ifdef VOXTREE_SMALL_BOX_AVX512
-    static const bool enabled = [] {
-        const char* off = std::getenv("VOXTREE_NO_AVX512");
-        __builtin_cpu_init();
-        return __builtin_cpu_supports("avx512f") && !(off && *off && *off != '0');
-    }();
-    return enabled;
+    return CpuFeatures::avx512();
 #else
     return false;
 #endif

@@ -26,3 +26,12 @@ foreach(t TestLocalRay TestOctreeSnapshot TestRaycaster TestAmbientOcclusion)
     voxtree_add_qtest(${t} core SOURCES ${t}.cpp LIBS Voxtree::core TIMEOUT 300)
   endif()
 endforeach()
+# The ray walks once more as plain x86-64 (without popcnt, lzcnt, BMI1 and
+# BMI2), as CPUs without those instructions run them: the same hits.
+foreach(t TestRaycaster TestAmbientOcclusion)
+  if(TARGET ${t})
+    get_test_property(core.${t} TIMEOUT timeout) # (scaled for the sanitizers)
+    add_test(NAME core.${t}NoPopcnt COMMAND ${t})
+    set_tests_properties(core.${t}NoPopcnt PROPERTIES LABELS core TIMEOUT ${timeout} ENVIRONMENT VOXTREE_NO_POPCNT=1)
+  endif()
+endforeach()

@@ -59,7 +59,13 @@
 // single-ray walk prefetches the first bricks of every level-4 node it
 // enters (they are contiguous), so that the descent into one overlaps the
 // steps before it. On the live tree each step is a probe resumed from the
-// cursor's path.
+// cursor's path. On x86-64 CPUs with popcnt, lzcnt, BMI1 and BMI2 the
+// snapshot walks (castLocal, castLocalBesideSolid, castMany) run a second
+// compilation of the same code for those instructions (a child's slot is
+// one popcnt), chosen once per process; no FMA or AVX, so every time and
+// hit is bit for bit the plain x86-64 walk's. VOXTREE_NO_POPCNT=1 in the
+// environment forces the plain walk (CTest runs TestRaycaster and
+// TestAmbientOcclusion both ways).
 
 #include <voxtree/GridFrame.h>
 #include <voxtree/LocalRay.h>
