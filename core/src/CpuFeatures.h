@@ -20,9 +20,10 @@ public:
     /// small-triangle path (SurfaceRasterizer::smallBox).
     static bool avx512();
     /// popcnt, lzcnt, BMI1 and BMI2 (x86-64-v3's bit instructions, without
-    /// its AVX2 and FMA), unless VOXTREE_NO_POPCNT is set: the ray walks'
-    /// second compilation (Raycaster.cpp, VOXTREE_BIT_TARGET), whose child slot
-    /// counts are one popcnt instead of a dozen shifts and masks.
+    /// its AVX2 and FMA), unless VOXTREE_NO_POPCNT is set: the second
+    /// compilation of castLocal's and castMany's snapshot walks
+    /// (Raycaster.cpp, VOXTREE_BIT_TARGET), whose child slot counts are one
+    /// popcnt instead of a dozen shifts and masks.
     static bool bitInstructions();
 };
 

@@ -1147,16 +1147,14 @@ constexpr bool kHaveBitTarget = true;
 constexpr bool kHaveBitTarget = false;
 #endif
 
-/// Whether castLocal(), castLocalBesideSolid() and castMany() take the bit
-/// instructions' walks. (A ray cast by another file's static initializer
-/// before this one runs sees false, the plain walks: the same hits.)
+/// Whether castLocal() and castMany() take the bit instructions' walks. (A ray cast by another file's static
+/// initializer before this one runs sees false, the plain walks: the same hits.)
 const bool gBitWalks = kHaveBitTarget && CpuFeatures::bitInstructions();
 
-template <bool kMaps>
 VOXTREE_BIT_TARGET std::optional<LocalRayHit> traverseWideSingleBits(const OctreeSnapshot& snap, const LocalRay& ray,
                                                                      double maxT, std::uint64_t* steps)
 {
-    return traverseWideSingle<kMaps>(snap, ray, maxT, steps);
+    return traverseWideSingle<true>(snap, ray, maxT, steps);
 }
 
 VOXTREE_BIT_TARGET void castWalksBits(const OctreeSnapshot& snapshot, std::span<const LocalRay> rays,
@@ -1201,15 +1199,16 @@ std::optional<LocalRayHit> Raycaster::castLocal(const OctreeSnapshot& snapshot, 
                                                 OctreeSnapshot::Cursor& /*cursor*/, std::uint64_t* steps)
 {
     if (gBitWalks)
-        return traverseWideSingleBits<true>(snapshot, ray, maxT, steps);
+        return traverseWideSingleBits(snapshot, ray, maxT, steps);
     return traverseWideSingle<true>(snapshot, ray, maxT, steps);
 }
 
 std::optional<LocalRayHit> Raycaster::castLocalBesideSolid(const OctreeSnapshot& snapshot, const LocalRay& ray,
                                                            double maxT, std::uint64_t* steps)
 {
-    if (gBitWalks)
-        return traverseWideSingleBits<false>(snapshot, ray, maxT, steps);
+    // Always the plain walk: ambient occlusion's rays (its only caller)
+    // ran 3-5% slower on the popcnt one in voxtree-bench-ao, for 2.8% fewer
+    // instructions (tests/bench/README.md, rays10).
     return traverseWideSingle<false>(snapshot, ray, maxT, steps);
 }
 

@@ -28,7 +28,7 @@ foreach(t TestLocalRay TestOctreeSnapshot TestRaycaster TestAmbientOcclusion)
 endforeach()
 # The ray walks once more as plain x86-64 (without popcnt, lzcnt, BMI1 and
 # BMI2), as CPUs without those instructions run them: the same hits.
-foreach(t TestRaycaster TestAmbientOcclusion)
+foreach(t TestRaycaster)
   if(TARGET ${t})
     get_test_property(core.${t} TIMEOUT timeout) # (scaled for the sanitizers)
     add_test(NAME core.${t}NoPopcnt COMMAND ${t})

@@ -60,12 +60,13 @@
 // enters (they are contiguous), so that the descent into one overlaps the
 // steps before it. On the live tree each step is a probe resumed from the
 // cursor's path. On x86-64 CPUs with popcnt, lzcnt, BMI1 and BMI2 the
-// snapshot walks (castLocal, castLocalBesideSolid, castMany) run a second
-// compilation of the same code for those instructions (a child's slot is
-// one popcnt), chosen once per process; no FMA or AVX, so every time and
-// hit is bit for bit the plain x86-64 walk's. VOXTREE_NO_POPCNT=1 in the
-// environment forces the plain walk (CTest runs TestRaycaster and
-// TestAmbientOcclusion both ways).
+// snapshot walks of castLocal and castMany run a second compilation of the
+// same code for those instructions (a child's slot is one popcnt), chosen
+// once per process; no FMA or AVX, so every time and hit is bit for bit
+// the plain x86-64 walk's (castLocalBesideSolid keeps the plain one:
+// ambient occlusion's rays measured slower on the other).
+// VOXTREE_NO_POPCNT=1 in the environment forces the plain walk (CTest runs
+// TestRaycaster both ways).
 
 #include <voxtree/GridFrame.h>
 #include <voxtree/LocalRay.h>
