@@ -817,6 +817,46 @@ bool Octree::removeBrickUnderRecord(Cursor& c, std::uint32_t record, std::uint32
     return true;
 }
 
+bool Octree::createUnderNode4(Cursor& c, std::uint32_t node4, std::uint32_t x, std::uint32_t y, std::uint32_t z)
+{
+    // What the general path does when its descent from the level-4 node
+    // finds the level-3 child absent (createChain from level 4), without
+    // the descent and its path bookkeeping: a one-word brick holding the
+    // voxel, a level-3 record with that brick as its only child, inserted
+    // into the level-4 node's block (insertChild: the siblings that move,
+    // the node table when its level is 3). Only level-3 records move (the
+    // level-4 node keeps its place), so only the record cache needs
+    // re-pointing; bricks move nowhere.
+    const std::uint64_t r = pool(kNode4Level)[node4];
+    const unsigned child = childIndex(x, y, z, kRecordLevel);
+    if (((childMaskOf(r) | fullMaskOf(r)) >> child) & 1u)
+        return false;  // stored (the record cache missed it) or full: the general path
+    ensureHeadroom(c); // may throw Error(Budget): nothing has changed yet
+    // (insertChild's table update reads the cursor's voxel.)
+    c.mX = x;
+    c.mY = y;
+    c.mZ = z;
+    NodePool& bricks = pool(kBrickLevel);
+    const std::uint32_t brick = bricks.allocate(1);
+    bricks[brick] = std::uint64_t{1} << brickBit(x, y, z);
+    ++mStoredWords;
+    ++mSolid;
+    mMovedRecords = 0;
+    const std::uint64_t record = makeRecord(1u << childIndex(x, y, z, kBrickLevel), 0, brick, 1);
+    c.mIdx[std::size_t(kNode4Level)] = node4;
+    c.mIdx[std::size_t(kRecordLevel)] = insertChild(c, kNode4Level, node4, child, record);
+    c.mIdx[std::size_t(kBrickLevel)] = brick;
+    c.mValid = kBrickLevel;
+    c.mKnown = kNode4Level;
+    if (mMovedRecords)
+        refreshNodesNear<kRecordLevel>(c, x, y, z, mMovedRecords);
+    forgetUniforms(c); // uniform entries of the new node's empty bricks named larger nodes
+    rememberRecord(c);
+    standOnSlowBrick(c, x, y, z, brick);
+    c.mGeneration = mGeneration;
+    return true;
+}
+
 void Octree::setSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_t z, bool solid)
 {
     if (!inBounds(x, y, z))
@@ -826,8 +866,16 @@ void Octree::setSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_
         // The common case, a brick to create or one the brick cache missed
         // under a level-3 node the cursor knows: the lean path.
         const Cursor::NodeEntry& e = c.mCache->record[recordSlot(ux, uy, uz)];
-        if (e.key == recordKey(ux, uy, uz) && setSolidUnderRecord(c, e.idx, ux, uy, uz, solid))
-            return;
+        if (e.key == recordKey(ux, uy, uz)) {
+            if (setSolidUnderRecord(c, e.idx, ux, uy, uz, solid))
+                return;
+        } else if (solid && mTop > kNode4Level) {
+            // A level-3 node to create under a level-4 node the cursor's
+            // edits passed: the lean chain.
+            const Cursor::NodeEntry& e4 = c.mCache->node4[node4Slot(ux, uy, uz)];
+            if (e4.key == node4Key(ux, uy, uz) && createUnderNode4(c, e4.idx, ux, uy, uz))
+                return;
+        }
     }
     if (!mTable.empty() && !tableFresh())
         refreshTable(); // a whole-tree edit or a copy left it stale

@@ -1091,6 +1091,116 @@ private slots:
         QVERIFY(t.validate());
     }
 
+    void levelThreeNodesUnderKnownNodes4_data() { addLevelRows({4, 5, 6, 8, 9, 10, kMaxLevels}); }
+    void levelThreeNodesUnderKnownNodes4()
+    {
+        // The lean path that creates a voxel's absent level-3 node and its
+        // brick under a level-4 node the cursor's node4 cache knows
+        // (createUnderNode4): the new record goes into the level-4 node's
+        // block before, between or after its stored siblings (in place or
+        // moved: the record cache re-pointed; the node table at level 3 for
+        // 5 to 8 levels), the cursor's uniform entries of the new node's
+        // empty bricks (an empty level-3 or larger node read just before)
+        // are forgotten, and full level-3 children or stored ones the record
+        // cache missed stay with the general path. Children are created in
+        // a random order of the 8, then each node's other bricks are edited
+        // through the record cache (which must name the moved records), with
+        // edits through a second cursor and through the tree in between
+        // (new generations), whole 8^3 nodes filled (a full child the lean
+        // path must leave alone) and emptied (pruned). A region of up to
+        // 6^3 level-4 nodes at the far corner, off the 16-grid for odd levels
+        // (clipped to the smaller grids).
+        QFETCH(int, levels);
+        Octree t(levels);
+        const std::int64_t n = t.size(), span = std::min<std::int64_t>(n, 96);
+        const std::int64_t base = std::max<std::int64_t>(0, n - span - 8 * (levels % 2));
+        const std::int64_t nodes4 = std::max<std::int64_t>(1, span / 16);
+        std::mt19937_64 rng(std::uint64_t(levels) * 7919 + 3);
+        const auto pick = [&](std::int64_t range) { return std::int64_t(rng() % std::uint64_t(range)); };
+        Model m;
+        Octree::Cursor a, b;
+        const auto edit = [&](Octree::Cursor* c, const Key& k, bool solid) { editBoth(t, m, c, k, solid); };
+        const auto check = [&](Octree::Cursor& c, const Key& k) { QCOMPARE(isSolidAt(t, c, k), m.count(k) == 1); };
+        // A voxel of brick `brick` (0..7) of level-3 child `child` of
+        // level-4 node `node`, clipped to the grid.
+        const auto voxel = [&](std::int64_t node, unsigned child, unsigned brick) {
+            const std::int64_t o[3] = {node % nodes4, (node / nodes4) % nodes4, node / (nodes4 * nodes4)};
+            const auto axis = [&](int a) {
+                return std::min(n - 1, base + 16 * o[a] + 8 * ((child >> a) & 1u) + 4 * ((brick >> a) & 1u) + pick(4));
+            };
+            return Key{axis(0), axis(1), axis(2)};
+        };
+        // Arm the cursors' caches (more than Cursor::kArmAfter descents).
+        for (int i = 0; i < 200; ++i) {
+            check(a, {pick(n), pick(n), pick(n)});
+            check(b, {pick(n), pick(n), pick(n)});
+        }
+        const std::int64_t nodeCount = nodes4 * nodes4 * nodes4;
+        for (int op = 0; op < 4000; ++op) {
+            const int r = int(rng() % 100);
+            const std::int64_t node = pick(nodeCount);
+            if (r < 45) {
+                // The node's level-3 children in a random order: the first
+                // edit passes the level-4 node (general path), the later
+                // ones find it in the node4 cache. Before each, a read of
+                // another brick of the child to be created.
+                std::array<unsigned, 8> order{0, 1, 2, 3, 4, 5, 6, 7};
+                std::shuffle(order.begin(), order.end(), rng);
+                for (const unsigned child : order) {
+                    if (rng() % 3 == 0)
+                        continue;
+                    const unsigned brick = unsigned(pick(8));
+                    const Key empty = voxel(node, child, brick ^ 1u);
+                    check(a, empty);
+                    const Key k = voxel(node, child, brick);
+                    edit(&a, k, true);
+                    check(a, empty);
+                    check(a, k); // not the stale empty node read before
+                    const auto [p, q] = probeWithFresh(t, a, empty);
+                    QCOMPARE(p.solid, q.solid);
+                    QCOMPARE(p.level, q.level);
+                }
+                // Other bricks of the children, through the record cache.
+                for (unsigned child = 0; child < 8; ++child) {
+                    const Key k = voxel(node, child, unsigned(pick(8)));
+                    edit(&a, k, true);
+                    check(a, k);
+                }
+            } else if (r < 55) {
+                // A full level-3 child, then an edit beside it and in it.
+                const unsigned child = unsigned(pick(8));
+                const Key k = voxel(node, child, 0);
+                const std::int64_t x0 = std::get<0>(k) & ~7, y0 = std::get<1>(k) & ~7, z0 = std::get<2>(k) & ~7;
+                for (std::int64_t z = z0; z < std::min(n, z0 + 8); ++z)
+                    for (std::int64_t y = y0; y < std::min(n, y0 + 8); ++y)
+                        for (std::int64_t x = x0; x < std::min(n, x0 + 8); ++x)
+                            edit(&a, {x, y, z}, true);
+                edit(&a, voxel(node, child ^ 1u, unsigned(pick(8))), true);
+                edit(&a, voxel(node, child, unsigned(pick(8))), true); // already solid
+                check(a, k);
+            } else if (r < 75) {
+                // Removals: records vanish from the node's block.
+                for (int i = 0; i < 12; ++i) {
+                    const Key k = voxel(node, unsigned(pick(8)), unsigned(pick(8)));
+                    edit(&a, k, false);
+                    check(a, k);
+                }
+            } else if (r < 85) {
+                edit(&b, voxel(node, unsigned(pick(8)), unsigned(pick(8))), rng() % 2 == 0);
+            } else if (r < 88) {
+                edit(nullptr, voxel(node, unsigned(pick(8)), unsigned(pick(8))), rng() % 2 == 0);
+            } else {
+                check(r < 95 ? a : b, voxel(node, unsigned(pick(8)), unsigned(pick(8))));
+            }
+            if (op % 500 == 499) {
+                QVERIFY(t.validate());
+                QCOMPARE(t.solidVoxelCount(), std::uint64_t(m.size()));
+                QVERIFY(toModel(t) == m);
+            }
+        }
+        compareAfterEdits(t, levels, m, {&a, &b});
+    }
+
     void bricksFillAndEmptyUnderKnownRecords_data() { addLevelRows({4, 5, 8, 9, 10, kMaxLevels}); }
     void bricksFillAndEmptyUnderKnownRecords()
     {
