@@ -330,6 +330,14 @@ void Octree::refreshBricksNear(Cursor& c, std::uint32_t x, std::uint32_t y, std:
     static_assert(brickKey(3, 3, 3) == 0 && (brickKey(~0u >> 11, ~0u >> 11, ~0u >> 11) >> 63) == 0);
     static_assert(kSiblingKeys[7] == brickKey(4, 4, 4));
     static_assert(packedBrickBitsAgree());
+    static_assert([] { // the cache slot of small brick coordinates (no carry) and of the largest
+        for (std::uint32_t b = 0; b < 4096; ++b) {
+            const std::uint32_t bx = b & 15u, by = (b >> 4) & 15u, bz = b >> 8;
+            if (brickOffset(brickKey(4 * bx, 4 * by, 4 * bz)) != ((bx + (by << 6) + (bz << 3)) & 4095u) << 4)
+                return false;
+        }
+        return brickOffset(brickKey(~0u >> 11, ~0u >> 11, ~0u >> 11)) < Cursor::kCacheSize * 16;
+    }());
     // Only the children mMovedBricks names moved or vanished.
     const bool stored = c.mValid <= 3; // the level-3 node is still on the cursor's path
     const std::uint64_t r = stored ? pool(3)[c.mIdx[3]] : 0;

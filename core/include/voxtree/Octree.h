@@ -483,20 +483,28 @@ private:
             }
         return true;
     } // (asserted in Octree.cpp, where the class is complete)
-    /// Entry of the brick of key brickKey(..) in the cache: slot bx ^ by << 6
-    /// ^ bz << 3 in the low 12 bits (and the brick coordinates' high bits
-    /// folded in), so bricks next to each other along x share cache lines of
-    /// entries, and no two bricks of a plane of 64 x 64 share an entry.
-    /// Simulated on the scan orders, a cache of 4096 entries misses 210k
-    /// times per pass over the shell (172k of them first visits) and only
-    /// on first visits over the blocks (32768); the former bx ^ by << 4 ^
-    /// bz << 8 missed 214k times on the shell and 125k on the block, whose
-    /// rows of 32 bricks collided. Computed as the entry's byte offset
-    /// (slot * 16) from the key: 3 shifts, 2 xors, 1 and.
+    /// Entry of the brick of key brickKey(..) in the cache: slot bx + by << 6
+    /// + bz << 3 in the low 12 bits (mod 4096; the brick coordinates' high
+    /// bits folded in, and a carry from them), so bricks next to each other
+    /// along x share cache lines of entries, and no two bricks of an aligned
+    /// 64 x 64 plane of one z share an entry (but for that carry: 3 of 2000
+    /// random planes sampled). Simulated on the scan orders, a cache of 4096
+    /// entries misses 210.8k times per pass over the shell (172k of them
+    /// first visits) and only on first visits over the blocks (32768); the
+    /// former slot bx ^ by << 6 ^ bz << 3 (3 shifts, 2 xors, an and) missed
+    /// 210.5k and 32768 times, bx ^ by << 4 ^ bz << 8 214k and 125k (the
+    /// block's rows of 32 bricks collided). Computed as the entry's byte
+    /// offset (slot * 16) from the key by one multiply, a shift and an and:
+    /// kBrickSlotMultiplier moves bx (key bits 2-20) to bit 48, by (23-41)
+    /// to bit 54 and bz (44-62) to bit 51, where the sum's bits 48-59 are
+    /// the slot (the other partial products land below bit 48, adding at
+    /// most the carry, or above bit 63).
+    static constexpr std::uint64_t kBrickSlotMultiplier =
+        std::uint64_t{1} << 46 | std::uint64_t{1} << 31 | std::uint64_t{1} << 7;
     static constexpr std::size_t brickOffset(std::uint64_t key)
     {
-        static_assert(sizeof(Cursor::CacheEntry) == 16);
-        return std::size_t((key << 2) ^ (key >> 13) ^ (key >> 37)) & ((Cursor::kCacheSize - 1) << 4);
+        static_assert(sizeof(Cursor::CacheEntry) == 16 && Cursor::kCacheBits == 12);
+        return std::size_t((key * kBrickSlotMultiplier) >> 44) & ((Cursor::kCacheSize - 1) << 4);
     }
     static Cursor::CacheEntry& brickEntry(Cursor::BrickCache& cache, std::uint64_t key)
     {
