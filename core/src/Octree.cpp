@@ -825,11 +825,12 @@ bool Octree::removeBrickUnderRecord(Cursor& c, std::uint32_t record, std::uint32
     return true;
 }
 
-bool Octree::createUnderNode4(Cursor& c, std::uint32_t node4, std::uint32_t x, std::uint32_t y, std::uint32_t z)
+bool Octree::setSolidUnderNode4(Cursor& c, std::uint32_t node4, std::uint32_t x, std::uint32_t y, std::uint32_t z)
 {
     // What the general path does when its descent from the level-4 node
-    // finds the level-3 child absent (createChain from level 4), without
-    // the descent and its path bookkeeping: a one-word brick holding the
+    // finds the level-3 child absent (createChain from level 4), or stored
+    // (setSolidUnderRecord on it), without the descent and its path
+    // bookkeeping. A new level-3 node: a one-word brick holding the
     // voxel, a level-3 record with that brick as its only child, inserted
     // into the level-4 node's block (insertChild: the siblings that move,
     // the node table when its level is 3). Only level-3 records move (the
@@ -837,8 +838,17 @@ bool Octree::createUnderNode4(Cursor& c, std::uint32_t node4, std::uint32_t x, s
     // re-pointing; bricks move nowhere.
     const std::uint64_t r = pool(kNode4Level)[node4];
     const unsigned child = childIndex(x, y, z, kRecordLevel);
-    if (((childMaskOf(r) | fullMaskOf(r)) >> child) & 1u)
-        return false;  // stored (the record cache missed it) or full: the general path
+    if ((childMaskOf(r) >> child) & 1u) {
+        // Stored, and the record cache missed it: the lean path one level down.
+        if (!setSolidUnderRecord(c, childSlot(r, child), x, y, z, true))
+            return false;
+        c.mIdx[std::size_t(kNode4Level)] = node4;
+        c.mKnown = kNode4Level;
+        rememberRecord(c);
+        return true;
+    }
+    if ((fullMaskOf(r) >> child) & 1u)
+        return false;  // nothing to do: the general path stands on the full node
     ensureHeadroom(c); // may throw Error(Budget): nothing has changed yet
     // (insertChild's table update reads the cursor's voxel.)
     c.mX = x;
@@ -881,7 +891,7 @@ void Octree::setSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_
             // A level-3 node to create under a level-4 node the cursor's
             // edits passed: the lean chain.
             const Cursor::NodeEntry& e4 = c.mCache->node4[node4Slot(ux, uy, uz)];
-            if (e4.key == node4Key(ux, uy, uz) && createUnderNode4(c, e4.idx, ux, uy, uz))
+            if (e4.key == node4Key(ux, uy, uz) && setSolidUnderNode4(c, e4.idx, ux, uy, uz))
                 return;
         }
     }

@@ -1096,13 +1096,15 @@ private slots:
     {
         // The lean path that creates a voxel's absent level-3 node and its
         // brick under a level-4 node the cursor's node4 cache knows
-        // (createUnderNode4): the new record goes into the level-4 node's
+        // (setSolidUnderNode4): the new record goes into the level-4 node's
         // block before, between or after its stored siblings (in place or
         // moved: the record cache re-pointed; the node table at level 3 for
         // 5 to 8 levels), the cursor's uniform entries of the new node's
         // empty bricks (an empty level-3 or larger node read just before)
-        // are forgotten, and full level-3 children or stored ones the record
-        // cache missed stay with the general path. Children are created in
+        // are forgotten, stored level-3 children the record cache missed
+        // (the cursor's caches start over after another cursor's edit) are
+        // edited through setSolidUnderRecord, and full ones stay with the
+        // general path. Children are created in
         // a random order of the 8, then each node's other bricks are edited
         // through the record cache (which must name the moved records), with
         // edits through a second cursor and through the tree in between

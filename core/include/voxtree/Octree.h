@@ -104,10 +104,10 @@ public:
     /// the shell's insert order, 2048 entries miss 53k times per pass
     /// (44.7k first visits of a level-3 node), 1024 missed 62k. A third
     /// cache holds kNode4CacheSize level-4 nodes its edits passed (16 KiB),
-    /// so that an edit that must create a level-3 node starts at its
-    /// parent (and creates it and its brick by a lean path:
-    /// createUnderNode4); an edit creates all the voxel's missing nodes as
-    /// one chain (createChain). Any structural edit made without
+    /// so that an edit that must create a level-3 node, or that the record
+    /// cache missed, starts at its parent (by a lean path:
+    /// setSolidUnderNode4); an edit creates all the voxel's missing nodes
+    /// as one chain (createChain). Any structural edit made without
     /// this cursor invalidates all of it, which the cursor notices and
     /// recovers from by itself; its own edits keep it current. Use one
     /// cursor per thread. Copies start without the brick cache.
@@ -705,15 +705,17 @@ private:
     /// nothing, when that would leave the record full or empty.
     bool removeBrickUnderRecord(Cursor& cursor, std::uint32_t record, std::uint32_t x, std::uint32_t y, std::uint32_t z,
                                 bool fills);
-    /// setSolidSlow's lean path for making (x, y, z) solid where its level-3
-    /// node is absent (not full) under `node4`, the level-4 node holding it
-    /// that the cursor's node4 cache names (a current cursor): creates the
-    /// level-3 node and its brick as createChain would from level 4, and
-    /// leaves the cursor as setSolidSlow would (on the new brick, path
-    /// through both nodes, the new record in the record cache, uniform
-    /// entries forgotten). Returns false, having changed nothing, when the
-    /// level-3 child is stored or full (the general path handles those).
-    bool createUnderNode4(Cursor& cursor, std::uint32_t node4, std::uint32_t x, std::uint32_t y, std::uint32_t z);
+    /// setSolidSlow's lean path for making (x, y, z) solid under `node4`,
+    /// the level-4 node holding it that the cursor's node4 cache names (a
+    /// current cursor), when the record cache misses its level-3 node: that
+    /// node absent (not full), it creates the node and its brick as
+    /// createChain would from level 4; stored, it asks setSolidUnderRecord
+    /// on it. Leaves the cursor as setSolidSlow would (on the brick, path
+    /// through both nodes, the record in the record cache; uniform entries
+    /// forgotten when a node was created). Returns false, having changed
+    /// nothing, when the level-3 child is full or setSolidUnderRecord
+    /// declines (the general path handles those).
+    bool setSolidUnderNode4(Cursor& cursor, std::uint32_t node4, std::uint32_t x, std::uint32_t y, std::uint32_t z);
     /// With edit, a descent the record cache cannot shorten may start at a
     /// level-4 node of the node4 cache.
     int startDescent(Cursor& cursor, std::uint32_t x, std::uint32_t y, std::uint32_t z, bool edit) const;
