@@ -488,8 +488,8 @@ bool Octree::isSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_t
 
 std::uint32_t Octree::insertChild(const Cursor& c, int level, std::uint32_t parent, unsigned child, std::uint64_t word)
 {
-    static_assert(grownCapacity(1) == 1 && grownCapacity(2) == 2 && grownCapacity(3) == 4 && grownCapacity(5) == 8 &&
-                  grownCapacity(8) == 8);
+    static_assert(grownCapacity(1) == 1 && grownCapacity(2) == 2 && grownCapacity(3) == 4 && grownCapacity(4) == 4 &&
+                  grownCapacity(5) == 8 && grownCapacity(6) == 8 && grownCapacity(7) == 8 && grownCapacity(8) == 8);
     static_assert(!shrinks(1, 3) && shrinks(1, 4) && !shrinks(3, 8) && shrinks(2, 7));
     // Into the block in place when it has room (the later siblings shift up
     // one word), else into a block of grownCapacity(n + 1) words.

@@ -410,7 +410,10 @@ private:
     /// The capacity a point edit gives a block that must hold n children:
     /// n rounded up to 1, 2, 4 or 8, so a block grows by doubling and most
     /// inserts fit in place.
-    static constexpr unsigned grownCapacity(unsigned n) { return n <= 2 ? n : n <= 4 ? 4u : 8u; }
+    /// (By table: the comparisons were two branches that mispredict, as n
+    /// varies from one block to the next.)
+    static constexpr unsigned grownCapacity(unsigned n) { return kGrownCapacity[n & 15u]; }
+    static constexpr std::array<std::uint8_t, 16> kGrownCapacity{0, 1, 2, 4, 4, 8, 8, 8, 8};
     /// Whether a point removal leaving n children (n >= 1) in a block of
     /// `capacity` words moves them to a block of grownCapacity(n): when
     /// more than 3 words per child would remain, so capacity <= 3 n always,
