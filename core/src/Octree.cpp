@@ -395,7 +395,7 @@ void Octree::refreshNodesNear(Cursor& c, std::uint32_t x, std::uint32_t y, std::
     }
 }
 
-int Octree::startDescent(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z, bool edit) const
+int Octree::startDescent(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z, unsigned ask) const
 {
     // Resume below the deepest shared node; when that is above level 3,
     // the record cache may hold the level-3 node (or, for an edit, the
@@ -403,12 +403,14 @@ int Octree::startDescent(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint3
     // level in one step.
     prepare(c, x, y, z);
     if (c.mValid > kRecordLevel && c.mCache && mTop > kRecordLevel) {
-        if (const Cursor::NodeEntry& e = c.mCache->record[recordSlot(x, y, z)]; e.key == recordKey(x, y, z)) {
-            c.mIdx[std::size_t(kRecordLevel)] = e.idx;
-            c.mValid = c.mKnown = kRecordLevel;
-            return kRecordLevel;
+        if (ask & kAskRecord) {
+            if (const Cursor::NodeEntry& e = c.mCache->record[recordSlot(x, y, z)]; e.key == recordKey(x, y, z)) {
+                c.mIdx[std::size_t(kRecordLevel)] = e.idx;
+                c.mValid = c.mKnown = kRecordLevel;
+                return kRecordLevel;
+            }
         }
-        if (edit && c.mValid > kNode4Level && mTop > kNode4Level) {
+        if ((ask & kAskNode4) && c.mValid > kNode4Level && mTop > kNode4Level) {
             if (const Cursor::NodeEntry& e = c.mCache->node4[node4Slot(x, y, z)]; e.key == node4Key(x, y, z)) {
                 c.mIdx[std::size_t(kNode4Level)] = e.idx;
                 c.mValid = c.mKnown = kNode4Level;
@@ -462,7 +464,7 @@ bool Octree::isSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_t
         return false;
     // (The inline isSolidAt asked the cursor's caches already.)
     const auto ux = std::uint32_t(x), uy = std::uint32_t(y), uz = std::uint32_t(z);
-    const int start = startDescent(c, ux, uy, uz, false);
+    const int start = startDescent(c, ux, uy, uz, kAskRecord);
     int level = start;
     std::uint32_t idx = c.mIdx[std::size_t(level)];
     while (level > kBrickLevel) {
@@ -880,6 +882,7 @@ void Octree::setSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_
     if (!inBounds(x, y, z))
         throwOutOfRange(x, y, z, size());
     const auto ux = std::uint32_t(x), uy = std::uint32_t(y), uz = std::uint32_t(z);
+    unsigned ask = kAskRecord | kAskNode4; // the caches the descent asks: those not asked here
     if (c.mGeneration == mGeneration && c.mCache) {
         // The common case, a brick to create or one the brick cache missed
         // under a level-3 node the cursor knows: the lean path.
@@ -887,17 +890,18 @@ void Octree::setSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_
         if (e.key == recordKey(ux, uy, uz)) {
             if (setSolidUnderRecord(c, e.idx, ux, uy, uz, solid))
                 return;
-        } else if (solid && mTop > kNode4Level) {
+        } else if (ask = kAskNode4; solid && mTop > kNode4Level) {
             // A level-3 node to create under a level-4 node the cursor's
             // edits passed: the lean chain.
             const Cursor::NodeEntry& e4 = c.mCache->node4[node4Slot(ux, uy, uz)];
             if (e4.key == node4Key(ux, uy, uz) && setSolidUnderNode4(c, e4.idx, ux, uy, uz))
                 return;
+            ask = 0; // (a hit declined only for a full level-3 node: the descent finds it)
         }
     }
     if (!mTable.empty() && !tableFresh())
         refreshTable(); // a whole-tree edit or a copy left it stale
-    int level = startDescent(c, ux, uy, uz, true);
+    int level = startDescent(c, ux, uy, uz, ask);
     std::uint32_t idx = c.mIdx[std::size_t(level)];
     const std::uint64_t generationBefore = mGeneration;
     mMovedBricks = 0;

@@ -719,9 +719,12 @@ private:
     /// nothing, when the level-3 child is full or setSolidUnderRecord
     /// declines (the general path handles those).
     bool setSolidUnderNode4(Cursor& cursor, std::uint32_t node4, std::uint32_t x, std::uint32_t y, std::uint32_t z);
-    /// With edit, a descent the record cache cannot shorten may start at a
-    /// level-4 node of the node4 cache.
-    int startDescent(Cursor& cursor, std::uint32_t x, std::uint32_t y, std::uint32_t z, bool edit) const;
+    /// The caches startDescent asks (ask, a mask), besides the cursor's path
+    /// and the node table: the record cache, and (edits only) the node4
+    /// cache, where a descent the record cache cannot shorten may start at a
+    /// level-4 node. setSolidSlow leaves out the caches it asked already.
+    static constexpr unsigned kAskRecord = 1, kAskNode4 = 2;
+    int startDescent(Cursor& cursor, std::uint32_t x, std::uint32_t y, std::uint32_t z, unsigned ask) const;
     void extendPath(Cursor& cursor) const;
     std::uint32_t insertChild(const Cursor& cursor, int level, std::uint32_t parent, unsigned child,
                               std::uint64_t word);
