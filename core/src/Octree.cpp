@@ -330,6 +330,14 @@ void Octree::refreshBricksNear(Cursor& c, std::uint32_t x, std::uint32_t y, std:
     static_assert(brickKey(3, 3, 3) == 0 && (brickKey(~0u >> 11, ~0u >> 11, ~0u >> 11) >> 63) == 0);
     static_assert(kSiblingKeys[7] == brickKey(4, 4, 4));
     static_assert(packedBrickBitsAgree());
+    static_assert([] { // the cache slot of small brick coordinates (no carry) and of the largest
+        for (std::uint32_t b = 0; b < 4096; ++b) {
+            const std::uint32_t bx = b & 15u, by = (b >> 4) & 15u, bz = b >> 8;
+            if (brickOffset(brickKey(4 * bx, 4 * by, 4 * bz)) != ((bx + (by << 6) + (bz << 3)) & 4095u) << 4)
+                return false;
+        }
+        return brickOffset(brickKey(~0u >> 11, ~0u >> 11, ~0u >> 11)) < Cursor::kCacheSize * 16;
+    }());
     // Only the children mMovedBricks names moved or vanished.
     const bool stored = c.mValid <= 3; // the level-3 node is still on the cursor's path
     const std::uint64_t r = stored ? pool(3)[c.mIdx[3]] : 0;
@@ -387,7 +395,7 @@ void Octree::refreshNodesNear(Cursor& c, std::uint32_t x, std::uint32_t y, std::
     }
 }
 
-int Octree::startDescent(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z, bool edit) const
+int Octree::startDescent(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint32_t z, unsigned ask) const
 {
     // Resume below the deepest shared node; when that is above level 3,
     // the record cache may hold the level-3 node (or, for an edit, the
@@ -395,12 +403,14 @@ int Octree::startDescent(Cursor& c, std::uint32_t x, std::uint32_t y, std::uint3
     // level in one step.
     prepare(c, x, y, z);
     if (c.mValid > kRecordLevel && c.mCache && mTop > kRecordLevel) {
-        if (const Cursor::NodeEntry& e = c.mCache->record[recordSlot(x, y, z)]; e.key == recordKey(x, y, z)) {
-            c.mIdx[std::size_t(kRecordLevel)] = e.idx;
-            c.mValid = c.mKnown = kRecordLevel;
-            return kRecordLevel;
+        if (ask & kAskRecord) {
+            if (const Cursor::NodeEntry& e = c.mCache->record[recordSlot(x, y, z)]; e.key == recordKey(x, y, z)) {
+                c.mIdx[std::size_t(kRecordLevel)] = e.idx;
+                c.mValid = c.mKnown = kRecordLevel;
+                return kRecordLevel;
+            }
         }
-        if (edit && c.mValid > kNode4Level && mTop > kNode4Level) {
+        if ((ask & kAskNode4) && c.mValid > kNode4Level && mTop > kNode4Level) {
             if (const Cursor::NodeEntry& e = c.mCache->node4[node4Slot(x, y, z)]; e.key == node4Key(x, y, z)) {
                 c.mIdx[std::size_t(kNode4Level)] = e.idx;
                 c.mValid = c.mKnown = kNode4Level;
@@ -454,7 +464,7 @@ bool Octree::isSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_t
         return false;
     // (The inline isSolidAt asked the cursor's caches already.)
     const auto ux = std::uint32_t(x), uy = std::uint32_t(y), uz = std::uint32_t(z);
-    const int start = startDescent(c, ux, uy, uz, false);
+    const int start = startDescent(c, ux, uy, uz, kAskRecord);
     int level = start;
     std::uint32_t idx = c.mIdx[std::size_t(level)];
     while (level > kBrickLevel) {
@@ -480,8 +490,8 @@ bool Octree::isSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_t
 
 std::uint32_t Octree::insertChild(const Cursor& c, int level, std::uint32_t parent, unsigned child, std::uint64_t word)
 {
-    static_assert(grownCapacity(1) == 1 && grownCapacity(2) == 2 && grownCapacity(3) == 4 && grownCapacity(5) == 8 &&
-                  grownCapacity(8) == 8);
+    static_assert(grownCapacity(1) == 1 && grownCapacity(2) == 2 && grownCapacity(3) == 4 && grownCapacity(4) == 4 &&
+                  grownCapacity(5) == 8 && grownCapacity(6) == 8 && grownCapacity(7) == 8 && grownCapacity(8) == 8);
     static_assert(!shrinks(1, 3) && shrinks(1, 4) && !shrinks(3, 8) && shrinks(2, 7));
     // Into the block in place when it has room (the later siblings shift up
     // one word), else into a block of grownCapacity(n + 1) words.
@@ -817,21 +827,81 @@ bool Octree::removeBrickUnderRecord(Cursor& c, std::uint32_t record, std::uint32
     return true;
 }
 
+bool Octree::setSolidUnderNode4(Cursor& c, std::uint32_t node4, std::uint32_t x, std::uint32_t y, std::uint32_t z)
+{
+    // What the general path does when its descent from the level-4 node
+    // finds the level-3 child absent (createChain from level 4), or stored
+    // (setSolidUnderRecord on it), without the descent and its path
+    // bookkeeping. A new level-3 node: a one-word brick holding the
+    // voxel, a level-3 record with that brick as its only child, inserted
+    // into the level-4 node's block (insertChild: the siblings that move,
+    // the node table when its level is 3). Only level-3 records move (the
+    // level-4 node keeps its place), so only the record cache needs
+    // re-pointing; bricks move nowhere.
+    const std::uint64_t r = pool(kNode4Level)[node4];
+    const unsigned child = childIndex(x, y, z, kRecordLevel);
+    if ((childMaskOf(r) >> child) & 1u) {
+        // Stored, and the record cache missed it: the lean path one level down.
+        if (!setSolidUnderRecord(c, childSlot(r, child), x, y, z, true))
+            return false;
+        c.mIdx[std::size_t(kNode4Level)] = node4;
+        c.mKnown = kNode4Level;
+        rememberRecord(c);
+        return true;
+    }
+    if ((fullMaskOf(r) >> child) & 1u)
+        return false;  // nothing to do: the general path stands on the full node
+    ensureHeadroom(c); // may throw Error(Budget): nothing has changed yet
+    // (insertChild's table update reads the cursor's voxel.)
+    c.mX = x;
+    c.mY = y;
+    c.mZ = z;
+    NodePool& bricks = pool(kBrickLevel);
+    const std::uint32_t brick = bricks.allocate(1);
+    bricks[brick] = std::uint64_t{1} << brickBit(x, y, z);
+    ++mStoredWords;
+    ++mSolid;
+    mMovedRecords = 0;
+    const std::uint64_t record = makeRecord(1u << childIndex(x, y, z, kBrickLevel), 0, brick, 1);
+    c.mIdx[std::size_t(kNode4Level)] = node4;
+    c.mIdx[std::size_t(kRecordLevel)] = insertChild(c, kNode4Level, node4, child, record);
+    c.mIdx[std::size_t(kBrickLevel)] = brick;
+    c.mValid = kBrickLevel;
+    c.mKnown = kNode4Level;
+    if (mMovedRecords)
+        refreshNodesNear<kRecordLevel>(c, x, y, z, mMovedRecords);
+    forgetUniforms(c); // uniform entries of the new node's empty bricks named larger nodes
+    rememberRecord(c);
+    standOnSlowBrick(c, x, y, z, brick);
+    c.mGeneration = mGeneration;
+    return true;
+}
+
 void Octree::setSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_t z, bool solid)
 {
     if (!inBounds(x, y, z))
         throwOutOfRange(x, y, z, size());
     const auto ux = std::uint32_t(x), uy = std::uint32_t(y), uz = std::uint32_t(z);
+    unsigned ask = kAskRecord | kAskNode4; // the caches the descent asks: those not asked here
     if (c.mGeneration == mGeneration && c.mCache) {
         // The common case, a brick to create or one the brick cache missed
         // under a level-3 node the cursor knows: the lean path.
         const Cursor::NodeEntry& e = c.mCache->record[recordSlot(ux, uy, uz)];
-        if (e.key == recordKey(ux, uy, uz) && setSolidUnderRecord(c, e.idx, ux, uy, uz, solid))
-            return;
+        if (e.key == recordKey(ux, uy, uz)) {
+            if (setSolidUnderRecord(c, e.idx, ux, uy, uz, solid))
+                return;
+        } else if (ask = kAskNode4; solid && mTop > kNode4Level) {
+            // A level-3 node to create under a level-4 node the cursor's
+            // edits passed: the lean chain.
+            const Cursor::NodeEntry& e4 = c.mCache->node4[node4Slot(ux, uy, uz)];
+            if (e4.key == node4Key(ux, uy, uz) && setSolidUnderNode4(c, e4.idx, ux, uy, uz))
+                return;
+            ask = 0; // (a hit declined only for a full level-3 node: the descent finds it)
+        }
     }
     if (!mTable.empty() && !tableFresh())
         refreshTable(); // a whole-tree edit or a copy left it stale
-    int level = startDescent(c, ux, uy, uz, true);
+    int level = startDescent(c, ux, uy, uz, ask);
     std::uint32_t idx = c.mIdx[std::size_t(level)];
     const std::uint64_t generationBefore = mGeneration;
     mMovedBricks = 0;

@@ -104,9 +104,10 @@ public:
     /// the shell's insert order, 2048 entries miss 53k times per pass
     /// (44.7k first visits of a level-3 node), 1024 missed 62k. A third
     /// cache holds kNode4CacheSize level-4 nodes its edits passed (16 KiB),
-    /// so that an edit that must create a level-3 node starts at its
-    /// parent; an edit creates all the voxel's missing nodes as one chain
-    /// (createChain). Any structural edit made without
+    /// so that an edit that must create a level-3 node, or that the record
+    /// cache missed, starts at its parent (by a lean path:
+    /// setSolidUnderNode4); an edit creates all the voxel's missing nodes
+    /// as one chain (createChain). Any structural edit made without
     /// this cursor invalidates all of it, which the cursor notices and
     /// recovers from by itself; its own edits keep it current. Use one
     /// cursor per thread. Copies start without the brick cache.
@@ -409,7 +410,10 @@ private:
     /// The capacity a point edit gives a block that must hold n children:
     /// n rounded up to 1, 2, 4 or 8, so a block grows by doubling and most
     /// inserts fit in place.
-    static constexpr unsigned grownCapacity(unsigned n) { return n <= 2 ? n : n <= 4 ? 4u : 8u; }
+    /// (By table: the comparisons were two branches that mispredict, as n
+    /// varies from one block to the next.)
+    static constexpr unsigned grownCapacity(unsigned n) { return kGrownCapacity[n & 15u]; }
+    static constexpr std::array<std::uint8_t, 16> kGrownCapacity{0, 1, 2, 4, 4, 8, 8, 8, 8};
     /// Whether a point removal leaving n children (n >= 1) in a block of
     /// `capacity` words moves them to a block of grownCapacity(n): when
     /// more than 3 words per child would remain, so capacity <= 3 n always,
@@ -482,20 +486,28 @@ private:
             }
         return true;
     } // (asserted in Octree.cpp, where the class is complete)
-    /// Entry of the brick of key brickKey(..) in the cache: slot bx ^ by << 6
-    /// ^ bz << 3 in the low 12 bits (and the brick coordinates' high bits
-    /// folded in), so bricks next to each other along x share cache lines of
-    /// entries, and no two bricks of a plane of 64 x 64 share an entry.
-    /// Simulated on the scan orders, a cache of 4096 entries misses 210k
-    /// times per pass over the shell (172k of them first visits) and only
-    /// on first visits over the blocks (32768); the former bx ^ by << 4 ^
-    /// bz << 8 missed 214k times on the shell and 125k on the block, whose
-    /// rows of 32 bricks collided. Computed as the entry's byte offset
-    /// (slot * 16) from the key: 3 shifts, 2 xors, 1 and.
+    /// Entry of the brick of key brickKey(..) in the cache: slot bx + by << 6
+    /// + bz << 3 in the low 12 bits (mod 4096; the brick coordinates' high
+    /// bits folded in, and a carry from them), so bricks next to each other
+    /// along x share cache lines of entries, and no two bricks of an aligned
+    /// 64 x 64 plane of one z share an entry (but for that carry: 3 of 2000
+    /// random planes sampled). Simulated on the scan orders, a cache of 4096
+    /// entries misses 210.8k times per pass over the shell (172k of them
+    /// first visits) and only on first visits over the blocks (32768); the
+    /// former slot bx ^ by << 6 ^ bz << 3 (3 shifts, 2 xors, an and) missed
+    /// 210.5k and 32768 times, bx ^ by << 4 ^ bz << 8 214k and 125k (the
+    /// block's rows of 32 bricks collided). Computed as the entry's byte
+    /// offset (slot * 16) from the key by one multiply, a shift and an and:
+    /// kBrickSlotMultiplier moves bx (key bits 2-20) to bit 48, by (23-41)
+    /// to bit 54 and bz (44-62) to bit 51, where the sum's bits 48-59 are
+    /// the slot (the other partial products land below bit 48, adding at
+    /// most the carry, or above bit 63).
+    static constexpr std::uint64_t kBrickSlotMultiplier =
+        std::uint64_t{1} << 46 | std::uint64_t{1} << 31 | std::uint64_t{1} << 7;
     static constexpr std::size_t brickOffset(std::uint64_t key)
     {
-        static_assert(sizeof(Cursor::CacheEntry) == 16);
-        return std::size_t((key << 2) ^ (key >> 13) ^ (key >> 37)) & ((Cursor::kCacheSize - 1) << 4);
+        static_assert(sizeof(Cursor::CacheEntry) == 16 && Cursor::kCacheBits == 12);
+        return std::size_t((key * kBrickSlotMultiplier) >> 44) & ((Cursor::kCacheSize - 1) << 4);
     }
     static Cursor::CacheEntry& brickEntry(Cursor::BrickCache& cache, std::uint64_t key)
     {
@@ -696,9 +708,23 @@ private:
     /// nothing, when that would leave the record full or empty.
     bool removeBrickUnderRecord(Cursor& cursor, std::uint32_t record, std::uint32_t x, std::uint32_t y, std::uint32_t z,
                                 bool fills);
-    /// With edit, a descent the record cache cannot shorten may start at a
-    /// level-4 node of the node4 cache.
-    int startDescent(Cursor& cursor, std::uint32_t x, std::uint32_t y, std::uint32_t z, bool edit) const;
+    /// setSolidSlow's lean path for making (x, y, z) solid under `node4`,
+    /// the level-4 node holding it that the cursor's node4 cache names (a
+    /// current cursor), when the record cache misses its level-3 node: that
+    /// node absent (not full), it creates the node and its brick as
+    /// createChain would from level 4; stored, it asks setSolidUnderRecord
+    /// on it. Leaves the cursor as setSolidSlow would (on the brick, path
+    /// through both nodes, the record in the record cache; uniform entries
+    /// forgotten when a node was created). Returns false, having changed
+    /// nothing, when the level-3 child is full or setSolidUnderRecord
+    /// declines (the general path handles those).
+    bool setSolidUnderNode4(Cursor& cursor, std::uint32_t node4, std::uint32_t x, std::uint32_t y, std::uint32_t z);
+    /// The caches startDescent asks (ask, a mask), besides the cursor's path
+    /// and the node table: the record cache, and (edits only) the node4
+    /// cache, where a descent the record cache cannot shorten may start at a
+    /// level-4 node. setSolidSlow leaves out the caches it asked already.
+    static constexpr unsigned kAskRecord = 1, kAskNode4 = 2;
+    int startDescent(Cursor& cursor, std::uint32_t x, std::uint32_t y, std::uint32_t z, unsigned ask) const;
     void extendPath(Cursor& cursor) const;
     std::uint32_t insertChild(const Cursor& cursor, int level, std::uint32_t parent, unsigned child,
                               std::uint64_t word);
