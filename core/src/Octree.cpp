@@ -890,13 +890,16 @@ void Octree::setSolidSlow(Cursor& c, std::int64_t x, std::int64_t y, std::int64_
         if (e.key == recordKey(ux, uy, uz)) {
             if (setSolidUnderRecord(c, e.idx, ux, uy, uz, solid))
                 return;
-        } else if (ask = kAskNode4; solid && mTop > kNode4Level) {
-            // A level-3 node to create under a level-4 node the cursor's
-            // edits passed: the lean chain.
-            const Cursor::NodeEntry& e4 = c.mCache->node4[node4Slot(ux, uy, uz)];
-            if (e4.key == node4Key(ux, uy, uz) && setSolidUnderNode4(c, e4.idx, ux, uy, uz))
-                return;
-            ask = 0; // (a hit declined only for a full level-3 node: the descent finds it)
+        } else {
+            ask = kAskNode4; // the record cache missed: not asked again
+            if (solid && mTop > kNode4Level) {
+                // A level-3 node to create under a level-4 node the cursor's
+                // edits passed: the lean chain.
+                const Cursor::NodeEntry& e4 = c.mCache->node4[node4Slot(ux, uy, uz)];
+                if (e4.key == node4Key(ux, uy, uz) && setSolidUnderNode4(c, e4.idx, ux, uy, uz))
+                    return;
+                ask = 0; // (a hit declined only for a full level-3 node: the descent finds it)
+            }
         }
     }
     if (!mTable.empty() && !tableFresh())
